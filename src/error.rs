@@ -1,0 +1,171 @@
+//! The crate's one error type.
+//!
+//! Constructors validate their input and return [`Result`]; solvers report physical failures
+//! (no steady state, inelastic collapse, overlaps, non-finite values) through the same enum so
+//! a driver matches on one type. Every variant says how to fix it.
+
+/// Everything that can go wrong in granular-rheology.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is outside its allowed range.
+    ///
+    /// Fix: pass a value inside `expected`; the message names the parameter.
+    #[error("{name} = {value} is out of range: expected {expected}")]
+    OutOfRange {
+        /// The parameter, as the builder or config field names it.
+        name: &'static str,
+        /// The value that was passed.
+        value: f64,
+        /// The allowed range, in words.
+        expected: &'static str,
+    },
+
+    /// The mole fractions do not sum to 1.
+    ///
+    /// Fix: give mole fractions that sum to 1 (to within 1e-9), or give relative amounts and
+    /// normalise them yourself.
+    #[error("mole fractions sum to {sum}, not 1 (allowed deviation 1e-9)")]
+    Composition {
+        /// The sum that was found.
+        sum: f64,
+    },
+
+    /// The restitution matrix is not symmetric.
+    ///
+    /// Fix: alpha_ij and alpha_ji describe the same collision and must be equal.
+    #[error("restitution matrix is asymmetric: alpha[{i}][{j}] = {alpha_ij} but alpha[{j}][{i}] = {alpha_ji}")]
+    AsymmetricRestitution {
+        /// First species index.
+        i: usize,
+        /// Second species index.
+        j: usize,
+        /// alpha_ij.
+        alpha_ij: f64,
+        /// alpha_ji.
+        alpha_ji: f64,
+    },
+
+    /// A per-species or per-pair table has the wrong size, or the mixture has no species.
+    ///
+    /// Fix: give one entry per species (or an s×s table for pair quantities).
+    #[error("{name} has {found} entries, expected {expected}")]
+    Shape {
+        /// The table or list.
+        name: &'static str,
+        /// Entries found.
+        found: usize,
+        /// Entries expected.
+        expected: usize,
+    },
+
+    /// Two particles overlap beyond rounding.
+    ///
+    /// Fix: this is a solver bug or an infeasible initial state; report it with the seed.
+    #[error("particles {k} and {l} overlap by {depth:e} at t = {time}")]
+    Overlap {
+        /// First particle.
+        k: usize,
+        /// Second particle.
+        l: usize,
+        /// Overlap depth, in units of length.
+        depth: f64,
+        /// Time at which it was found.
+        time: f64,
+    },
+
+    /// The event-driven dynamics collapsed: infinitely many collisions in finite time.
+    ///
+    /// Fix: enable the collapse guard (the TC model) in the event-driven config, or raise the
+    /// restitution coefficient.
+    #[error("inelastic collapse: {events} events in {window:e} time units; enable the collapse guard (TC model)")]
+    InelasticCollapse {
+        /// Events in the window.
+        events: u64,
+        /// Length of the window.
+        window: f64,
+    },
+
+    /// The run has no steady state (for example elastic particles under shear heat forever).
+    ///
+    /// Fix: use restitution < 1 under shear, or measure the transient with zero warm-up.
+    #[error("no steady state by t = {time}: temperature drifts by {rate:e} per unit time")]
+    NotSteady {
+        /// Time reached.
+        time: f64,
+        /// Relative temperature drift rate (1/T dT/dt) at the end of the run.
+        rate: f64,
+    },
+
+    /// A quantity became NaN or infinite.
+    ///
+    /// Fix: this points at an input outside the model's range or a solver bug; report the
+    /// seed and parameters.
+    #[error("non-finite {quantity} at t = {time}")]
+    NonFinite {
+        /// Which quantity.
+        quantity: &'static str,
+        /// Time at which it was found.
+        time: f64,
+    },
+
+    /// A particle configuration cannot be built at the requested packing.
+    ///
+    /// Fix: lower the packing fraction, or use more particles so the box holds the lattice.
+    #[error("cannot place {particles} particles at packing fraction {packing_fraction}: {reason}")]
+    InfeasiblePacking {
+        /// Particles requested.
+        particles: usize,
+        /// Packing fraction requested.
+        packing_fraction: f64,
+        /// What went wrong.
+        reason: &'static str,
+    },
+
+    /// A numerical solve (root finding, fixed point) did not converge.
+    ///
+    /// Fix: the parameters are outside the range where the approximation has a solution; the
+    /// message says which equation failed.
+    #[error("{what} did not converge: {detail}")]
+    NoConvergence {
+        /// The equation being solved.
+        what: &'static str,
+        /// Residual or bracket information.
+        detail: String,
+    },
+
+    /// Too few samples for an error estimate.
+    ///
+    /// Fix: measure longer, or use more blocks or replicas.
+    #[error("{what} needs at least {needed} samples, got {found}")]
+    TooFewSamples {
+        /// The estimate.
+        what: &'static str,
+        /// Samples needed.
+        needed: usize,
+        /// Samples found.
+        found: usize,
+    },
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = core::result::Result<T, E>;
+
+/// Returns `Ok(value)` when `value` is finite and satisfies `ok`, else an
+/// [`Error::OutOfRange`] naming the parameter.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<f64> {
+    if value.is_finite() && ok {
+        Ok(value)
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            expected,
+        })
+    }
+}

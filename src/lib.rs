@@ -1,0 +1,84 @@
+//! # granular-rheology
+//!
+//! Rheology of granular mixtures: smooth inelastic hard disks (`D = 2`) and spheres
+//! (`D = 3`), any number of species, under uniform shear flow (USF) and in the homogeneous
+//! cooling state.
+//!
+//! One [`Mixture`] and one [`ShearState`] feed three routes to the same observables: the
+//! Enskog equation solved by Monte Carlo ([`EsmcSolver`]), event-driven molecular dynamics
+//! under Lees–Edwards boundaries ([`EventDrivenSolver`]), and kinetic theory. All report a
+//! [`Rheology`]: the kinetic and collisional pressure tensor, partial temperatures, cooling
+//! rate and the reduced shear viscosity, temperature and pressure of Montanero, Garzó, Alam
+//! and Luding, *Rheology of two- and three-dimensional granular mixtures under uniform shear
+//! flow: Enskog kinetic theory versus molecular dynamics simulations*, Granular Matter
+//! (2006). Equation numbers in this documentation are that paper's printed ones:
+//! (1) the flow u = a y x̂, (2) the steady energy balance, (3)-(4) the Enskog equation and its
+//! collision operator, (5) the collision rule, (6)-(12) fluxes and their estimators,
+//! (13)-(15) reduced quantities, (16)-(17) contact values.
+//!
+//! ```
+//! use granular_rheology::prelude::*;
+//!
+//! // The paper's 2D state: φ = 0.2, m1/m2 = 4, α = 0.9, x1 = 1/2, equal sizes.
+//! let mix = DiscreteMixture::<2>::binary()
+//!     .mass_ratio(4.0)
+//!     .size_ratio(1.0)
+//!     .mole_fraction(0.5)
+//!     .restitution(0.9)
+//!     .packing_fraction(0.2)
+//!     .build()?;
+//! // Equal sizes: every χ_ij is Henderson's (1 − 7φ/16)/(1 − φ)².
+//! let henderson = (1.0 - 7.0 * 0.2 / 16.0) / (0.8f64 * 0.8);
+//! assert!((mix.contact_value(0, 1) - henderson).abs() < 1e-12);
+//! # Ok::<(), granular_rheology::Error>(())
+//! ```
+//!
+//! Generic code carries the bound `Dim<D>: Dimension`, which admits only 2 and 3:
+//!
+//! ```compile_fail
+//! use granular_rheology::prelude::*;
+//! let mix = DiscreteMixture::<4>::binary().build();
+//! ```
+//!
+//! ## Features
+//! - `proptest`: the [`testing`] module, property checks for user collision rules.
+
+#![warn(missing_docs)]
+
+pub mod collision;
+pub mod dim;
+pub mod error;
+pub mod mixture;
+pub mod observe;
+pub mod run;
+pub mod shear;
+pub mod solver;
+#[cfg(feature = "proptest")]
+pub mod testing;
+
+pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
+pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
+pub use error::{Error, Result};
+pub use mixture::{
+    BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,
+    PairTable,
+};
+pub use observe::{
+    BlockAverager, CollisionRecord, Estimate, Observer, PressureTensor, ReducedUnits, Rheology,
+    Snapshot, WindowSample,
+};
+pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
+pub use shear::{HomogeneousCooling, ShearState, UniformShear};
+pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStats};
+
+/// Everything a driver usually needs, in one `use`.
+pub mod prelude {
+    pub use crate::collision::{EnskogCollision, SmoothInelastic};
+    pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
+    pub use crate::error::{Error, Result};
+    pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
+    pub use crate::observe::{Estimate, Observer, PressureTensor, Rheology, WindowSample};
+    pub use crate::run::{RunLength, RunPlan, RunReport, StopFlag};
+    pub use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
+    pub use crate::solver::{EsmcSolver, EventDrivenSolver};
+}

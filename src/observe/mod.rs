@@ -1,0 +1,394 @@
+//! Observables shared by every route: pressure tensor, partial temperatures, cooling rate and
+//! the paper's reduced rheology.
+//!
+//! The pressure tensor is P = P^k + P^c (Eq. (6)) with the kinetic part of Eq. (7), estimated
+//! by Eq. (11), and the collisional transfer of Eq. (8), estimated from the momentum
+//! transferred at contact (Eq. (12)). Partial temperatures follow Eq. (9) and T = Σ x_i T_i;
+//! the cooling rate ζ of Eq. (10) is the energy dissipated per unit volume and time over
+//! (d/2) n T. The reduced quantities are the paper's Eqs. (13)-(15), in units of species 1
+//! (index 0): μ = |P_xy|/(ϱ_1σ_1²a²), θ = T/(m_1σ_1²a²), Π = p/(ϱ_1σ_1²a²), p = tr P/d.
+//!
+//! Solvers fill one [`WindowSample`] per measurement window. [`Rheology::from_samples`] turns
+//! independent windows (replicas, or blocks longer than the correlation time) into estimates,
+//! forming every ratio as a ratio of averages with a jackknife error.
+
+mod estimate;
+
+pub use estimate::{BlockAverager, BlockLevel, Estimate, jackknife};
+
+use crate::dim::{Dim, Dimension, Tensor, VecD};
+use crate::error::{Error, Result};
+use crate::mixture::Mixture;
+
+/// Kinetic and collisional parts of the pressure tensor, Eq. (6).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PressureTensor<const D: usize> {
+    /// P^k, Eq. (7).
+    pub kinetic: Tensor<D>,
+    /// P^c, Eq. (8).
+    pub collisional: Tensor<D>,
+}
+
+impl<const D: usize> PressureTensor<D> {
+    /// P = P^k + P^c.
+    pub fn total(&self) -> Tensor<D> {
+        self.kinetic + self.collisional
+    }
+    /// Hydrostatic pressure p = tr P/d.
+    pub fn pressure(&self) -> f64 {
+        self.total().trace() / D as f64
+    }
+    /// Shear stress P_xy.
+    pub fn shear_stress(&self) -> f64 {
+        self.total().get(0, 1)
+    }
+    /// Both parts multiplied by `factor` (for example 1/(nT) for reduced units).
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            kinetic: self.kinetic.scaled(factor),
+            collisional: self.collisional.scaled(factor),
+        }
+    }
+}
+
+/// The units of the paper's reduced quantities: species 1's mass m_1, diameter σ_1 and
+/// material density ϱ_1, and the mixture's number density n and dimension.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReducedUnits {
+    /// m_1.
+    pub mass: f64,
+    /// σ_1.
+    pub diameter: f64,
+    /// ϱ_1 = m_1/(v_d σ_1^d).
+    pub material_density: f64,
+    /// Dimension d.
+    pub dimension: usize,
+}
+
+impl ReducedUnits {
+    /// The units of a mixture: its species 1 (index 0).
+    pub fn of<const D: usize, M: Mixture<D> + ?Sized>(mixture: &M) -> Self
+    where
+        Dim<D>: Dimension,
+    {
+        Self {
+            mass: mixture.mass(0),
+            diameter: mixture.diameter(0),
+            material_density: mixture.material_density(0),
+            dimension: D,
+        }
+    }
+}
+
+/// Window averages a solver measured over one stretch of time, in physical units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindowSample<const D: usize> {
+    /// Length of the window (its weight when windows are combined).
+    pub duration: f64,
+    /// Mean shear rate a over the window (it floats in constant-temperature runs).
+    pub shear_rate: f64,
+    /// Number density n.
+    pub number_density: f64,
+    /// Mole fractions of the simulated population, N_i/N.
+    pub mole_fractions: Vec<f64>,
+    /// Time-averaged pressure tensor.
+    pub pressure: PressureTensor<D>,
+    /// Time-averaged partial temperatures T_i, Eq. (9).
+    pub partial_temperatures: Vec<f64>,
+    /// Energy dissipated in collisions per unit volume and unit time.
+    pub cooling_power: f64,
+    /// Per species, the averages ⟨V²⟩ and ⟨V⁴⟩ over the window's snapshots (for a_2).
+    pub speed_moments: Vec<[f64; 2]>,
+    /// Collisions per particle per unit time.
+    pub collision_frequency: f64,
+}
+
+impl<const D: usize> WindowSample<D> {
+    /// Mixture temperature T = Σ x_i T_i.
+    pub fn temperature(&self) -> f64 {
+        self.mole_fractions
+            .iter()
+            .zip(&self.partial_temperatures)
+            .map(|(x, t)| x * t)
+            .sum()
+    }
+
+    /// Cooling rate ζ = (energy dissipated per volume and time)/((d/2) n T), Eq. (10).
+    pub fn cooling_rate(&self) -> f64 {
+        self.cooling_power / (0.5 * D as f64 * self.number_density * self.temperature())
+    }
+
+    /// The weighted average of several windows, weights normalised to sum 1.
+    pub fn weighted_average(samples: &[(f64, &WindowSample<D>)]) -> WindowSample<D> {
+        let first = samples[0].1;
+        let s = first.partial_temperatures.len();
+        let total: f64 = samples.iter().map(|(w, _)| w).sum();
+        let mut out = WindowSample {
+            duration: 0.0,
+            shear_rate: 0.0,
+            number_density: 0.0,
+            mole_fractions: vec![0.0; s],
+            pressure: PressureTensor::default(),
+            partial_temperatures: vec![0.0; s],
+            cooling_power: 0.0,
+            speed_moments: vec![[0.0; 2]; first.speed_moments.len()],
+            collision_frequency: 0.0,
+        };
+        for (w, sample) in samples {
+            let w = w / total;
+            out.duration += sample.duration;
+            out.shear_rate += w * sample.shear_rate;
+            out.number_density += w * sample.number_density;
+            for i in 0..s {
+                out.mole_fractions[i] += w * sample.mole_fractions[i];
+                out.partial_temperatures[i] += w * sample.partial_temperatures[i];
+            }
+            for (acc, m) in out.speed_moments.iter_mut().zip(&sample.speed_moments) {
+                acc[0] += w * m[0];
+                acc[1] += w * m[1];
+            }
+            out.pressure.kinetic += sample.pressure.kinetic.scaled(w);
+            out.pressure.collisional += sample.pressure.collisional.scaled(w);
+            out.cooling_power += w * sample.cooling_power;
+            out.collision_frequency += w * sample.collision_frequency;
+        }
+        out
+    }
+}
+
+/// The paper's rheology of one state, every field an [`Estimate`].
+///
+/// Fields that need a shear rate are `None` in the homogeneous cooling state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rheology {
+    /// Mean shear rate a.
+    pub shear_rate: f64,
+    /// μ = |P_xy|/(ϱ_1σ_1²a²), Eq. (13).
+    pub reduced_viscosity: Option<Estimate>,
+    /// θ = T/(m_1σ_1²a²), Eq. (14).
+    pub reduced_temperature: Option<Estimate>,
+    /// Π = p/(ϱ_1σ_1²a²), Eq. (15).
+    pub reduced_pressure: Option<Estimate>,
+    /// a* = a/(n σ_1^(d−1) √(T/m_1)): the shear rate in units of a collision frequency.
+    pub reduced_shear_rate: Estimate,
+    /// T_1/T_2 (1 for one species).
+    pub temperature_ratio: Estimate,
+    /// T_i/T per species.
+    pub temperature_fractions: Vec<Estimate>,
+    /// p/(nT).
+    pub compressibility: Estimate,
+    /// ζ/(n σ_1^(d−1) √(T/m_1)).
+    pub reduced_cooling_rate: Estimate,
+    /// (P_xx − P_yy)/p.
+    pub first_normal_stress_difference: Estimate,
+    /// (P_yy − P_zz)/p, spheres only.
+    pub second_normal_stress_difference: Option<Estimate>,
+    /// Velocity cumulant a_2 = d⟨V⁴⟩/((d+2)⟨V²⟩²) − 1 per species (`None` if not sampled).
+    pub kurtosis: Vec<Option<Estimate>>,
+    /// Steady-state energy balance −a P_xy / ((d/2) n T ζ), 1 in steady USF (Eq. (2)).
+    pub energy_balance: Option<Estimate>,
+}
+
+impl Rheology {
+    /// Estimates from independent window samples (replicas, or blocks longer than the
+    /// correlation time), each ratio a ratio of duration-weighted averages with a jackknife
+    /// error.
+    pub fn from_samples<const D: usize>(
+        units: &ReducedUnits,
+        samples: &[WindowSample<D>],
+    ) -> Result<Self>
+    where
+        Dim<D>: Dimension,
+    {
+        if samples.is_empty() {
+            return Err(Error::TooFewSamples {
+                what: "rheology",
+                needed: 1,
+                found: 0,
+            });
+        }
+        let weighted: Vec<(f64, WindowSample<D>)> =
+            samples.iter().map(|s| (s.duration, s.clone())).collect();
+        let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
+            jackknife(&weighted, WindowSample::weighted_average, f)
+        };
+        let d = D as f64;
+        let m1 = units.mass;
+        let s1 = units.diameter;
+        let rho1 = units.material_density;
+        let frequency_unit = move |w: &WindowSample<D>| {
+            w.number_density * s1.powi(D as i32 - 1) * (w.temperature() / m1).sqrt()
+        };
+        let mean_rate = WindowSample::weighted_average(
+            &weighted.iter().map(|(w, s)| (*w, s)).collect::<Vec<_>>(),
+        )
+        .shear_rate;
+        let sheared = mean_rate != 0.0;
+        let s = samples[0].partial_temperatures.len();
+        let pressure = |w: &WindowSample<D>| w.pressure.pressure();
+        let reduced = |f: &dyn Fn(&WindowSample<D>) -> f64| -> Option<Estimate> {
+            sheared.then(|| est(f))
+        };
+        let has_moments = samples
+            .iter()
+            .all(|w| w.speed_moments.len() == s && w.speed_moments.iter().all(|m| m[0] > 0.0));
+        Ok(Self {
+            shear_rate: mean_rate,
+            reduced_viscosity: reduced(&|w| {
+                w.pressure.shear_stress().abs() / (rho1 * s1 * s1 * w.shear_rate.powi(2))
+            }),
+            reduced_temperature: reduced(&|w| {
+                w.temperature() / (m1 * s1 * s1 * w.shear_rate.powi(2))
+            }),
+            reduced_pressure: reduced(&|w| pressure(w) / (rho1 * s1 * s1 * w.shear_rate.powi(2))),
+            reduced_shear_rate: est(&|w| w.shear_rate / frequency_unit(w)),
+            temperature_ratio: if s >= 2 {
+                est(&|w| w.partial_temperatures[0] / w.partial_temperatures[1])
+            } else {
+                Estimate::exact(1.0)
+            },
+            temperature_fractions: (0..s)
+                .map(|i| est(&|w| w.partial_temperatures[i] / w.temperature()))
+                .collect(),
+            compressibility: est(&|w| pressure(w) / (w.number_density * w.temperature())),
+            reduced_cooling_rate: est(&|w| w.cooling_rate() / frequency_unit(w)),
+            first_normal_stress_difference: est(&|w| {
+                let p = w.pressure.total();
+                (p.get(0, 0) - p.get(1, 1)) / pressure(w)
+            }),
+            second_normal_stress_difference: (D == 3).then(|| {
+                est(&|w| {
+                    let p = w.pressure.total();
+                    (p.get(1, 1) - p.get(2, 2)) / pressure(w)
+                })
+            }),
+            kurtosis: (0..s)
+                .map(|i| {
+                    has_moments.then(|| {
+                        est(&|w| {
+                            let [v2, v4] = w.speed_moments[i];
+                            d * v4 / ((d + 2.0) * v2 * v2) - 1.0
+                        })
+                    })
+                })
+                .collect(),
+            energy_balance: reduced(&|w| {
+                -w.shear_rate * w.pressure.shear_stress()
+                    / (0.5 * d * w.number_density * w.temperature() * w.cooling_rate())
+            }),
+        })
+    }
+}
+
+/// One accepted collision, as observers see it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionRecord<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Time of the collision.
+    pub time: f64,
+    /// First particle and its species.
+    pub k: usize,
+    /// Second particle.
+    pub l: usize,
+    /// Species of k.
+    pub species_k: usize,
+    /// Species of l.
+    pub species_l: usize,
+    /// Unit vector from k to l at contact.
+    pub normal: VecD<D>,
+    /// Normal approach speed at contact.
+    pub normal_speed: f64,
+    /// Impulse magnitude along the normal.
+    pub impulse: f64,
+    /// Energy dissipated.
+    pub energy_loss: f64,
+}
+
+/// A view of a solver's particles, without copying.
+#[derive(Debug, Clone, Copy)]
+pub struct Snapshot<'a, const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Simulation time.
+    pub time: f64,
+    /// Current shear rate.
+    pub shear_rate: f64,
+    /// Peculiar velocities, grouped by species.
+    pub velocities: &'a [VecD<D>],
+    /// Particles of species i are `species_offsets[i]..species_offsets[i + 1]`.
+    pub species_offsets: &'a [usize],
+    /// Positions, for solvers that have them (event-driven MD).
+    pub positions: Option<&'a [VecD<D>]>,
+}
+
+impl<const D: usize> Snapshot<'_, D>
+where
+    Dim<D>: Dimension,
+{
+    /// Number of species.
+    pub fn species(&self) -> usize {
+        self.species_offsets.len() - 1
+    }
+    /// Velocities of species i.
+    pub fn species_velocities(&self, i: usize) -> &[VecD<D>] {
+        &self.velocities[self.species_offsets[i]..self.species_offsets[i + 1]]
+    }
+}
+
+/// Hooks a driver can attach to a run. All have no-op defaults, so an observer implements
+/// only what it needs and `()` observes nothing at no cost.
+pub trait Observer<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Called for every accepted collision during measurement.
+    fn collision(&mut self, _record: &CollisionRecord<D>) {}
+    /// Called at every sampling point during measurement.
+    fn sample(&mut self, _snapshot: &Snapshot<'_, D>) {}
+    /// True when the observer uses [`Observer::collision`]; solvers skip building records
+    /// otherwise.
+    fn wants_collisions(&self) -> bool {
+        false
+    }
+}
+
+impl<const D: usize> Observer<D> for ()
+where
+    Dim<D>: Dimension,
+{
+}
+
+impl<const D: usize, O: Observer<D> + ?Sized> Observer<D> for &mut O
+where
+    Dim<D>: Dimension,
+{
+    fn collision(&mut self, record: &CollisionRecord<D>) {
+        (**self).collision(record)
+    }
+    fn sample(&mut self, snapshot: &Snapshot<'_, D>) {
+        (**self).sample(snapshot)
+    }
+    fn wants_collisions(&self) -> bool {
+        (**self).wants_collisions()
+    }
+}
+
+impl<const D: usize, A: Observer<D>, B: Observer<D>> Observer<D> for (A, B)
+where
+    Dim<D>: Dimension,
+{
+    fn collision(&mut self, record: &CollisionRecord<D>) {
+        self.0.collision(record);
+        self.1.collision(record);
+    }
+    fn sample(&mut self, snapshot: &Snapshot<'_, D>) {
+        self.0.sample(snapshot);
+        self.1.sample(snapshot);
+    }
+    fn wants_collisions(&self) -> bool {
+        self.0.wants_collisions() || self.1.wants_collisions()
+    }
+}
