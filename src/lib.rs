@@ -41,7 +41,7 @@
 //! ```
 //!
 //! ## Features
-//! - `proptest`: the [`testing`] module, property checks for user collision rules.
+//! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
 

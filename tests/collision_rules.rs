@@ -1,0 +1,121 @@
+//! Property tests of the smooth inelastic collision rule, written once and run for disks and
+//! spheres: momentum conservation, normal restitution, unchanged tangential velocity, the
+//! energy loss (1 − α²) m_ij (n·g)²/2, exchange symmetry, over mass ratios 1e-6 to 1e6 and an
+//! infinite mass.
+
+use granular_rheology::prelude::*;
+use granular_rheology::testing::{
+    arbitrary_pair, arbitrary_unit, arbitrary_vector, check_rule, collision_invariants,
+};
+use granular_rheology::{PairParams, Vector};
+use proptest::prelude::*;
+
+fn invariants_hold<const D: usize>()
+where
+    Dim<D>: Dimension,
+{
+    check_rule::<_, D>(&SmoothInelastic, 4096).unwrap();
+}
+
+#[test]
+fn smooth_inelastic_rule_satisfies_invariants_in_2d() {
+    invariants_hold::<2>();
+}
+
+#[test]
+fn smooth_inelastic_rule_satisfies_invariants_in_3d() {
+    invariants_hold::<3>();
+}
+
+fn elastic_rule_conserves_energy<const D: usize>(
+    v1: VecD<D>,
+    v2: VecD<D>,
+    n: VecD<D>,
+    m1: f64,
+    m2: f64,
+) where
+    Dim<D>: Dimension,
+{
+    let gn = n.dot(v1 - v2);
+    if gn <= 0.0 {
+        return;
+    }
+    let pair = PairParams::new(m1, m2, 1.0, 1.0, 1.0).unwrap();
+    let out = SmoothInelastic.collide::<D>(&pair, v1, v2, n, gn);
+    let e = |a: VecD<D>, b: VecD<D>| m1 * a.length_squared() + m2 * b.length_squared();
+    let before = e(v1, v2);
+    assert!((e(out.v1, out.v2) - before).abs() <= 1e-12 * before.max(1e-300));
+    assert_eq!(out.energy_loss, 0.0);
+}
+
+proptest! {
+    #[test]
+    fn elastic_collisions_conserve_energy_2d(
+        v1 in arbitrary_vector::<2>(), v2 in arbitrary_vector::<2>(), n in arbitrary_unit::<2>(),
+        m1 in 0.01f64..100.0, m2 in 0.01f64..100.0,
+    ) {
+        elastic_rule_conserves_energy::<2>(v1, v2, n, m1, m2);
+    }
+
+    #[test]
+    fn elastic_collisions_conserve_energy_3d(
+        v1 in arbitrary_vector::<3>(), v2 in arbitrary_vector::<3>(), n in arbitrary_unit::<3>(),
+        m1 in 0.01f64..100.0, m2 in 0.01f64..100.0,
+    ) {
+        elastic_rule_conserves_energy::<3>(v1, v2, n, m1, m2);
+    }
+}
+
+/// The checks must be able to fail: a rule that forgets the restitution factor is caught.
+#[derive(Debug)]
+struct AlwaysElastic;
+
+impl EnskogCollision for AlwaysElastic {
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> granular_rheology::CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        let elastic = PairParams {
+            alpha: 1.0,
+            ..*pair
+        };
+        SmoothInelastic.collide::<D>(&elastic, v1, v2, n, gn)
+    }
+}
+
+#[test]
+fn a_wrong_rule_is_rejected() {
+    let err = check_rule::<_, 3>(&AlwaysElastic, 256).unwrap_err();
+    assert!(err.contains("alpha") || err.contains("energy"), "{err}");
+    let pair = PairParams::new(1.0, 2.0, 1.0, 0.5, 1.0).unwrap();
+    let v1 = VecD::<2>::new(1.0, 0.0);
+    let v2 = VecD::<2>::new(-1.0, 0.3);
+    assert!(collision_invariants::<_, 2>(&AlwaysElastic, &pair, v1, v2, VecD::<2>::X).is_err());
+    assert!(collision_invariants::<_, 2>(&SmoothInelastic, &pair, v1, v2, VecD::<2>::X).is_ok());
+}
+
+#[test]
+fn strategies_cover_extreme_mass_ratios() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let (mut lo, mut hi, mut walls) = (f64::INFINITY, 0.0f64, 0);
+    for _ in 0..2000 {
+        let p = arbitrary_pair().new_tree(&mut runner).unwrap().current();
+        if p.mass_j.is_infinite() {
+            walls += 1;
+            continue;
+        }
+        let r = p.mass_i / p.mass_j;
+        lo = lo.min(r);
+        hi = hi.max(r);
+    }
+    assert!(lo < 1e-5 && hi > 1e5 && walls > 0, "{lo} {hi} {walls}");
+}

@@ -1,0 +1,124 @@
+//! Error bars: blocking of correlated AR(1) series, whose variance of the mean is known in
+//! closed form, replica averaging, and the jackknife for ratios.
+
+use granular_rheology::observe::{BlockAverager, Estimate, jackknife};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_pcg::Pcg64;
+
+/// x_t = φ x_{t−1} + e_t with unit-variance e_t, started in the stationary distribution.
+fn ar1(phi: f64, len: usize, seed: u64) -> Vec<f64> {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let mut x: f64 = StandardNormal.sample(&mut rng);
+    x /= (1.0 - phi * phi).sqrt();
+    (0..len)
+        .map(|_| {
+            let e: f64 = StandardNormal.sample(&mut rng);
+            x = phi * x + e;
+            x
+        })
+        .collect()
+}
+
+/// Exact variance of the mean of N stationary AR(1) values.
+fn ar1_variance_of_mean(phi: f64, n: usize) -> f64 {
+    let n = n as f64;
+    let var_x = 1.0 / (1.0 - phi * phi);
+    var_x / n
+        * ((1.0 + phi) / (1.0 - phi) - 2.0 * phi * (1.0 - phi.powf(n)) / (n * (1.0 - phi).powi(2)))
+}
+
+#[test]
+fn blocking_recovers_the_ar1_variance_of_the_mean() {
+    let phi = 0.9;
+    let len = 1 << 17;
+    let runs = 48;
+    let exact = ar1_variance_of_mean(phi, len);
+    let mut mean_sq_error = 0.0;
+    let mut naive = 0.0;
+    for seed in 0..runs {
+        let mut b = BlockAverager::new();
+        for x in ar1(phi, len, seed) {
+            b.push(x);
+        }
+        let e = b.estimate();
+        mean_sq_error += e.std_error.powi(2) / runs as f64;
+        naive += b.levels()[0].std_error.powi(2) / runs as f64;
+    }
+    // Each blocking estimate of the variance has a relative error of about √(2/B) with
+    // B ≥ 64 blocks, so the average of 48 has ≈ 2.5 %; allow 4 standard errors plus the
+    // O(τ/B) bias of finite blocks (≈ 2 %).
+    let ratio = mean_sq_error / exact;
+    assert!(
+        (ratio - 1.0).abs() < 0.12,
+        "blocking/exact variance = {ratio}"
+    );
+    // Ignoring the correlation underestimates the variance by (1 − φ)/(1 + φ) ≈ 1/19.
+    assert!(naive / exact < 0.1, "naive/exact = {}", naive / exact);
+}
+
+#[test]
+fn blocking_error_bars_cover_the_truth() {
+    // Coverage: the true mean 0 lies within 2 standard errors in about 95 % of runs.
+    let phi = 0.8;
+    let runs = 200;
+    let mut covered = 0;
+    for seed in 0..runs {
+        let mut b = BlockAverager::new();
+        for x in ar1(phi, 1 << 14, 1000 + seed) {
+            b.push(x);
+        }
+        let e = b.estimate();
+        if e.mean.abs() < 2.0 * e.std_error {
+            covered += 1;
+        }
+    }
+    // Binomial(200, 0.95): mean 190, sd 3.1; accept 176 and more (4.5 sd).
+    assert!(covered >= 176, "covered {covered} of {runs}");
+}
+
+#[test]
+fn replica_average_matches_known_scatter() {
+    // Means of independent unit normals: the standard error is 1/√R.
+    let mut rng = Pcg64::seed_from_u64(5);
+    let values: Vec<f64> = (0..10_000)
+        .map(|_| StandardNormal.sample(&mut rng))
+        .collect();
+    let e = Estimate::from_independent(&values);
+    assert!((e.std_error - 0.01).abs() < 0.0005, "{e:?}");
+    assert!(e.mean.abs() < 5.0 * 0.01);
+    let replicas: Vec<Estimate> = values.chunks(100).map(Estimate::from_independent).collect();
+    let combined = Estimate::from_replicas(&replicas);
+    assert_eq!(combined.samples, 100);
+    assert!((combined.std_error - 0.01).abs() < 0.0025, "{combined:?}");
+}
+
+#[test]
+fn jackknife_ratio_error_matches_the_delta_method() {
+    // Samples (x, y) with x ~ N(2, 1), y ~ N(4, 1) independent: the ratio of means x̄/ȳ has
+    // variance ≈ (1/M)(σx²/μy² + μx² σy²/μy⁴) = (1/M)(1/16 + 4/256).
+    let mut rng = Pcg64::seed_from_u64(9);
+    let m = 4000;
+    let samples: Vec<(f64, [f64; 2])> = (0..m)
+        .map(|_| {
+            let x: f64 = StandardNormal.sample(&mut rng);
+            let y: f64 = StandardNormal.sample(&mut rng);
+            (1.0, [2.0 + x, 4.0 + y])
+        })
+        .collect();
+    let combine = |s: &[(f64, &[f64; 2])]| {
+        let w: f64 = s.iter().map(|p| p.0).sum();
+        [
+            s.iter().map(|p| p.0 * p.1[0]).sum::<f64>() / w,
+            s.iter().map(|p| p.0 * p.1[1]).sum::<f64>() / w,
+        ]
+    };
+    let e = jackknife(&samples, combine, |a| a[0] / a[1]);
+    let expected = ((1.0 / 16.0 + 4.0 / 256.0) / m as f64).sqrt();
+    assert!(
+        (e.std_error / expected - 1.0).abs() < 0.1,
+        "{} vs {expected}",
+        e.std_error
+    );
+    assert!((e.mean - 0.5).abs() < 5.0 * expected);
+}
