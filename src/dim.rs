@@ -160,6 +160,11 @@ pub trait Dimension: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
     /// A unit vector uniformly distributed on the circle or sphere (exact, no bias).
     fn random_unit<R: Rng + ?Sized>(rng: &mut R) -> Self::Vector;
 
+    /// A unit vector σ̂ with density ∝ Θ(σ̂·axis)(σ̂·axis) on the sphere (cosine-weighted
+    /// about the unit vector `axis`): the direction law of hard-sphere collisions at fixed
+    /// relative velocity. Exact.
+    fn random_cosine_weighted<R: Rng + ?Sized>(axis: Self::Vector, rng: &mut R) -> Self::Vector;
+
     /// A vector of independent standard normal components.
     fn random_gaussian<R: Rng + ?Sized>(rng: &mut R) -> Self::Vector {
         Self::Vector::from_fn(|_| rng.sample(StandardNormal))
@@ -201,6 +206,15 @@ impl Dimension for Dim<2> {
         }
     }
 
+    /// On the circle the angle θ to the axis has density cos θ/2 on (−π/2, π/2), so
+    /// sin θ is uniform on (−1, 1).
+    #[inline]
+    fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec2, rng: &mut R) -> DVec2 {
+        let sin = symmetric_unit(rng);
+        let cos = (1.0 - sin * sin).sqrt();
+        axis * cos + axis.perp() * sin
+    }
+
     fn hemisphere_moment(k: u32) -> f64 {
         // I_k = ∫ cos^k over a half circle obeys I_k = (k − 1)/k · I_(k−2), I_0 = π, I_1 = 2.
         let mut moment = if k.is_multiple_of(2) {
@@ -239,6 +253,20 @@ impl Dimension for Dim<3> {
             if s < 1.0 {
                 let root = 2.0 * (1.0 - s).sqrt();
                 return DVec3::new(u * root, v * root, 1.0 - 2.0 * s);
+            }
+        }
+    }
+
+    /// The normalised sum of the axis and a uniform unit vector is cosine-distributed
+    /// about the axis (Lambert's law by Archimedes' theorem: the sum's polar cosine c has
+    /// density 2c on [0, 1]).
+    #[inline]
+    fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec3, rng: &mut R) -> DVec3 {
+        loop {
+            let v = axis + Self::random_unit(rng);
+            let len2 = v.length_squared();
+            if len2 > 1e-20 {
+                return v / len2.sqrt();
             }
         }
     }

@@ -41,6 +41,7 @@
 //! ```
 //!
 //! ## Features
+//! - `rayon` (default): ESMC replicas in parallel.
 //! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
@@ -48,6 +49,7 @@
 pub mod collision;
 pub mod dim;
 pub mod error;
+pub mod esmc;
 pub mod mixture;
 pub mod observe;
 pub mod run;
@@ -59,6 +61,7 @@ pub mod testing;
 pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
 pub use error::{Error, Result};
+pub use esmc::{Esmc, EsmcConfig, Scheme, TemperatureControl};
 pub use mixture::{
     BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,
     PairTable,
@@ -76,6 +79,7 @@ pub mod prelude {
     pub use crate::collision::{EnskogCollision, SmoothInelastic};
     pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
     pub use crate::error::{Error, Result};
+    pub use crate::esmc::{Esmc, EsmcConfig, Scheme, TemperatureControl};
     pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
     pub use crate::observe::{Estimate, Observer, PressureTensor, Rheology, WindowSample};
     pub use crate::run::{RunLength, RunPlan, RunReport, StopFlag};

@@ -46,6 +46,11 @@ where
     /// `length` along x, and wraps it into [0, length). Offsets are advanced
     /// incrementally and wrapped every time so they do not lose precision over long runs.
     fn advance_offset(&self, offset: f64, dt: f64, height: f64, length: f64) -> f64;
+
+    /// The same state with the shear rate multiplied by `factor`: the velocity rescaling
+    /// V → λV, a → λa that leaves the hard-sphere dynamics invariant up to a change of time
+    /// unit.
+    fn scaled(&self, factor: f64) -> Self;
 }
 
 /// Uniform shear flow at rate a, u = a y x̂ (Eq. (1)).
@@ -90,6 +95,12 @@ where
     fn advance_offset(&self, offset: f64, dt: f64, height: f64, length: f64) -> f64 {
         (offset + self.rate * height * dt).rem_euclid(length)
     }
+    #[inline]
+    fn scaled(&self, factor: f64) -> Self {
+        Self {
+            rate: self.rate * factor,
+        }
+    }
 }
 
 /// The homogeneous cooling state: no shear, and no cost for it.
@@ -125,6 +136,10 @@ where
     #[inline]
     fn advance_offset(&self, offset: f64, _dt: f64, _height: f64, _length: f64) -> f64 {
         offset
+    }
+    #[inline]
+    fn scaled(&self, _factor: f64) -> Self {
+        *self
     }
 }
 

@@ -1,0 +1,408 @@
+//! Command-line driver: the rheology of one state point by one method.
+//!
+//! ```text
+//! cargo run --release --example rheology -- --method esmc --dim 2 --phi 0.2 --alpha 0.9 \
+//!     --mass-ratio 4 --size-ratio 1 --x1 0.5
+//! ```
+//!
+//! Flags (defaults in brackets):
+//! `--method esmc` · `--dim 2|3` [2] · `--phi F` [0.2] · `--alpha F` [0.9] ·
+//! `--alpha11/--alpha22/--alpha12 F` · `--mass-ratio F` [4] · `--size-ratio F` [1] ·
+//! `--x1 F` [0.5] · `--shear-rate A` [1; 0 gives the homogeneous cooling state] ·
+//! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
+//! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
+//! `--scheme exact|stepped` [exact] · `--dt F` [0.05, mean free times, stepped scheme] ·
+//! `--seed S` [2006] · `--json` · `--quiet`.
+//!
+//! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
+//! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
+//! `{"mean": .., "stderr": ..}`; `pressure_tensor` `{"kinetic": [[..]], "collisional": [[..]]}`
+//! in units of nT; `collisions`, `wall_seconds`, `collisions_per_second`, `acceptance_ratio`.
+
+use std::process::ExitCode;
+
+use granular_rheology::prelude::*;
+use granular_rheology::{RunCounters, Tensor};
+
+#[derive(Debug, Clone)]
+struct Options {
+    method: String,
+    dim: usize,
+    phi: f64,
+    alpha: f64,
+    alpha11: Option<f64>,
+    alpha22: Option<f64>,
+    alpha12: Option<f64>,
+    mass_ratio: f64,
+    size_ratio: f64,
+    x1: f64,
+    shear_rate: f64,
+    boltzmann: bool,
+    particles: usize,
+    replicas: usize,
+    collisions: f64,
+    warmup: f64,
+    windows: usize,
+    scheme: String,
+    dt: f64,
+    seed: u64,
+    json: bool,
+    quiet: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            method: "esmc".into(),
+            dim: 2,
+            phi: 0.2,
+            alpha: 0.9,
+            alpha11: None,
+            alpha22: None,
+            alpha12: None,
+            mass_ratio: 4.0,
+            size_ratio: 1.0,
+            x1: 0.5,
+            shear_rate: 1.0,
+            boltzmann: false,
+            particles: 20_000,
+            replicas: 4,
+            collisions: 400.0,
+            warmup: 100.0,
+            windows: 40,
+            scheme: "exact".into(),
+            dt: 0.05,
+            seed: 2006,
+            json: false,
+            quiet: false,
+        }
+    }
+}
+
+const USAGE: &str = "usage: rheology --method esmc [--dim 2|3] [--phi F] [--alpha F] \
+[--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
+[--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
+[--warmup C] [--windows W] [--scheme exact|stepped] [--dt F] [--seed S] [--json] [--quiet]";
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options::default();
+    let mut it = args.iter();
+    fn value<'a>(
+        flag: &str,
+        it: &mut impl Iterator<Item = &'a String>,
+    ) -> Result<&'a String, String> {
+        it.next().ok_or_else(|| format!("{flag} needs a value"))
+    }
+    fn number<T: std::str::FromStr>(flag: &str, text: &str) -> Result<T, String> {
+        text.parse()
+            .map_err(|_| format!("{flag}: '{text}' is not a valid number"))
+    }
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--method" => o.method = value(flag, &mut it)?.clone(),
+            "--dim" => o.dim = number(flag, value(flag, &mut it)?)?,
+            "--phi" => o.phi = number(flag, value(flag, &mut it)?)?,
+            "--alpha" => o.alpha = number(flag, value(flag, &mut it)?)?,
+            "--alpha11" => o.alpha11 = Some(number(flag, value(flag, &mut it)?)?),
+            "--alpha22" => o.alpha22 = Some(number(flag, value(flag, &mut it)?)?),
+            "--alpha12" => o.alpha12 = Some(number(flag, value(flag, &mut it)?)?),
+            "--mass-ratio" => o.mass_ratio = number(flag, value(flag, &mut it)?)?,
+            "--size-ratio" => o.size_ratio = number(flag, value(flag, &mut it)?)?,
+            "--x1" => o.x1 = number(flag, value(flag, &mut it)?)?,
+            "--shear-rate" => o.shear_rate = number(flag, value(flag, &mut it)?)?,
+            "--boltzmann" => o.boltzmann = true,
+            "--particles" => o.particles = number(flag, value(flag, &mut it)?)?,
+            "--replicas" => o.replicas = number(flag, value(flag, &mut it)?)?,
+            "--collisions-per-particle" => o.collisions = number(flag, value(flag, &mut it)?)?,
+            "--warmup" => o.warmup = number(flag, value(flag, &mut it)?)?,
+            "--windows" => o.windows = number(flag, value(flag, &mut it)?)?,
+            "--scheme" => o.scheme = value(flag, &mut it)?.clone(),
+            "--dt" => o.dt = number(flag, value(flag, &mut it)?)?,
+            "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
+            "--json" => o.json = true,
+            "--quiet" => o.quiet = true,
+            "--help" | "-h" => return Err(USAGE.to_string()),
+            other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
+        }
+    }
+    if !matches!(o.method.as_str(), "esmc") {
+        return Err(format!(
+            "--method: '{}' is not a method; expected esmc",
+            o.method
+        ));
+    }
+    if !matches!(o.scheme.as_str(), "exact" | "stepped") {
+        return Err(format!(
+            "--scheme: '{}' is not a scheme; expected exact or stepped",
+            o.scheme
+        ));
+    }
+    if o.dim != 2 && o.dim != 3 {
+        return Err(format!(
+            "--dim: {} is not supported; expected 2 or 3",
+            o.dim
+        ));
+    }
+    Ok(o)
+}
+
+/// What every method reports.
+struct Outcome<const D: usize> {
+    rheology: Rheology,
+    pressure: PressureTensor<D>,
+    counters: Option<RunCounters>,
+    stopped: bool,
+}
+
+fn mixture<const D: usize>(o: &Options) -> Result<DiscreteMixture<D>>
+where
+    Dim<D>: Dimension,
+{
+    let mut b = DiscreteMixture::<D>::binary()
+        .mass_ratio(o.mass_ratio)
+        .size_ratio(o.size_ratio)
+        .mole_fraction(o.x1)
+        .restitution(o.alpha)
+        .packing_fraction(o.phi);
+    if let Some(a) = o.alpha11 {
+        b = b.restitution_11(a);
+    }
+    if let Some(a) = o.alpha22 {
+        b = b.restitution_22(a);
+    }
+    if let Some(a) = o.alpha12 {
+        b = b.restitution_12(a);
+    }
+    if o.boltzmann {
+        b = b.boltzmann();
+    }
+    b.build()
+}
+
+fn run_esmc<const D: usize, S: ShearState<D> + Send + Sync>(
+    o: &Options,
+    mix: &DiscreteMixture<D>,
+    shear: S,
+) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
+    let config = EsmcConfig {
+        particles: o.particles,
+        replicas: o.replicas,
+        scheme: if o.scheme == "stepped" {
+            Scheme::Stepped { dt: o.dt }
+        } else {
+            Scheme::Exact
+        },
+        seed: o.seed,
+        ..EsmcConfig::default()
+    };
+    let quiet = o.quiet || o.json;
+    let mut plan = RunPlan::steady_state()
+        .warm_up(o.warmup)
+        .measure(o.collisions)
+        .windows(o.windows);
+    if !quiet {
+        plan = plan.progress(|p| eprint!("\r{p}   "));
+    }
+    let report =
+        Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?;
+    if !quiet {
+        eprintln!();
+    }
+    Ok(Outcome {
+        rheology: report.rheology,
+        pressure: report.reduced_pressure_tensor,
+        counters: Some(report.counters),
+        stopped: report.stopped,
+    })
+}
+
+fn solve<const D: usize>(o: &Options) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
+    let mix = mixture::<D>(o)?;
+    if o.shear_rate == 0.0 {
+        run_esmc(o, &mix, HomogeneousCooling)
+    } else {
+        run_esmc(o, &mix, UniformShear::new(o.shear_rate)?)
+    }
+}
+
+fn json_estimate(e: &Estimate) -> String {
+    let num = |x: f64| {
+        if x.is_finite() {
+            format!("{x:e}")
+        } else {
+            "null".to_string()
+        }
+    };
+    format!(
+        "{{\"mean\": {}, \"stderr\": {}}}",
+        num(e.mean),
+        num(e.std_error)
+    )
+}
+
+fn json_tensor<const D: usize>(t: &Tensor<D>) -> String {
+    let rows: Vec<String> = t
+        .to_rows()
+        .iter()
+        .map(|r| {
+            let cells: Vec<String> = r.iter().map(|c| format!("{c:e}")).collect();
+            format!("[{}]", cells.join(", "))
+        })
+        .collect();
+    format!("[{}]", rows.join(", "))
+}
+
+fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) {
+    let r = &out.rheology;
+    let mut fields = vec![
+        format!("\"method\": \"{}\"", o.method),
+        format!("\"dim\": {D}"),
+    ];
+    for (name, value) in [
+        ("mu", &r.reduced_viscosity),
+        ("theta", &r.reduced_temperature),
+        ("pi", &r.reduced_pressure),
+    ] {
+        if let Some(e) = value {
+            fields.push(format!("\"{name}\": {}", json_estimate(e)));
+        }
+    }
+    fields.push(format!(
+        "\"t1_t2\": {}",
+        json_estimate(&r.temperature_ratio)
+    ));
+    fields.push(format!(
+        "\"p_over_nt\": {}",
+        json_estimate(&r.compressibility)
+    ));
+    fields.push(format!(
+        "\"zeta_reduced\": {}",
+        json_estimate(&r.reduced_cooling_rate)
+    ));
+    fields.push(format!(
+        "\"reduced_shear_rate\": {}",
+        json_estimate(&r.reduced_shear_rate)
+    ));
+    let a2: Vec<String> = r
+        .kurtosis
+        .iter()
+        .map(|k| k.as_ref().map_or("null".to_string(), json_estimate))
+        .collect();
+    fields.push(format!("\"a2\": [{}]", a2.join(", ")));
+    if let Some(e) = &r.energy_balance {
+        fields.push(format!("\"energy_balance\": {}", json_estimate(e)));
+    }
+    fields.push(format!(
+        "\"pressure_tensor\": {{\"kinetic\": {}, \"collisional\": {}}}",
+        json_tensor(&out.pressure.kinetic),
+        json_tensor(&out.pressure.collisional)
+    ));
+    if let Some(c) = &out.counters {
+        fields.push(format!("\"collisions\": {}", c.collisions));
+        fields.push(format!(
+            "\"wall_seconds\": {:e}",
+            c.warm_up_seconds + c.measure_seconds
+        ));
+        fields.push(format!(
+            "\"collisions_per_second\": {:e}",
+            c.collisions_per_second()
+        ));
+        fields.push(format!("\"acceptance_ratio\": {:e}", c.acceptance_ratio()));
+        fields.push(format!("\"majorant_raises\": {}", c.majorant_raises));
+    }
+    fields.push(format!("\"stopped\": {}", out.stopped));
+    println!("{{{}}}", fields.join(", "));
+}
+
+fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) {
+    let r = &out.rheology;
+    println!(
+        "{} d = {D}, phi = {}, alpha = {}, m1/m2 = {}, sigma1/sigma2 = {}, x1 = {}, a = {}",
+        o.method, o.phi, o.alpha, o.mass_ratio, o.size_ratio, o.x1, o.shear_rate
+    );
+    let line = |name: &str, e: &Estimate| println!("  {name:<28} {e}");
+    if let Some(e) = &r.reduced_viscosity {
+        line("mu (reduced viscosity)", e);
+    }
+    if let Some(e) = &r.reduced_temperature {
+        line("theta (reduced temperature)", e);
+    }
+    if let Some(e) = &r.reduced_pressure {
+        line("Pi (reduced pressure)", e);
+    }
+    line("p/(nT)", &r.compressibility);
+    line("T1/T2", &r.temperature_ratio);
+    line("zeta/(n s1^(d-1) sqrt(T/m1))", &r.reduced_cooling_rate);
+    line("a/(n s1^(d-1) sqrt(T/m1))", &r.reduced_shear_rate);
+    for (i, k) in r.kurtosis.iter().enumerate() {
+        if let Some(k) = k {
+            line(&format!("a2 species {}", i + 1), k);
+        }
+    }
+    if let Some(e) = &r.energy_balance {
+        line("-a Pxy / ((d/2) n T zeta)", e);
+    }
+    println!(
+        "  pressure tensor / (nT): kinetic {:?}",
+        out.pressure.kinetic.0
+    );
+    println!(
+        "                          collisional {:?}",
+        out.pressure.collisional.0
+    );
+    if let Some(c) = &out.counters {
+        let wall = c.warm_up_seconds + c.measure_seconds;
+        println!(
+            "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, acceptance {:.3}, majorant raises {}",
+            wall,
+            c.collisions,
+            c.collisions_per_second(),
+            c.acceptance_ratio(),
+            c.majorant_raises
+        );
+    }
+    if out.stopped {
+        println!("  (stopped early: partial measurement)");
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match parse(&args) {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("{message}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = if options.dim == 2 {
+        solve::<2>(&options).map(|out| {
+            if options.json {
+                print_json(&options, &out)
+            } else {
+                print_table(&options, &out)
+            }
+        })
+    } else {
+        solve::<3>(&options).map(|out| {
+            if options.json {
+                print_json(&options, &out)
+            } else {
+                print_table(&options, &out)
+            }
+        })
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

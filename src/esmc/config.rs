@@ -1,0 +1,130 @@
+//! Configuration of the ESMC solver: every speed-against-accuracy knob in one place.
+
+use crate::error::{Error, Result, check};
+
+/// Time integration of the Enskog Monte Carlo process.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scheme {
+    /// Time-continuous jump process with a majorant (thinning): no time-step error, lazy
+    /// exact streaming of each particle, exact time integrals of the kinetic tensor.
+    Exact,
+    /// The classic operator-split scheme of the paper: half a streaming step, the collisions
+    /// of one step, half a streaming step (Strang splitting, splitting error O(Δt²)).
+    Stepped {
+        /// Time step in mean free times (the inverse Maxwellian collision frequency per
+        /// particle at the current temperature).
+        dt: f64,
+    },
+}
+
+/// How the temperature is treated during a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TemperatureControl {
+    /// Rescale under shear never, in the cooling state always (the default).
+    Auto,
+    /// Fixed shear rate; the temperature evolves freely (the paper's set-up).
+    Free,
+    /// Constant temperature: at every epoch or step boundary the velocities are rescaled
+    /// to the reference temperature and the shear rate by the same factor, which leaves the
+    /// reduced dynamics invariant. In the cooling state this measures the scaled
+    /// (self-similar) state.
+    Rescale,
+}
+
+/// Parameters of an [`super::Esmc`] run. Costs and errors of each choice are tabulated in
+/// `docs/performance.md` and `docs/validation.md`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EsmcConfig {
+    /// Simulated particles N per replica (all species). The finite-N bias is O(1/N).
+    pub particles: usize,
+    /// Independent replicas run by [`super::Esmc::run_replicas`]; their scatter gives the error
+    /// bars.
+    pub replicas: usize,
+    /// Time scheme.
+    pub scheme: Scheme,
+    /// Exact scheme: length of a majorant epoch, in mean free times. Longer epochs sync the
+    /// population less often but loosen the majorant under shear by the factor (1 + |a| h).
+    pub epoch: f64,
+    /// Temperature treatment.
+    pub temperature_control: TemperatureControl,
+    /// Initial (and, when rescaling, reference) temperature; `None` picks, under shear, the
+    /// temperature at which a rough Navier–Stokes estimate is steady at the given shear
+    /// rate, and 1 otherwise.
+    pub initial_temperature: Option<f64>,
+    /// Largest tolerated drift of ln(a/√T) per mean free time at the end of the warm-up
+    /// before the run reports [`Error::NotSteady`].
+    pub steady_tolerance: f64,
+    /// Seed of the random streams; replica r uses stream r.
+    pub seed: u64,
+}
+
+impl Default for EsmcConfig {
+    fn default() -> Self {
+        Self {
+            particles: 20_000,
+            replicas: 4,
+            scheme: Scheme::Exact,
+            epoch: 1.0,
+            temperature_control: TemperatureControl::Auto,
+            initial_temperature: None,
+            steady_tolerance: 2e-3,
+            seed: 2006,
+        }
+    }
+}
+
+impl EsmcConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        if self.particles < 2 {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: self.particles as f64,
+                expected: "at least 2 particles",
+            });
+        }
+        if self.particles > u32::MAX as usize {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: self.particles as f64,
+                expected: "at most 2^32 - 1 particles per replica",
+            });
+        }
+        if self.replicas == 0 {
+            return Err(Error::OutOfRange {
+                name: "replicas",
+                value: 0.0,
+                expected: "at least 1 replica",
+            });
+        }
+        if let Scheme::Stepped { dt } = self.scheme {
+            check(
+                "dt",
+                dt,
+                dt > 0.0 && dt <= 1.0,
+                "0 < dt <= 1 mean free time",
+            )?;
+        }
+        check(
+            "epoch",
+            self.epoch,
+            self.epoch > 0.0,
+            "an epoch > 0 mean free times",
+        )?;
+        if let Some(t) = self.initial_temperature {
+            check(
+                "initial_temperature",
+                t,
+                t > 0.0,
+                "a finite temperature > 0",
+            )?;
+        }
+        check(
+            "steady_tolerance",
+            self.steady_tolerance,
+            self.steady_tolerance > 0.0,
+            "a tolerance > 0",
+        )?;
+        Ok(())
+    }
+}

@@ -1,0 +1,1156 @@
+//! Enskog Simulation Monte Carlo (ESMC) for sheared and cooling mixtures.
+//!
+//! Solves the Enskog equation (3) with the collision operator (4) in the homogeneous
+//! Lagrangian frame of uniform shear flow: a population of N peculiar velocities, no
+//! positions. Between collisions velocities stream exactly, V_x → V_x − a V_y t. Each
+//! unordered pair (k, ℓ) of species (i, j) collides at rate (n/N) χ_ij σ_ij^(d−1)
+//! ∫dσ̂ Θ(s) s with s = σ̂·(V_k − V_ℓ) − a σ_ij σ̂_x σ̂_y, the normal approach speed with the
+//! contact shift of Eq. (4) (σ̂ points from k to ℓ; the partner at contact sits at
+//! +σ_ij σ̂ and so flows faster by a σ_ij σ̂_y). Collisions follow the inverse of Eq. (5). The
+//! Boltzmann limit drops χ and the shift.
+//!
+//! Candidates are thinned from a majorant in two stages: a pair is proposed at a rate bounded
+//! by the species' largest speeds, accepted with the ratio of its own relative speed to that
+//! bound, and given a σ̂ drawn from the cosine law of hard-sphere collisions about g (plus, under
+//! Enskog shear, a uniform part that bounds the shift); the shift is then accepted exactly.
+//! Both schemes share that proposal. The *exact* scheme runs the candidates as a Poisson
+//! process in continuous time, streaming each particle lazily when it is touched; the *stepped*
+//! scheme is the paper's operator splitting with Strang half-steps.
+//!
+//! Estimators: the kinetic tensor (7) from exact flight integrals (Eq. (11) integrated in
+//! time), the collisional tensor (8) from σ_ij σ̂ ⊗ J σ̂ of accepted collisions (Eq. (12); the
+//! pair scheme counts each collision once, so there is no factor 1/2), partial temperatures (9),
+//! and the cooling rate (10) from the energy dissipated in collisions.
+
+mod config;
+
+pub use config::{EsmcConfig, Scheme, TemperatureControl};
+
+use std::time::Instant;
+
+use rand::RngExt;
+use rand_distr::{Distribution, Exp1};
+use rand_pcg::Pcg64;
+
+use crate::collision::{EnskogCollision, SmoothInelastic};
+use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
+use crate::error::{Error, Result};
+use crate::mixture::{Mixture, PairTable};
+use crate::observe::{
+    BlockAverager, CollisionRecord, Observer, ReducedUnits, Rheology, Snapshot, WindowSample,
+};
+use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage};
+use crate::shear::{ShearState, UniformShear};
+use crate::solver::{EsmcSolver, StepStats};
+
+/// One unordered species pair (i ≤ j) of the candidate process.
+#[derive(Debug, Clone, Copy)]
+struct PairType {
+    i: usize,
+    j: usize,
+    /// Distinct particle pairs M_ij: N_i N_j, or N_i(N_i − 1)/2 for i = j.
+    pairs: f64,
+    /// (n/N) χ_ij σ_ij^(d−1).
+    kernel: f64,
+    /// Bound of |g| over the epoch, (B_i + B_j)(1 + |a| h).
+    speed_bound: f64,
+    /// Angular bound of the shift term, S_d |a| σ_ij/2 (zero without shift).
+    shift_bound: f64,
+    /// |a| σ_ij/2, the bound of |a σ_ij σ̂_x σ̂_y|.
+    shift_max: f64,
+    /// Candidate rate Λ_ij = M_ij kernel (B_1 speed_bound + shift_bound).
+    rate: f64,
+}
+
+/// Measurement sums of the current window.
+#[derive(Debug, Clone)]
+struct Accumulators<const D: usize> {
+    start: f64,
+    kinetic: Vec<Tensor<D>>,
+    collisional: Tensor<D>,
+    energy_loss: f64,
+    collisions: u64,
+    shear_integral: f64,
+    moments: Vec<[f64; 2]>,
+    moment_samples: u64,
+}
+
+impl<const D: usize> Accumulators<D> {
+    fn new(species: usize, start: f64) -> Self {
+        Self {
+            start,
+            kinetic: vec![Tensor::ZERO; species],
+            collisional: Tensor::ZERO,
+            energy_loss: 0.0,
+            collisions: 0,
+            shear_integral: 0.0,
+            moments: vec![[0.0; 2]; species],
+            moment_samples: 0,
+        }
+    }
+}
+
+/// Exact time integral of m V⊗V over a free flight of length τ from V under shear rate a:
+/// m[VV τ − (a V_y τ²/2)(x̂⊗V + V⊗x̂) + (a V_y)² τ³/3 x̂⊗x̂].
+#[inline]
+fn add_flight<const D: usize, const SHEARED: bool>(
+    acc: &mut Tensor<D>,
+    mass: f64,
+    v: VecD<D>,
+    tau: f64,
+    rate: f64,
+) where
+    Dim<D>: Dimension,
+{
+    acc.add_outer(mass * tau, v, v);
+    if SHEARED {
+        let e = rate * v[1];
+        let half = 0.5 * mass * e * tau * tau;
+        for l in 0..D {
+            acc.0[0][l] -= half * v[l];
+            acc.0[l][0] -= half * v[l];
+        }
+        acc.0[0][0] += mass * e * e * tau * tau * tau / 3.0;
+    }
+}
+
+/// Enskog Simulation Monte Carlo solver for one replica.
+///
+/// ```
+/// use granular_rheology::prelude::*;
+/// use granular_rheology::esmc::{Esmc, EsmcConfig};
+/// let mix = DiscreteMixture::<3>::binary()
+///     .mass_ratio(4.0).restitution(0.9).packing_fraction(0.1).build()?;
+/// let config = EsmcConfig { particles: 2000, ..EsmcConfig::default() };
+/// let mut esmc = Esmc::<3>::new(&mix, UniformShear::new(1.0)?, config)?;
+/// let plan = RunPlan::steady_state().warm_up(30.0).measure(30.0).windows(6);
+/// let report = esmc.run(&plan, &mut ())?;
+/// let energy_balance = report.rheology.energy_balance.unwrap();
+/// assert!((energy_balance.mean - 1.0).abs() < 0.05);
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Esmc<const D: usize, K = SmoothInelastic, S = UniformShear>
+where
+    Dim<D>: Dimension,
+{
+    table: PairTable,
+    rule: K,
+    shear: S,
+    config: EsmcConfig,
+    units: ReducedUnits,
+    dilute: bool,
+    velocities: Vec<VecD<D>>,
+    stamps: Vec<f64>,
+    offsets: Vec<usize>,
+    species_of_type: Vec<PairType>,
+    speed_bounds: Vec<f64>,
+    total_rate: f64,
+    remainders: Vec<f64>,
+    rng: Pcg64,
+    time: f64,
+    reference_temperature: f64,
+    rescale: bool,
+    accumulators: Accumulators<D>,
+    measuring: bool,
+    candidates: u64,
+    collisions: u64,
+    majorant_raises: u64,
+}
+
+impl<const D: usize, S: ShearState<D>> Esmc<D, SmoothInelastic, S>
+where
+    Dim<D>: Dimension,
+{
+    /// A solver for `mixture` in the state `shear` with the smooth inelastic rule, one replica
+    /// (stream 0 of `config.seed`).
+    pub fn new<M: Mixture<D> + ?Sized>(mixture: &M, shear: S, config: EsmcConfig) -> Result<Self> {
+        Self::with_rule(mixture, shear, SmoothInelastic, config, 0)
+    }
+}
+
+impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> Esmc<D, K, S>
+where
+    Dim<D>: Dimension,
+{
+    /// A solver with a user collision rule, on random stream `replica` of `config.seed`.
+    pub fn with_rule<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EsmcConfig,
+        replica: u64,
+    ) -> Result<Self> {
+        config.validate()?;
+        let table = mixture.pair_table()?;
+        let s = table.species();
+        let n = config.particles;
+        // Largest-remainder apportionment of N among the species.
+        let mut counts: Vec<usize> = table
+            .mole_fractions()
+            .iter()
+            .map(|x| (x * n as f64).floor() as usize)
+            .collect();
+        let mut missing = n - counts.iter().sum::<usize>();
+        let mut order: Vec<usize> = (0..s).collect();
+        order.sort_by(|&a, &b| {
+            let ra = table.mole_fractions()[a] * n as f64 - counts[a] as f64;
+            let rb = table.mole_fractions()[b] * n as f64 - counts[b] as f64;
+            rb.total_cmp(&ra)
+        });
+        for &i in order.iter().cycle() {
+            if missing == 0 {
+                break;
+            }
+            counts[i] += 1;
+            missing -= 1;
+        }
+        if counts.iter().any(|&c| c < 2) {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: n as f64,
+                expected: "enough particles that every species has at least 2 (N >= 2/x_min)",
+            });
+        }
+        let mut offsets = vec![0];
+        for c in &counts {
+            offsets.push(offsets.last().unwrap() + c);
+        }
+        let rescale = match config.temperature_control {
+            crate::esmc::TemperatureControl::Auto => !S::SHEARED || shear.shear_rate() == 0.0,
+            crate::esmc::TemperatureControl::Free => false,
+            crate::esmc::TemperatureControl::Rescale => true,
+        };
+        let temperature = match config.initial_temperature {
+            Some(t) => t,
+            None if S::SHEARED && shear.shear_rate() != 0.0 => {
+                let a1 = rough_steady_shear_rate::<D>(&table, 1.0);
+                if a1 > 0.0 {
+                    (shear.shear_rate() / a1).powi(2)
+                } else {
+                    1.0
+                }
+            }
+            None => 1.0,
+        };
+        let mut rng = Pcg64::new(
+            0xcafe_f00d_d15e_a5e5_u128 ^ (u128::from(config.seed) << 64),
+            u128::from(replica),
+        );
+        let mut velocities = Vec::with_capacity(n);
+        for (&m, &count) in table.masses().iter().zip(&counts) {
+            let width = (temperature / m).sqrt();
+            for _ in 0..count {
+                velocities.push(Dim::<D>::random_gaussian(&mut rng) * width);
+            }
+        }
+        // Remove the total momentum, then restore the temperature exactly.
+        let mut momentum = VecD::<D>::ZERO;
+        let mut mass = 0.0;
+        for i in 0..s {
+            let m = table.masses()[i];
+            for v in &velocities[offsets[i]..offsets[i + 1]] {
+                momentum += *v * m;
+                mass += m;
+            }
+        }
+        let drift = momentum / mass;
+        velocities.iter_mut().for_each(|v| *v -= drift);
+        let mut solver = Self {
+            units: ReducedUnits::of(mixture),
+            dilute: table.is_dilute(),
+            rule,
+            shear,
+            config,
+            velocities,
+            stamps: vec![0.0; n],
+            offsets,
+            species_of_type: Vec::new(),
+            speed_bounds: vec![0.0; s],
+            total_rate: 0.0,
+            remainders: Vec::new(),
+            rng,
+            time: 0.0,
+            reference_temperature: temperature,
+            rescale,
+            accumulators: Accumulators::new(s, 0.0),
+            measuring: false,
+            candidates: 0,
+            collisions: 0,
+            majorant_raises: 0,
+            table,
+        };
+        let t_now = solver.temperature();
+        let factor = (temperature / t_now).sqrt();
+        solver.velocities.iter_mut().for_each(|v| *v *= factor);
+        for i in 0..s {
+            for j in i..s {
+                let pair = solver.table.pair(i, j);
+                let (ni, nj) = (counts[i] as f64, counts[j] as f64);
+                let pairs = if i == j {
+                    ni * (ni - 1.0) / 2.0
+                } else {
+                    ni * nj
+                };
+                let chi = if solver.dilute { 1.0 } else { pair.chi };
+                let kernel =
+                    solver.table.number_density() / n as f64 * chi * pair.sigma.powi(D as i32 - 1);
+                solver.species_of_type.push(PairType {
+                    i,
+                    j,
+                    pairs,
+                    kernel,
+                    speed_bound: 0.0,
+                    shift_bound: 0.0,
+                    shift_max: 0.0,
+                    rate: 0.0,
+                });
+            }
+        }
+        solver.remainders = vec![0.0; solver.species_of_type.len()];
+        Ok(solver)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EsmcConfig {
+        &self.config
+    }
+
+    /// The current shear state (its rate floats under [`TemperatureControl::Rescale`]).
+    pub fn shear(&self) -> &S {
+        &self.shear
+    }
+
+    /// Particles per species.
+    pub fn species_counts(&self) -> Vec<usize> {
+        self.offsets.windows(2).map(|w| w[1] - w[0]).collect()
+    }
+
+    /// Work counters since construction: candidates, collisions, majorant raises.
+    pub fn counters(&self) -> RunCounters {
+        RunCounters {
+            candidates: self.candidates,
+            collisions: self.collisions,
+            majorant_raises: self.majorant_raises,
+            ..RunCounters::default()
+        }
+    }
+
+    /// The Maxwellian collision frequency per particle at temperature `t`:
+    /// ν = (2/N) Σ_pairs M_ij (n/N) χ_ij σ_ij^(d−1) B_1 ⟨|g|⟩_ij, with
+    /// ⟨|g|⟩ = √(2T/m_ij) Γ((d+1)/2)/Γ(d/2). Its inverse is the mean free time.
+    pub fn collision_frequency(&self, t: f64) -> f64 {
+        let b0 = Dim::<D>::hemisphere_moment(0);
+        let mut total = 0.0;
+        for ty in &self.species_of_type {
+            let m = self.table.pair(ty.i, ty.j).reduced_mass;
+            total += ty.pairs * ty.kernel * b0 * (2.0 * t / (core::f64::consts::PI * m)).sqrt();
+        }
+        2.0 * total / self.velocities.len() as f64
+    }
+
+    fn species_count(&self, i: usize) -> usize {
+        self.offsets[i + 1] - self.offsets[i]
+    }
+
+    fn mean_free_time(&self) -> f64 {
+        1.0 / self.collision_frequency(self.temperature())
+    }
+
+    /// Recomputes speed bounds B_i from the (synchronised) population and the candidate
+    /// rates for an epoch or step with speed growth factor `growth`.
+    fn refresh_majorant(&mut self, growth: f64) {
+        for i in 0..self.table.species() {
+            let range = self.offsets[i]..self.offsets[i + 1];
+            let max2 = self.velocities[range]
+                .iter()
+                .map(|v| v.length_squared())
+                .fold(0.0f64, f64::max);
+            self.speed_bounds[i] = max2.sqrt();
+        }
+        self.refresh_rates(growth);
+    }
+
+    fn refresh_rates(&mut self, growth: f64) {
+        let b1 = Dim::<D>::hemisphere_moment(1);
+        let shifted = S::SHEARED && !self.dilute;
+        let a = self.shear.shear_rate().abs();
+        let mut total = 0.0;
+        for ty in &mut self.species_of_type {
+            let sigma = self.table.pair(ty.i, ty.j).sigma;
+            ty.speed_bound = (self.speed_bounds[ty.i] + self.speed_bounds[ty.j]) * growth;
+            if shifted {
+                ty.shift_max = 0.5 * a * sigma;
+                ty.shift_bound = Dim::<D>::SOLID_ANGLE * ty.shift_max;
+            }
+            ty.rate = ty.pairs * ty.kernel * (b1 * ty.speed_bound + ty.shift_bound);
+            total += ty.rate;
+        }
+        self.total_rate = total;
+    }
+
+    /// Brings particle k's velocity to time `t`, integrating its kinetic tensor.
+    #[inline]
+    fn advance_particle<const SHEARED: bool>(&mut self, k: usize, species: usize, t: f64) {
+        let tau = t - self.stamps[k];
+        if tau > 0.0 {
+            let v = self.velocities[k];
+            let a = self.shear.shear_rate();
+            if self.measuring {
+                let m = self.table.masses()[species];
+                add_flight::<D, SHEARED>(&mut self.accumulators.kinetic[species], m, v, tau, a);
+            }
+            if SHEARED {
+                self.velocities[k] = self.shear.stream(v, tau);
+            }
+            self.stamps[k] = t;
+        }
+    }
+
+    /// Streams every particle to time `t` (exact scheme: from its own stamp).
+    fn synchronise(&mut self, t: f64) {
+        for i in 0..self.table.species() {
+            for k in self.offsets[i]..self.offsets[i + 1] {
+                if S::SHEARED {
+                    self.advance_particle::<true>(k, i, t);
+                } else {
+                    self.advance_particle::<false>(k, i, t);
+                }
+            }
+        }
+    }
+
+    /// Rescales to the reference temperature (constant-T formulation), at a sync point.
+    fn rescale_temperature(&mut self) {
+        let t = self.temperature();
+        if !(t > 0.0 && t.is_finite()) {
+            return;
+        }
+        let factor = (self.reference_temperature / t).sqrt();
+        self.velocities.iter_mut().for_each(|v| *v *= factor);
+        self.shear = self.shear.scaled(factor);
+    }
+
+    fn record_moments(&mut self) {
+        if !self.measuring {
+            return;
+        }
+        for i in 0..self.table.species() {
+            let range = self.offsets[i]..self.offsets[i + 1];
+            let count = range.len() as f64;
+            let (mut v2, mut v4) = (0.0, 0.0);
+            for v in &self.velocities[range] {
+                let s = v.length_squared();
+                v2 += s;
+                v4 += s * s;
+            }
+            self.accumulators.moments[i][0] += v2 / count;
+            self.accumulators.moments[i][1] += v4 / count;
+        }
+        self.accumulators.moment_samples += 1;
+    }
+
+    /// One candidate of type `ty` between particles k and ℓ whose velocities are at the
+    /// current time; returns true if it collided. `SHIFT` is whether the kernel carries the
+    /// Enskog contact shift.
+    #[inline]
+    fn try_candidate<const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        ty: usize,
+        k: usize,
+        l: usize,
+        observer: &mut O,
+    ) -> bool {
+        let pt = self.species_of_type[ty];
+        let b1 = Dim::<D>::hemisphere_moment(1);
+        let vk = self.velocities[k];
+        let vl = self.velocities[l];
+        let g = vk - vl;
+        let g2 = g.length_squared();
+        let gabs = g2.sqrt();
+        debug_assert!(
+            gabs <= pt.speed_bound * (1.0 + 1e-9) + 1e-300,
+            "majorant violated: |g| = {gabs} > {}",
+            pt.speed_bound
+        );
+        let proposal = b1 * gabs + pt.shift_bound;
+        let bound = b1 * pt.speed_bound + pt.shift_bound;
+        if self.rng.random::<f64>() * bound >= proposal {
+            return false;
+        }
+        let (n, s) = if SHIFT {
+            let n = if self.rng.random::<f64>() * proposal < b1 * gabs {
+                Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng)
+            } else {
+                Dim::<D>::random_unit(&mut self.rng)
+            };
+            let ng = n.dot(g);
+            let a = self.shear.shear_rate();
+            let sigma = self.table.pair(pt.i, pt.j).sigma;
+            let s = ng - a * sigma * n[0] * n[1];
+            if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + pt.shift_max) >= s {
+                return false;
+            }
+            (n, s)
+        } else {
+            let n = Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng);
+            let s = n.dot(g);
+            if s <= 0.0 {
+                return false;
+            }
+            (n, s)
+        };
+        let pair = *self.table.pair(pt.i, pt.j);
+        let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
+        self.velocities[k] = out.v1;
+        self.velocities[l] = out.v2;
+        self.collisions += 1;
+        if self.measuring {
+            let acc = &mut self.accumulators;
+            acc.collisions += 1;
+            acc.energy_loss += out.energy_loss;
+            if SHIFT || !self.dilute {
+                acc.collisional
+                    .add_outer(pair.sigma * out.normal_impulse, n, n);
+            }
+            if observer.wants_collisions() {
+                observer.collision(&CollisionRecord {
+                    time: self.time,
+                    k,
+                    l,
+                    species_k: pt.i,
+                    species_l: pt.j,
+                    normal: n,
+                    normal_speed: s,
+                    impulse: out.normal_impulse,
+                    energy_loss: out.energy_loss,
+                });
+            }
+        }
+        // A collision can raise an individual peculiar speed above the species bound; the
+        // bound is then raised (and counted) so the majorant stays valid.
+        let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
+        let (sk, sl) = (out.v1.length_squared(), out.v2.length_squared());
+        if sk > bi * bi || sl > bj * bj {
+            self.speed_bounds[pt.i] = bi.max(sk.sqrt());
+            self.speed_bounds[pt.j] = self.speed_bounds[pt.j].max(sl.sqrt());
+            self.majorant_raises += 1;
+        }
+        true
+    }
+
+    /// Picks a pair type by rate and two distinct particles of it.
+    #[inline]
+    fn pick_pair(&mut self) -> (usize, usize, usize) {
+        let ty = if self.species_of_type.len() == 1 {
+            0
+        } else {
+            let mut target = self.rng.random::<f64>() * self.total_rate;
+            let last = self.species_of_type.len() - 1;
+            let mut chosen = last;
+            for (q, t) in self.species_of_type.iter().enumerate() {
+                if target < t.rate {
+                    chosen = q;
+                    break;
+                }
+                target -= t.rate;
+            }
+            chosen
+        };
+        let (k, l) = self.pick_partners(ty);
+        (ty, k, l)
+    }
+
+    /// Two distinct particles, uniformly, of the species of pair type `ty`.
+    #[inline]
+    fn pick_partners(&mut self, ty: usize) -> (usize, usize) {
+        let pt = self.species_of_type[ty];
+        let ni = self.species_count(pt.i);
+        let k = self.offsets[pt.i] + self.rng.random_range(0..ni);
+        let l = if pt.i == pt.j {
+            let mut l = self.offsets[pt.i] + self.rng.random_range(0..ni - 1);
+            if l >= k {
+                l += 1;
+            }
+            l
+        } else {
+            self.offsets[pt.j] + self.rng.random_range(0..self.species_count(pt.j))
+        };
+        (k, l)
+    }
+
+    /// The exact scheme up to `end`: candidates as a Poisson process of rate Λ, lazy
+    /// streaming of the two particles each candidate touches.
+    fn exact_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        end: f64,
+        growth: f64,
+        observer: &mut O,
+    ) -> StepStats {
+        let start_candidates = self.candidates;
+        let start_collisions = self.collisions;
+        let start_raises = self.majorant_raises;
+        loop {
+            let tau: f64 = Exp1.sample(&mut self.rng);
+            let next = self.time + tau / self.total_rate;
+            if next >= end {
+                break;
+            }
+            self.time = next;
+            self.candidates += 1;
+            let (ty, k, l) = self.pick_pair();
+            let pt = self.species_of_type[ty];
+            self.advance_particle::<SHEARED>(k, pt.i, next);
+            self.advance_particle::<SHEARED>(l, pt.j, next);
+            let raises = self.majorant_raises;
+            self.try_candidate::<SHIFT, O>(ty, k, l, observer);
+            if self.majorant_raises != raises {
+                self.refresh_rates(growth);
+            }
+        }
+        let t_end = end;
+        self.synchronise(t_end);
+        self.time = t_end;
+        StepStats {
+            time: self.time,
+            candidates: self.candidates - start_candidates,
+            collisions: self.collisions - start_collisions,
+            majorant_raises: self.majorant_raises - start_raises,
+        }
+    }
+
+    /// Streams every particle over `tau` (stepped scheme), integrating the kinetic tensor.
+    fn stream_all(&mut self, tau: f64) {
+        for i in 0..self.table.species() {
+            let m = self.table.masses()[i];
+            let a = self.shear.shear_rate();
+            for k in self.offsets[i]..self.offsets[i + 1] {
+                let v = self.velocities[k];
+                if self.measuring {
+                    if S::SHEARED {
+                        add_flight::<D, true>(&mut self.accumulators.kinetic[i], m, v, tau, a);
+                    } else {
+                        add_flight::<D, false>(&mut self.accumulators.kinetic[i], m, v, tau, a);
+                    }
+                }
+                if S::SHEARED {
+                    self.velocities[k] = self.shear.stream(v, tau);
+                }
+            }
+        }
+        if self.measuring {
+            self.accumulators.shear_integral += self.shear.shear_rate() * tau;
+        }
+    }
+
+    /// One Strang step of length `dt`: half stream, collisions (NTC candidate counts with
+    /// carried remainders), half stream.
+    fn stepped<const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        dt: f64,
+        observer: &mut O,
+    ) -> StepStats {
+        let start_candidates = self.candidates;
+        let start_collisions = self.collisions;
+        let start_raises = self.majorant_raises;
+        self.stream_all(0.5 * dt);
+        self.time += 0.5 * dt;
+        self.refresh_majorant(1.0);
+        for ty in 0..self.species_of_type.len() {
+            let expected = self.species_of_type[ty].rate * dt + self.remainders[ty];
+            let count = expected.floor();
+            self.remainders[ty] = expected - count;
+            for _ in 0..count as u64 {
+                self.candidates += 1;
+                let (k, l) = self.pick_partners(ty);
+                let raises = self.majorant_raises;
+                self.try_candidate::<SHIFT, O>(ty, k, l, observer);
+                if self.majorant_raises != raises {
+                    // The bound must hold for the rest of this step's candidates.
+                    self.refresh_rates(1.0);
+                }
+            }
+        }
+        self.stream_all(0.5 * dt);
+        self.time += 0.5 * dt;
+        StepStats {
+            time: self.time,
+            candidates: self.candidates - start_candidates,
+            collisions: self.collisions - start_collisions,
+            majorant_raises: self.majorant_raises - start_raises,
+        }
+    }
+
+    /// Advances by one epoch (exact) or one step (stepped), but not beyond `limit`.
+    fn advance_bounded<O: Observer<D>>(
+        &mut self,
+        limit: f64,
+        observer: &mut O,
+    ) -> Result<StepStats> {
+        if self.rescale {
+            self.rescale_temperature();
+        }
+        self.record_moments();
+        let tau_mf = self.mean_free_time();
+        if !(tau_mf.is_finite() && tau_mf > 0.0) {
+            return Err(Error::NonFinite {
+                quantity: "mean free time",
+                time: self.time,
+            });
+        }
+        let shift = S::SHEARED && !self.dilute;
+        let stats = match self.config.scheme {
+            Scheme::Exact => {
+                let h = (self.config.epoch * tau_mf).min(limit - self.time);
+                let end = self.time + h;
+                let growth = if S::SHEARED {
+                    1.0 + self.shear.shear_rate().abs() * h
+                } else {
+                    1.0
+                };
+                let start = self.time;
+                self.refresh_majorant(growth);
+                let stats = if S::SHEARED {
+                    if shift {
+                        self.exact_until::<true, true, O>(end, growth, observer)
+                    } else {
+                        self.exact_until::<true, false, O>(end, growth, observer)
+                    }
+                } else if self.dilute {
+                    self.exact_until::<false, false, O>(end, growth, observer)
+                } else {
+                    self.exact_until::<false, true, O>(end, growth, observer)
+                };
+                if self.measuring {
+                    self.accumulators.shear_integral += self.shear.shear_rate() * (end - start);
+                }
+                stats
+            }
+            Scheme::Stepped { dt } => {
+                let step = (dt * tau_mf).min(limit - self.time);
+                if shift || !self.dilute {
+                    self.stepped::<true, O>(step, observer)
+                } else {
+                    self.stepped::<false, O>(step, observer)
+                }
+            }
+        };
+        if !self.velocities.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite {
+                quantity: "velocity",
+                time: self.time,
+            });
+        }
+        Ok(stats)
+    }
+
+    fn begin_window(&mut self) {
+        self.accumulators = Accumulators::new(self.table.species(), self.time);
+        self.measuring = true;
+    }
+
+    fn close_window(&mut self) -> WindowSample<D> {
+        let acc = &self.accumulators;
+        let duration = self.time - acc.start;
+        let n = self.velocities.len() as f64;
+        let volume = n / self.table.number_density();
+        let norm = 1.0 / (volume * duration);
+        let mut kinetic = Tensor::ZERO;
+        for t in &acc.kinetic {
+            kinetic += *t;
+        }
+        let species = self.table.species();
+        let samples = acc.moment_samples.max(1) as f64;
+        WindowSample {
+            duration,
+            shear_rate: acc.shear_integral / duration,
+            number_density: self.table.number_density(),
+            mole_fractions: (0..species)
+                .map(|i| self.species_count(i) as f64 / n)
+                .collect(),
+            pressure: crate::observe::PressureTensor {
+                kinetic: kinetic.scaled(norm),
+                collisional: acc.collisional.scaled(norm),
+            },
+            partial_temperatures: (0..species)
+                .map(|i| {
+                    acc.kinetic[i].trace() / (D as f64 * self.species_count(i) as f64 * duration)
+                })
+                .collect(),
+            cooling_power: acc.energy_loss * norm,
+            speed_moments: if acc.moment_samples > 0 {
+                acc.moments
+                    .iter()
+                    .map(|m| [m[0] / samples, m[1] / samples])
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            collision_frequency: 2.0 * acc.collisions as f64 / (n * duration),
+        }
+    }
+
+    fn collisions_per_particle(&self) -> f64 {
+        2.0 * self.collisions as f64 / self.velocities.len() as f64
+    }
+
+    /// Runs one stage up to `length` from now, in `chunks` pieces; calls `each` after each
+    /// piece. Returns false if the stop flag ended it.
+    fn run_stage<O: Observer<D>>(
+        &mut self,
+        length: RunLength,
+        chunks: usize,
+        plan: &RunPlan,
+        stage: Stage,
+        observer: &mut O,
+        mut each: impl FnMut(&mut Self, &mut O) -> Result<()>,
+    ) -> Result<bool> {
+        let start_time = self.time;
+        let start_c = self.collisions_per_particle();
+        for chunk in 1..=chunks {
+            let fraction = chunk as f64 / chunks as f64;
+            match length {
+                RunLength::Time(total) => {
+                    let target = start_time + total * fraction;
+                    while self.time < target * (1.0 - 1e-14) - 1e-300 {
+                        self.advance_bounded(target, observer)?;
+                    }
+                }
+                RunLength::CollisionsPerParticle(total) => {
+                    let target = start_c + total * fraction;
+                    while self.collisions_per_particle() < target {
+                        self.advance_bounded(f64::INFINITY, observer)?;
+                    }
+                }
+            }
+            each(self, observer)?;
+            plan.report(&Progress {
+                stage,
+                fraction,
+                time: self.time,
+                collisions: self.collisions,
+                temperature: self.temperature(),
+            });
+            if plan.stop.is_stopped() {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// ln(a/√T), whose drift signals a missing steady state under shear; ln T in the
+    /// cooling state when the temperature is free.
+    fn steadiness_coordinate(&self) -> f64 {
+        let t = self.temperature();
+        if S::SHEARED && self.shear.shear_rate() != 0.0 {
+            (self.shear.shear_rate().abs() / t.sqrt()).ln()
+        } else {
+            0.0
+        }
+    }
+
+    /// Fails with [`Error::NotSteady`] when ln(a/√T) still drifts over `half`, significantly
+    /// (four standard errors of the fitted slope) and by more than the tolerance.
+    fn check_steady(&self, half: &[(f64, f64)]) -> Result<()> {
+        if half.len() < 3 {
+            return Ok(());
+        }
+        let m = half.len() as f64;
+        let mx = half.iter().map(|p| p.0).sum::<f64>() / m;
+        let my = half.iter().map(|p| p.1).sum::<f64>() / m;
+        let sxx: f64 = half.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        let sxy: f64 = half.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        if sxx <= 0.0 {
+            return Ok(());
+        }
+        let slope = sxy / sxx;
+        let residual: f64 = half
+            .iter()
+            .map(|p| (p.1 - my - slope * (p.0 - mx)).powi(2))
+            .sum::<f64>()
+            / (m - 2.0);
+        let slope_error = (residual / sxx).sqrt();
+        // Collisions per particle are twice the mean free times elapsed.
+        let per_mean_free_time = 2.0 * slope;
+        if per_mean_free_time.abs() > self.config.steady_tolerance
+            && slope.abs() > 4.0 * slope_error
+        {
+            return Err(Error::NotSteady {
+                time: self.time,
+                rate: per_mean_free_time * self.collision_frequency(self.temperature()),
+            });
+        }
+        Ok(())
+    }
+
+    fn blocked_windows(windows: &[WindowSample<D>]) -> Vec<WindowSample<D>> {
+        let mut block = 1;
+        for key in [
+            |w: &WindowSample<D>| w.temperature(),
+            |w: &WindowSample<D>| w.pressure.shear_stress(),
+        ] {
+            let mut b = BlockAverager::new();
+            windows.iter().for_each(|w| b.push(key(w)));
+            if let Some(level) = b.optimal_level() {
+                block = block.max(level.block_size);
+            }
+        }
+        windows
+            .chunks(block)
+            .map(|c| {
+                let weighted: Vec<(f64, &WindowSample<D>)> =
+                    c.iter().map(|w| (w.duration, w)).collect();
+                WindowSample::weighted_average(&weighted)
+            })
+            .collect()
+    }
+
+    /// Runs `config.replicas` independent replicas of this solver's set-up (streams
+    /// 0..replicas of the seed), in parallel when the `rayon` feature is on, and combines
+    /// them: the error bars come from the scatter of the replica averages. The same seed and
+    /// replica count give the same numbers bit for bit, whatever the thread count.
+    pub fn run_replicas<M: Mixture<D> + Sync + ?Sized>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EsmcConfig,
+        plan: &RunPlan,
+    ) -> Result<RunReport<D>>
+    where
+        K: Send + Sync,
+        S: Send + Sync,
+    {
+        let replicas = config.replicas;
+        let run_one = |r: usize| -> Result<RunReport<D>> {
+            let mut solver = Self::with_rule(mixture, shear, rule.clone(), config, r as u64)?;
+            solver.run(plan, &mut ())
+        };
+        #[cfg(feature = "rayon")]
+        let reports: Vec<Result<RunReport<D>>> = {
+            use rayon::prelude::*;
+            (0..replicas).into_par_iter().map(run_one).collect()
+        };
+        #[cfg(not(feature = "rayon"))]
+        let reports: Vec<Result<RunReport<D>>> = (0..replicas).map(run_one).collect();
+        let reports: Vec<RunReport<D>> = reports.into_iter().collect::<Result<_>>()?;
+        combine_replicas(&ReducedUnits::of(mixture), reports)
+    }
+}
+
+/// Combines independent replica reports: one duration-weighted sample per replica, errors
+/// from their scatter; counters add up (wall times are the slowest replica's).
+pub fn combine_replicas<const D: usize>(
+    units: &ReducedUnits,
+    mut reports: Vec<RunReport<D>>,
+) -> Result<RunReport<D>>
+where
+    Dim<D>: Dimension,
+{
+    if reports.len() == 1 {
+        return Ok(reports.pop().unwrap());
+    }
+    let per_replica: Vec<WindowSample<D>> = reports
+        .iter()
+        .map(|r| {
+            let w: Vec<(f64, &WindowSample<D>)> =
+                r.windows.iter().map(|w| (w.duration, w)).collect();
+            WindowSample::weighted_average(&w)
+        })
+        .collect();
+    let rheology = Rheology::from_samples(units, &per_replica)?;
+    let all: Vec<(f64, &WindowSample<D>)> = per_replica.iter().map(|w| (w.duration, w)).collect();
+    let mean = WindowSample::weighted_average(&all);
+    let mut counters = RunCounters::default();
+    for r in &reports {
+        counters.candidates += r.counters.candidates;
+        counters.collisions += r.counters.collisions;
+        counters.majorant_raises += r.counters.majorant_raises;
+        counters.warm_up_seconds = counters.warm_up_seconds.max(r.counters.warm_up_seconds);
+        counters.measure_seconds = counters.measure_seconds.max(r.counters.measure_seconds);
+    }
+    Ok(RunReport {
+        rheology,
+        reduced_pressure_tensor: mean
+            .pressure
+            .scaled(1.0 / (mean.number_density * mean.temperature())),
+        stopped: reports.iter().any(|r| r.stopped),
+        windows: reports.into_iter().flat_map(|r| r.windows).collect(),
+        counters,
+    })
+}
+
+/// Rough cooling rate and shear viscosity at temperature `t` of an equivalent one-component
+/// fluid (mole-fraction averages of m, σ, α and χ): the Maxwellian ζ and the dilute
+/// first-Sonine viscosity divided by χ. Only for initial guesses and error messages.
+fn rough_transport<const D: usize>(table: &PairTable, t: f64) -> (f64, f64)
+where
+    Dim<D>: Dimension,
+{
+    let s = table.species();
+    let x = table.mole_fractions();
+    let (mut m, mut sigma, mut alpha, mut chi) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..s {
+        m += x[i] * table.masses()[i];
+        sigma += x[i] * table.diameters()[i];
+        for j in 0..s {
+            let p = table.pair(i, j);
+            alpha += x[i] * x[j] * p.alpha;
+            chi += x[i] * x[j] * if table.is_dilute() { 1.0 } else { p.chi };
+        }
+    }
+    let d = D as f64;
+    let n = table.number_density();
+    // K_d = π^((d−1)/2)/Γ(d/2) = B_0/√π.
+    let k_d = Dim::<D>::hemisphere_moment(0) / core::f64::consts::PI.sqrt();
+    let area = sigma.powi(D as i32 - 1);
+    let zeta = 2.0 / d * k_d * chi * (1.0 - alpha * alpha) * n * area * (t / m).sqrt();
+    let eta = (d + 2.0) * (m * t).sqrt() / (8.0 * k_d * area) / chi;
+    (zeta, eta)
+}
+
+/// The shear rate at which [`rough_transport`] balances a² η = (d/2) n T ζ at temperature t.
+fn rough_steady_shear_rate<const D: usize>(table: &PairTable, t: f64) -> f64
+where
+    Dim<D>: Dimension,
+{
+    let (zeta, eta) = rough_transport::<D>(table, t);
+    (0.5 * D as f64 * table.number_density() * t * zeta / eta).sqrt()
+}
+
+impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> EsmcSolver<D> for Esmc<D, K, S>
+where
+    Dim<D>: Dimension,
+{
+    fn advance(&mut self) -> Result<StepStats> {
+        self.advance_bounded(f64::INFINITY, &mut ())
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn temperature(&self) -> f64 {
+        let n = self.velocities.len() as f64;
+        let mut sum = 0.0;
+        for i in 0..self.table.species() {
+            let m = self.table.masses()[i];
+            sum += m * self.velocities[self.offsets[i]..self.offsets[i + 1]]
+                .iter()
+                .map(|v| v.length_squared())
+                .sum::<f64>();
+        }
+        sum / (D as f64 * n)
+    }
+
+    fn snapshot(&self) -> Snapshot<'_, D> {
+        Snapshot {
+            time: self.time,
+            shear_rate: self.shear.shear_rate(),
+            velocities: &self.velocities,
+            species_offsets: &self.offsets,
+            positions: None,
+        }
+    }
+
+    fn run<O: Observer<D>>(&mut self, plan: &RunPlan, observer: &mut O) -> Result<RunReport<D>> {
+        plan.validate()?;
+        let s = self.table.species();
+        let elastic = (0..s).all(|i| (0..s).all(|j| self.table.pair(i, j).alpha == 1.0));
+        if plan.require_steady && S::SHEARED && self.shear.shear_rate() != 0.0 && elastic {
+            // Elastic particles under shear only heat, at the relative rate
+            // 2 a² η/(d n T) > 0: there is no steady state.
+            let t = self.temperature();
+            let (_, eta) = rough_transport::<D>(&self.table, t);
+            let a = self.shear.shear_rate();
+            let rate = 2.0 * a * a * eta / (D as f64 * self.table.number_density() * t);
+            return Err(Error::NotSteady {
+                time: self.time,
+                rate,
+            });
+        }
+        let started = Instant::now();
+        let mut history = Vec::new();
+        let warm_chunks = 20;
+        let accelerate = S::SHEARED && self.shear.shear_rate() != 0.0;
+        self.begin_window();
+        let finished = self.run_stage(
+            plan.warm_up,
+            warm_chunks,
+            plan,
+            Stage::WarmUp,
+            observer,
+            |me, _| {
+                let sample = me.close_window();
+                if accelerate && history.len() < warm_chunks / 2 && sample.cooling_power > 0.0 {
+                    // Newton-like jump towards the steady temperature: with the shear rate
+                    // fixed, heating −a P_xy ∝ a²√T and cooling ∝ T^(3/2), so the balance
+                    // sits near T · heating/cooling. Rescaling V by λ is the same jump.
+                    let heating = -sample.shear_rate * sample.pressure.shear_stress();
+                    let ratio = (heating / sample.cooling_power).clamp(0.25, 4.0);
+                    if ratio.is_finite() {
+                        let lambda = ratio.sqrt();
+                        me.velocities.iter_mut().for_each(|v| *v *= lambda);
+                        if me.rescale {
+                            me.reference_temperature *= ratio;
+                        }
+                    }
+                }
+                history.push((me.collisions_per_particle(), me.steadiness_coordinate()));
+                me.begin_window();
+                Ok(())
+            },
+        )?;
+        self.measuring = false;
+        let warm_up_seconds = started.elapsed().as_secs_f64();
+        if finished && plan.require_steady && S::SHEARED {
+            self.check_steady(&history[history.len().min(warm_chunks / 2)..])?;
+        }
+        let measure_started = Instant::now();
+        let mut windows = Vec::with_capacity(plan.windows);
+        let mut stopped = !finished;
+        if finished {
+            self.begin_window();
+            let completed = self.run_stage(
+                plan.measure,
+                plan.windows,
+                plan,
+                Stage::Measure,
+                observer,
+                |me, obs| {
+                    windows.push(me.close_window());
+                    obs.sample(&me.snapshot());
+                    me.begin_window();
+                    Ok(())
+                },
+            )?;
+            stopped = !completed;
+        }
+        self.measuring = false;
+        if windows.is_empty() {
+            return Err(Error::TooFewSamples {
+                what: "ESMC measurement windows",
+                needed: 1,
+                found: 0,
+            });
+        }
+        let blocks = Self::blocked_windows(&windows);
+        let rheology = Rheology::from_samples(&self.units, &blocks)?;
+        let all: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
+        let mean = WindowSample::weighted_average(&all);
+        Ok(RunReport {
+            rheology,
+            reduced_pressure_tensor: mean
+                .pressure
+                .scaled(1.0 / (mean.number_density * mean.temperature())),
+            windows,
+            counters: RunCounters {
+                candidates: self.candidates,
+                collisions: self.collisions,
+                majorant_raises: self.majorant_raises,
+                warm_up_seconds,
+                measure_seconds: measure_started.elapsed().as_secs_f64(),
+            },
+            stopped,
+        })
+    }
+}
