@@ -51,8 +51,10 @@ pub struct EsmcConfig {
     /// temperature at which a rough Navier–Stokes estimate is steady at the given shear
     /// rate, and 1 otherwise.
     pub initial_temperature: Option<f64>,
-    /// Largest tolerated drift of ln(a/√T) per mean free time at the end of the warm-up
-    /// before the run reports [`Error::NotSteady`].
+    /// Largest tolerated relative imbalance heating/cooling − 1 of the energy balance (2),
+    /// averaged over the last quarter of the warm-up (beyond three standard errors), before a
+    /// sheared run reports [`Error::NotSteady`]. The temperature then drifts at most at the
+    /// relative rate ζ · tolerance.
     pub steady_tolerance: f64,
     /// Seed of the random streams; replica r uses stream r.
     pub seed: u64,
@@ -67,7 +69,7 @@ impl Default for EsmcConfig {
             epoch: 1.0,
             temperature_control: TemperatureControl::Auto,
             initial_temperature: None,
-            steady_tolerance: 2e-3,
+            steady_tolerance: 0.05,
             seed: 2006,
         }
     }

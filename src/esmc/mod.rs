@@ -819,7 +819,12 @@ where
                 RunLength::CollisionsPerParticle(total) => {
                     let target = start_c + total * fraction;
                     while self.collisions_per_particle() < target {
-                        self.advance_bounded(f64::INFINITY, observer)?;
+                        // Clip the epoch at the expected time of the target, so a stage cut
+                        // into many pieces still ends each piece close to its share.
+                        let remaining = target - self.collisions_per_particle();
+                        let nu = self.collision_frequency(self.temperature());
+                        let limit = self.time + (remaining / nu).max(1e-3 / nu);
+                        self.advance_bounded(limit, observer)?;
                     }
                 }
             }
@@ -838,71 +843,29 @@ where
         Ok(true)
     }
 
-    /// ln(a/√T), whose drift signals a missing steady state under shear; ln T in the
-    /// cooling state when the temperature is free.
-    fn steadiness_coordinate(&self) -> f64 {
-        let t = self.temperature();
-        if S::SHEARED && self.shear.shear_rate() != 0.0 {
-            (self.shear.shear_rate().abs() / t.sqrt()).ln()
-        } else {
-            0.0
-        }
-    }
-
-    /// Fails with [`Error::NotSteady`] when ln(a/√T) still drifts over `half`, significantly
-    /// (four standard errors of the fitted slope) and by more than the tolerance.
-    fn check_steady(&self, half: &[(f64, f64)]) -> Result<()> {
-        if half.len() < 3 {
-            return Ok(());
-        }
-        let m = half.len() as f64;
-        let mx = half.iter().map(|p| p.0).sum::<f64>() / m;
-        let my = half.iter().map(|p| p.1).sum::<f64>() / m;
-        let sxx: f64 = half.iter().map(|p| (p.0 - mx).powi(2)).sum();
-        let sxy: f64 = half.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-        if sxx <= 0.0 {
-            return Ok(());
-        }
-        let slope = sxy / sxx;
-        let residual: f64 = half
-            .iter()
-            .map(|p| (p.1 - my - slope * (p.0 - mx)).powi(2))
-            .sum::<f64>()
-            / (m - 2.0);
-        let slope_error = (residual / sxx).sqrt();
-        // Collisions per particle are twice the mean free times elapsed.
-        let per_mean_free_time = 2.0 * slope;
-        if per_mean_free_time.abs() > self.config.steady_tolerance
-            && slope.abs() > 4.0 * slope_error
-        {
+    /// Fails with [`Error::NotSteady`] when the energy balance of Eq. (2) is still off at the
+    /// end of the warm-up: when the mean of heating/cooling − 1 over its last quarter exceeds
+    /// the tolerance plus three standard errors. The temperature then drifts at the relative
+    /// rate ζ · (heating/cooling − 1).
+    fn check_steady(&self, history: &[(f64, f64)]) -> Result<()> {
+        let quarter = (history.len() / 4).max(2).min(history.len());
+        let last = &history[history.len() - quarter..];
+        if last.iter().any(|p| !p.1.is_finite()) {
             return Err(Error::NotSteady {
                 time: self.time,
-                rate: per_mean_free_time * self.collision_frequency(self.temperature()),
+                rate: f64::MAX,
+            });
+        }
+        let m = last.len() as f64;
+        let mean = last.iter().map(|p| p.1).sum::<f64>() / m;
+        let var = last.iter().map(|p| (p.1 - mean).powi(2)).sum::<f64>() / (m - 1.0).max(1.0);
+        if mean.abs() > self.config.steady_tolerance + 3.0 * (var / m).sqrt() {
+            return Err(Error::NotSteady {
+                time: self.time,
+                rate: mean * last[last.len() - 1].0,
             });
         }
         Ok(())
-    }
-
-    fn blocked_windows(windows: &[WindowSample<D>]) -> Vec<WindowSample<D>> {
-        let mut block = 1;
-        for key in [
-            |w: &WindowSample<D>| w.temperature(),
-            |w: &WindowSample<D>| w.pressure.shear_stress(),
-        ] {
-            let mut b = BlockAverager::new();
-            windows.iter().for_each(|w| b.push(key(w)));
-            if let Some(level) = b.optimal_level() {
-                block = block.max(level.block_size);
-            }
-        }
-        windows
-            .chunks(block)
-            .map(|c| {
-                let weighted: Vec<(f64, &WindowSample<D>)> =
-                    c.iter().map(|w| (w.duration, w)).collect();
-                WindowSample::weighted_average(&weighted)
-            })
-            .collect()
     }
 
     /// Runs `config.replicas` independent replicas of this solver's set-up (streams
@@ -937,6 +900,34 @@ where
     }
 }
 
+/// Merges consecutive windows into blocks at the Flyvbjerg–Petersen level chosen for the
+/// temperature and the shear stress series (the larger of the two), so the blocks are close to
+/// independent.
+fn blocked_windows<const D: usize>(windows: &[WindowSample<D>]) -> Vec<WindowSample<D>>
+where
+    Dim<D>: Dimension,
+{
+    let mut block = 1;
+    for key in [
+        |w: &WindowSample<D>| w.temperature(),
+        |w: &WindowSample<D>| w.pressure.shear_stress(),
+    ] {
+        let mut b = BlockAverager::new();
+        windows.iter().for_each(|w| b.push(key(w)));
+        if let Some(level) = b.optimal_level() {
+            block = block.max(level.block_size);
+        }
+    }
+    windows
+        .chunks(block)
+        .map(|c| {
+            let weighted: Vec<(f64, &WindowSample<D>)> =
+                c.iter().map(|w| (w.duration, w)).collect();
+            WindowSample::weighted_average(&weighted)
+        })
+        .collect()
+}
+
 /// Combines independent replica reports: one duration-weighted sample per replica, errors
 /// from their scatter; counters add up (wall times are the slowest replica's).
 pub fn combine_replicas<const D: usize>(
@@ -957,7 +948,16 @@ where
             WindowSample::weighted_average(&w)
         })
         .collect();
-    let rheology = Rheology::from_samples(units, &per_replica)?;
+    // Error bars from the scatter of the replica means, and from the pooled blocks of all
+    // replicas; few replicas make the first unreliable and correlated blocks the second,
+    // so the larger of the two is reported.
+    let from_replicas = Rheology::from_samples(units, &per_replica)?;
+    let pooled: Vec<WindowSample<D>> = reports
+        .iter()
+        .flat_map(|r| blocked_windows(&r.windows))
+        .collect();
+    let from_blocks = Rheology::from_samples(units, &pooled)?;
+    let rheology = from_replicas.with_larger_errors(&from_blocks);
     let all: Vec<(f64, &WindowSample<D>)> = per_replica.iter().map(|w| (w.duration, w)).collect();
     let mean = WindowSample::weighted_average(&all);
     let mut counters = RunCounters::default();
@@ -1095,7 +1095,13 @@ where
                         }
                     }
                 }
-                history.push((me.collisions_per_particle(), me.steadiness_coordinate()));
+                let heating = -sample.shear_rate * sample.pressure.shear_stress();
+                let imbalance = if sample.cooling_power > 0.0 {
+                    heating / sample.cooling_power - 1.0
+                } else {
+                    f64::INFINITY
+                };
+                history.push((sample.cooling_rate(), imbalance));
                 me.begin_window();
                 Ok(())
             },
@@ -1103,7 +1109,7 @@ where
         self.measuring = false;
         let warm_up_seconds = started.elapsed().as_secs_f64();
         if finished && plan.require_steady && S::SHEARED {
-            self.check_steady(&history[history.len().min(warm_chunks / 2)..])?;
+            self.check_steady(&history)?;
         }
         let measure_started = Instant::now();
         let mut windows = Vec::with_capacity(plan.windows);
@@ -1133,7 +1139,7 @@ where
                 found: 0,
             });
         }
-        let blocks = Self::blocked_windows(&windows);
+        let blocks = blocked_windows(&windows);
         let rheology = Rheology::from_samples(&self.units, &blocks)?;
         let all: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
         let mean = WindowSample::weighted_average(&all);

@@ -279,6 +279,60 @@ impl Rheology {
     }
 }
 
+impl Rheology {
+    /// The same means with, field by field, the larger of the two standard errors.
+    pub fn with_larger_errors(&self, other: &Rheology) -> Rheology {
+        fn pick(a: Estimate, b: &Estimate) -> Estimate {
+            if b.std_error > a.std_error {
+                Estimate {
+                    std_error: b.std_error,
+                    samples: b.samples,
+                    ..a
+                }
+            } else {
+                a
+            }
+        }
+        fn pick_opt(a: Option<Estimate>, b: &Option<Estimate>) -> Option<Estimate> {
+            match (a, b) {
+                (Some(a), Some(b)) => Some(pick(a, b)),
+                (a, _) => a,
+            }
+        }
+        Rheology {
+            shear_rate: self.shear_rate,
+            reduced_viscosity: pick_opt(self.reduced_viscosity, &other.reduced_viscosity),
+            reduced_temperature: pick_opt(self.reduced_temperature, &other.reduced_temperature),
+            reduced_pressure: pick_opt(self.reduced_pressure, &other.reduced_pressure),
+            reduced_shear_rate: pick(self.reduced_shear_rate, &other.reduced_shear_rate),
+            temperature_ratio: pick(self.temperature_ratio, &other.temperature_ratio),
+            temperature_fractions: self
+                .temperature_fractions
+                .iter()
+                .zip(&other.temperature_fractions)
+                .map(|(a, b)| pick(*a, b))
+                .collect(),
+            compressibility: pick(self.compressibility, &other.compressibility),
+            reduced_cooling_rate: pick(self.reduced_cooling_rate, &other.reduced_cooling_rate),
+            first_normal_stress_difference: pick(
+                self.first_normal_stress_difference,
+                &other.first_normal_stress_difference,
+            ),
+            second_normal_stress_difference: pick_opt(
+                self.second_normal_stress_difference,
+                &other.second_normal_stress_difference,
+            ),
+            kurtosis: self
+                .kurtosis
+                .iter()
+                .zip(&other.kurtosis)
+                .map(|(a, b)| pick_opt(*a, b))
+                .collect(),
+            energy_balance: pick_opt(self.energy_balance, &other.energy_balance),
+        }
+    }
+}
+
 /// One accepted collision, as observers see it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollisionRecord<const D: usize>
