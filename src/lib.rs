@@ -55,6 +55,7 @@ pub mod shear;
 pub mod solver;
 #[cfg(feature = "proptest")]
 pub mod testing;
+pub mod theory;
 
 pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};

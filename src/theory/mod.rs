@@ -1,0 +1,295 @@
+//! Kinetic theory of granular mixtures: the analytic route to the same [`Rheology`](crate::Rheology) that the
+//! Enskog Monte Carlo and event-driven solvers measure.
+//!
+//! Four models, all generic over the dimension (`D = 2` disks, `D = 3` spheres) and all
+//! evaluated at the temperature unit T = 1:
+//!
+//! * [`dilute_grad`]: the Boltzmann limit of steady uniform shear flow (paper Eq. (1)) in
+//!   Grad's approximation (Montanero & Garzó, Physica A 310, 17 (2002), in d dimensions): the
+//!   per-species moment balances of the kinetic equation (3) with the collision operator (4)
+//!   at χ_ij = 1, closed by the leading anisotropic Sonine term, with the steady energy balance
+//!   (2) holding species by species. Its reduced viscosity, temperature and pressure (13)-(15)
+//!   carry their exact φ dependence, θ ∝ φ⁻² and μ, Π ∝ φ⁻¹.
+//! * [`cooling_state`]: the homogeneous cooling state of the Enskog mixture, with the partial
+//!   cooling rates (the Maxwellian form of Eq. (10) species by species, contact values (16)-(17)),
+//!   the temperature ratio from ζ_1 = ζ_2, and the first-Sonine (fourth-cumulant) correction;
+//!   [`haff_temperature`] is Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
+//! * [`enskog_compressibility`]: the Enskog equation of state p/(nT) with partial
+//!   temperatures, the trace of the collisional transfer (8) at zero shear.
+//! * [`navier_stokes_usf`]: the Chapman–Enskog Navier–Stokes shear viscosity of the moderately
+//!   dense binary mixture in the first Sonine approximation (Garzó & Montanero, Phys. Rev. E 68,
+//!   041302 (2003)), applied to steady shear through the balance (2), η a² = (d/2) n T ζ, as
+//!   in the paper's Fig. 6.
+//!
+//! Equation numbers are the reference paper's printed ones (Montanero, Garzó, Alam, Luding,
+//! Granular Matter 8, 103 (2006)). The per-dimension constants come from [`Dimension`]: the
+//! solid angle S_d, through K_d = π^((d−1)/2)/Γ(d/2) = S_d/(2√π), and the particle volume
+//! factor v_d. Every result is finite or an [`Error`].
+//!
+//! ```
+//! use granular_rheology::prelude::*;
+//! use granular_rheology::theory;
+//!
+//! // The paper's Fig. 6 state at α = 0.9: spheres, m1/m2 = 4, φ = 0.1.
+//! let mix = DiscreteMixture::<3>::binary()
+//!     .mass_ratio(4.0)
+//!     .mole_fraction(0.5)
+//!     .restitution(0.9)
+//!     .packing_fraction(0.1)
+//!     .build()?;
+//! let ns = theory::navier_stokes_usf::<3>(&mix)?;
+//! let rheology = ns.rheology();
+//! let theta = rheology.reduced_temperature.unwrap().mean;
+//! assert!((theta - 3.666366).abs() < 1e-5);
+//! # Ok::<(), granular_rheology::Error>(())
+//! ```
+
+mod cooling;
+mod eos;
+mod grad;
+mod navier_stokes;
+mod numerics;
+
+pub use cooling::{
+    CoolingState, SonineCooling, cooling_state, haff_temperature, partial_cooling_rates,
+    van_noije_ernst_a2,
+};
+pub use eos::{elastic_compressibility, enskog_compressibility};
+pub use grad::{GradSolution, dilute_grad};
+pub use navier_stokes::{
+    ChapmanEnskogReference, NavierStokesSolution, navier_stokes_usf, navier_stokes_usf_with,
+};
+
+use crate::dim::{Dim, Dimension};
+use crate::error::{Error, Result};
+use crate::mixture::{Mixture, mass_fraction};
+
+/// K_d = π^((d−1)/2)/Γ(d/2) = S_d/(2√π): √π for disks, 2√π for spheres.
+pub(crate) fn k_d<const D: usize>() -> f64
+where
+    Dim<D>: Dimension,
+{
+    Dim::<D>::SOLID_ANGLE / (2.0 * core::f64::consts::PI.sqrt())
+}
+
+/// A validated copy of the mixture parameters the formulas use.
+#[derive(Debug, Clone)]
+pub(crate) struct Params {
+    /// Number of species.
+    pub s: usize,
+    /// Dimension d as a float.
+    pub d: f64,
+    pub mass: Vec<f64>,
+    pub diameter: Vec<f64>,
+    pub x: Vec<f64>,
+    /// Total number density n.
+    pub n: f64,
+    alpha: Vec<f64>,
+    chi: Vec<f64>,
+    /// Boltzmann limit: no collisional transfer.
+    pub dilute: bool,
+    /// Solid angle S_d.
+    pub solid_angle: f64,
+    dim: i32,
+}
+
+impl Params {
+    /// Reads and validates a mixture: masses and diameters finite and positive, mole fractions
+    /// in [0, 1] summing to 1, α_ij in (0, 1] and symmetric, χ_ij finite and positive, n > 0.
+    pub fn of<const D: usize, M: Mixture<D> + ?Sized>(mixture: &M) -> Result<Self>
+    where
+        Dim<D>: Dimension,
+    {
+        let s = mixture.species();
+        if s == 0 {
+            return Err(Error::Shape {
+                name: "species",
+                found: 0,
+                expected: 1,
+            });
+        }
+        let mut mass = Vec::with_capacity(s);
+        let mut diameter = Vec::with_capacity(s);
+        let mut x = Vec::with_capacity(s);
+        for i in 0..s {
+            let m = mixture.mass(i);
+            positive("mass", m)?;
+            mass.push(m);
+            let sigma = mixture.diameter(i);
+            positive("diameter", sigma)?;
+            diameter.push(sigma);
+            let xi = mixture.mole_fraction(i);
+            if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
+                return Err(Error::OutOfRange {
+                    name: "mole_fraction",
+                    value: xi,
+                    expected: "0 <= mole fraction <= 1",
+                });
+            }
+            x.push(xi);
+        }
+        let sum: f64 = x.iter().sum();
+        if (sum - 1.0).abs() > 1e-9 {
+            return Err(Error::Composition { sum });
+        }
+        let n = mixture.number_density();
+        positive("number_density", n)?;
+        let mut alpha = Vec::with_capacity(s * s);
+        let mut chi = Vec::with_capacity(s * s);
+        for i in 0..s {
+            for j in 0..s {
+                let a = mixture.restitution(i, j);
+                if !(a.is_finite() && a > 0.0 && a <= 1.0) {
+                    return Err(Error::OutOfRange {
+                        name: "restitution alpha_ij",
+                        value: a,
+                        expected: "0 < alpha <= 1",
+                    });
+                }
+                if a != mixture.restitution(j, i) {
+                    return Err(Error::AsymmetricRestitution {
+                        i,
+                        j,
+                        alpha_ij: a,
+                        alpha_ji: mixture.restitution(j, i),
+                    });
+                }
+                alpha.push(a);
+                let c = if mixture.is_dilute() {
+                    1.0
+                } else {
+                    mixture.contact_value(i, j)
+                };
+                positive("contact value chi_ij", c)?;
+                chi.push(c);
+            }
+        }
+        Ok(Self {
+            s,
+            d: D as f64,
+            mass,
+            diameter,
+            x,
+            n,
+            alpha,
+            chi,
+            dilute: mixture.is_dilute(),
+            solid_angle: Dim::<D>::SOLID_ANGLE,
+            dim: D as i32,
+        })
+    }
+
+    /// α_ij.
+    pub fn alpha(&self, i: usize, j: usize) -> f64 {
+        self.alpha[i * self.s + j]
+    }
+    /// χ_ij (1 in the Boltzmann limit).
+    pub fn chi(&self, i: usize, j: usize) -> f64 {
+        self.chi[i * self.s + j]
+    }
+    /// The same parameters with every χ_ij = 1 and no collisional transfer.
+    pub fn boltzmann(&self) -> Self {
+        Self {
+            chi: vec![1.0; self.s * self.s],
+            dilute: true,
+            ..self.clone()
+        }
+    }
+    /// σ_ij = (σ_i + σ_j)/2.
+    pub fn sigma(&self, i: usize, j: usize) -> f64 {
+        0.5 * (self.diameter[i] + self.diameter[j])
+    }
+    /// σ_ij^(d−1).
+    pub fn sigma_dm1(&self, i: usize, j: usize) -> f64 {
+        self.sigma(i, j).powi(self.dim - 1)
+    }
+    /// σ_ij^d.
+    pub fn sigma_d(&self, i: usize, j: usize) -> f64 {
+        self.sigma(i, j).powi(self.dim)
+    }
+    /// μ_ij = m_i/(m_i + m_j).
+    pub fn mu(&self, i: usize, j: usize) -> f64 {
+        mass_fraction(self.mass[i], self.mass[j])
+    }
+    /// Partial density n_i.
+    pub fn n_i(&self, i: usize) -> f64 {
+        self.x[i] * self.n
+    }
+    /// True when every α_ij = 1.
+    pub fn elastic(&self) -> bool {
+        self.alpha.iter().all(|&a| a == 1.0)
+    }
+    /// True when all species have the same mass, diameter and restitution coefficients, so
+    /// that the mixture is one component with labels.
+    pub fn identical_species(&self) -> bool {
+        let a = self.alpha[0];
+        self.mass.iter().all(|&m| m == self.mass[0])
+            && self.diameter.iter().all(|&d| d == self.diameter[0])
+            && self.alpha.iter().all(|&v| v == a)
+            && self.chi.iter().all(|&c| c == self.chi[0])
+    }
+    /// Partial temperatures T_i = γ_i T at T = 1 for a binary mixture with T_1/T_2 = exp(s):
+    /// γ_2 = 1/(x_1 e^s + x_2), γ_1 = e^s γ_2. One species: T_1 = 1.
+    pub fn binary_temperatures(&self, log_ratio: f64) -> Vec<f64> {
+        if self.s == 1 {
+            return vec![1.0];
+        }
+        let r = log_ratio.exp();
+        let g2 = 1.0 / (self.x[0] * r + self.x[1]);
+        vec![r * g2, g2]
+    }
+}
+
+fn positive(name: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            expected: "a finite value > 0",
+        })
+    }
+}
+
+/// Checks a list of partial temperatures against the mixture: one finite positive value per
+/// species.
+pub(crate) fn check_temperatures(params: &Params, temperatures: &[f64]) -> Result<()> {
+    if temperatures.len() != params.s {
+        return Err(Error::Shape {
+            name: "partial_temperatures",
+            found: temperatures.len(),
+            expected: params.s,
+        });
+    }
+    for &t in temperatures {
+        positive("partial temperature", t)?;
+    }
+    Ok(())
+}
+
+/// Mixture temperature T = Σ x_i T_i.
+pub(crate) fn mixture_temperature(params: &Params, temperatures: &[f64]) -> f64 {
+    params.x.iter().zip(temperatures).map(|(x, t)| x * t).sum()
+}
+
+/// The root of a scaled residual in s = ln(T_1/T_2) nearest to equipartition (s = 0),
+/// scanning s ∈ [−40, 40].
+pub(crate) fn log_ratio_root(
+    what: &'static str,
+    residual: &mut dyn FnMut(f64) -> f64,
+) -> Result<f64> {
+    let at_zero = residual(0.0);
+    if at_zero == 0.0 {
+        return Ok(0.0);
+    }
+    let roots = numerics::scan_roots(residual, -40.0, 40.0, 0.1, 0.0372);
+    roots
+        .into_iter()
+        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .ok_or_else(|| Error::NoConvergence {
+            what,
+            detail: "no sign change of the temperature-ratio residual for ln(T1/T2) in [-40, 40]"
+                .to_string(),
+        })
+}
