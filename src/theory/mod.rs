@@ -16,7 +16,7 @@
 //!   [`haff_temperature`] is Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
 //! * [`enskog_compressibility`]: the Enskog equation of state p/(nT) with partial
 //!   temperatures, the trace of the collisional transfer (8) at zero shear.
-//! * [`navier_stokes_usf`]: the Chapman–Enskog Navier–Stokes shear viscosity of the moderately
+//! * [`shear_viscosity`] and [`navier_stokes_usf`]: the Chapman–Enskog Navier–Stokes shear viscosity of the moderately
 //!   dense binary mixture in the first Sonine approximation (Garzó & Montanero, Phys. Rev. E 68,
 //!   041302 (2003)), applied to steady shear through the balance (2), η a² = (d/2) n T ζ, as
 //!   in the paper's Fig. 6.
@@ -57,7 +57,8 @@ pub use cooling::{
 pub use eos::{elastic_compressibility, enskog_compressibility};
 pub use grad::{GradSolution, dilute_grad};
 pub use navier_stokes::{
-    ChapmanEnskogReference, NavierStokesSolution, navier_stokes_usf, navier_stokes_usf_with,
+    ChapmanEnskogReference, NavierStokesSolution, ShearViscosity, navier_stokes_usf,
+    navier_stokes_usf_with, shear_viscosity,
 };
 
 use crate::dim::{Dim, Dimension};

@@ -123,6 +123,92 @@ impl NavierStokesSolution {
     }
 }
 
+/// The first-Sonine Navier–Stokes shear viscosity of a one- or two-species Enskog mixture at
+/// its homogeneous-cooling partial temperatures, at T = 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearViscosity {
+    /// η = Σ_i η_i^k + η^c at T = 1 (η ∝ √T).
+    pub viscosity: f64,
+    /// Kinetic parts η_i^k at T = 1.
+    pub kinetic: Vec<f64>,
+    /// Collisional part η^c at T = 1 (0 in the Boltzmann limit).
+    pub collisional: f64,
+    /// The Maxwellian bulk-viscosity integral κ at T = 1, which enters η^c as d κ/(d+2).
+    pub bulk: f64,
+    /// η/η_0, with η_0 = (d+2)√(m_1 T)/(8 K_d σ_1^(d−1)) the elastic dilute first-Sonine
+    /// viscosity of species 1 alone.
+    pub reduced: f64,
+    /// HCS T_i/T used in the weights.
+    pub temperature_fractions: Vec<f64>,
+    /// HCS cooling rate ζ at T = 1 (0 for elastic particles).
+    pub cooling_rate: f64,
+}
+
+/// The Enskog shear viscosity of a one- or two-species mixture in the leading Sonine
+/// approximation, expanded about the chosen reference state, with the HCS partial
+/// temperatures and cooling rate (elastic particles: equipartition and ζ = 0, the classical
+/// Enskog viscosity).
+///
+/// Errors: an invalid mixture; three or more species ([`Error::Shape`]); no HCS temperature
+/// ratio or a non-positive viscosity ([`Error::NoConvergence`]).
+///
+/// ```
+/// use granular_rheology::prelude::*;
+/// use granular_rheology::theory::{self, ChapmanEnskogReference};
+/// // Elastic hard disks, one species: η/η_0 = (1 + φχ)²/χ + 8φ²χ/π.
+/// let mix = DiscreteMixture::<2>::builder()
+///     .species(1.0, 1.0, 1.0)
+///     .packing_fraction(0.3)
+///     .build()?;
+/// let eta = theory::shear_viscosity::<2>(&mix, ChapmanEnskogReference::HomogeneousCooling)?;
+/// let chi = mix.contact_value(0, 0);
+/// let classical = (1.0 + 0.3 * chi).powi(2) / chi + 8.0 * 0.09 * chi / core::f64::consts::PI;
+/// assert!((eta.reduced - classical).abs() < 1e-12);
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+pub fn shear_viscosity<const D: usize>(
+    mixture: &(impl Mixture<D> + ?Sized),
+    reference: ChapmanEnskogReference,
+) -> Result<ShearViscosity>
+where
+    Dim<D>: Dimension,
+{
+    let p = Params::of::<D, _>(mixture)?;
+    shear_viscosity_of::<D>(&p, reference)
+}
+
+fn shear_viscosity_of<const D: usize>(
+    p: &Params,
+    reference: ChapmanEnskogReference,
+) -> Result<ShearViscosity>
+where
+    Dim<D>: Dimension,
+{
+    if p.s > 2 {
+        return Err(Error::Shape {
+            name: "species (the Navier-Stokes viscosity is solved for one or two species)",
+            found: p.s,
+            expected: 2,
+        });
+    }
+    let k = k_d::<D>();
+    let temps = hcs_temperatures(p, k)?;
+    let rates = maxwellian_rates(p, k, &temps);
+    let zeta = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>()
+        / mixture_temperature(p, &temps);
+    let v = viscosity(p, k, &temps, zeta, reference.cooling_factor())?;
+    let eta0 = (p.d + 2.0) * p.mass[0].sqrt() / (8.0 * k * p.diameter[0].powi(D as i32 - 1));
+    Ok(ShearViscosity {
+        viscosity: v.total,
+        kinetic: v.kinetic,
+        collisional: v.collisional,
+        bulk: v.kappa,
+        reduced: v.total / eta0,
+        temperature_fractions: temps,
+        cooling_rate: zeta,
+    })
+}
+
 /// The Navier–Stokes prediction for steady USF of a one- or two-species Enskog mixture
 /// (the paper's Fig. 6 lines): HCS temperature ratio and cooling rate, Enskog pressure,
 /// first-Sonine shear viscosity about the homogeneous cooling state, and a from the balance
@@ -165,13 +251,6 @@ where
     Dim<D>: Dimension,
 {
     let p = Params::of::<D, _>(mixture)?;
-    if p.s > 2 {
-        return Err(Error::Shape {
-            name: "species (the Navier-Stokes USF solution is for one or two species)",
-            found: p.s,
-            expected: 2,
-        });
-    }
     if p.elastic() {
         return Err(Error::OutOfRange {
             name: "restitution alpha_ij",
@@ -179,33 +258,28 @@ where
             expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
         });
     }
-    let k = k_d::<D>();
-    let temps = hcs_temperatures(&p, k)?;
-    let rates = maxwellian_rates(&p, k, &temps);
-    let zeta = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>()
-        / mixture_temperature(&p, &temps);
-    let v = viscosity(&p, k, &temps, zeta, reference.cooling_factor())?;
-    let d = p.d;
+    let v = shear_viscosity_of::<D>(&p, reference)?;
+    let zeta = v.cooling_rate;
     if !(zeta.is_finite() && zeta > 0.0) {
         return Err(Error::NoConvergence {
             what: "Navier-Stokes USF cooling rate",
             detail: format!("zeta = {zeta:e} is not positive"),
         });
     }
-    let a = (0.5 * d * p.n * zeta / v.total).sqrt();
-    let eta0 = (d + 2.0) * p.mass[0].sqrt() / (8.0 * k * p.diameter[0].powi(D as i32 - 1));
+    let a = (0.5 * p.d * p.n * zeta / v.viscosity).sqrt();
+    let temps = v.temperature_fractions;
     Ok(NavierStokesSolution {
         dimension: D,
         shear_rate: a,
         temperature_ratio: if p.s == 2 { temps[0] / temps[1] } else { 1.0 },
-        temperature_fractions: temps.clone(),
-        cooling_rate: zeta,
         compressibility: compressibility_of(&p, &temps),
-        viscosity: v.total,
+        temperature_fractions: temps,
+        cooling_rate: zeta,
+        viscosity: v.viscosity,
         kinetic_viscosities: v.kinetic,
         collisional_viscosity: v.collisional,
-        bulk_viscosity: v.kappa,
-        reduced_viscosity: v.total / eta0,
+        bulk_viscosity: v.bulk,
+        reduced_viscosity: v.reduced,
         number_density: p.n,
         units: ReducedUnits::of::<D, _>(mixture),
     })
