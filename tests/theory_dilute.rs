@@ -547,6 +547,15 @@ where
             ));
             assert_eq!(r.temperature_ratio.mean, 1.0);
             assert!((r.energy_balance.unwrap().mean - 1.0).abs() < 1e-12);
+            // The Rheology's units n σ^(d−1) √(T/m): a/(nσ^(d−1)√(T/m)) = 2a* since
+            // ν = n σ^(d−1) · 2√(T/m), and ζ/(nσ^(d−1)√(T/m)) = (2K_d/d)(1 − α²).
+            assert!(close(r.reduced_shear_rate.mean, 2.0 * g.reduced_shear_rate));
+            assert!(close(
+                r.reduced_cooling_rate.mean,
+                2.0 * kd / d * (1.0 - alpha * alpha)
+            ));
+            assert!(close(r.compressibility.mean, 1.0));
+            assert!(close(r.first_normal_stress_difference.mean, d * z));
         }
     }
 }
@@ -791,4 +800,53 @@ fn tracer_host_is_one_component() {
         let a_host = g.shear_rate / gamma2.sqrt();
         assert!(((a_host - h.shear_rate) / h.shear_rate).abs() < tol);
     }
+}
+
+/// Notes §6, the φ dependence in closed form for unequal sizes and masses:
+/// θ = μ_21 v_d² M_d² / [2 a*² φ² (σ_12/σ_1)^(2(d−1))], Π = (φ/M_d) θ, μ = (φ/M_d) θ |P*_xy|,
+/// with M_d = x_1 + x_2 (σ_2/σ_1)^d.
+fn reduced_quantities_closed_form<const D: usize>()
+where
+    Dim<D>: Dimension,
+{
+    let d = D as i32;
+    for &(mr, sr, x1, phi) in &[
+        (4.0, 2.0, 0.3, 0.05),
+        (0.2, 0.5, 0.8, 0.01),
+        (30.0, 3.0, 0.5, 0.2),
+    ] {
+        let mix = DiscreteMixture::<D>::binary()
+            .mass_ratio(mr)
+            .size_ratio(sr)
+            .mole_fraction(x1)
+            .restitution_11(0.8)
+            .restitution_22(0.7)
+            .restitution_12(0.9)
+            .packing_fraction(phi)
+            .boltzmann()
+            .build()
+            .unwrap();
+        let g = theory::dilute_grad::<D>(&mix).unwrap();
+        let r = g.rheology();
+        let mu21 = mix.mass_fraction(1, 0);
+        let sigma_ratio = 1.0 / sr; // σ_2/σ_1
+        let m_d = x1 + (1.0 - x1) * sigma_ratio.powi(d);
+        let s12 = 0.5 * (1.0 + sigma_ratio); // σ_12/σ_1
+        let vd = Dim::<D>::VOLUME_FACTOR;
+        let a = g.reduced_shear_rate;
+        let theta = mu21 * vd * vd * m_d * m_d / (2.0 * a * a * phi * phi * s12.powi(2 * (d - 1)));
+        let rel = |x: f64, y: f64| ((x - y) / y).abs() < 1e-12;
+        assert!(rel(r.reduced_temperature.unwrap().mean, theta));
+        assert!(rel(r.reduced_pressure.unwrap().mean, phi / m_d * theta));
+        assert!(rel(
+            r.reduced_viscosity.unwrap().mean,
+            phi / m_d * theta * g.pressure().get(0, 1).abs()
+        ));
+    }
+}
+
+#[test]
+fn reduced_quantities_match_closed_form() {
+    reduced_quantities_closed_form::<2>();
+    reduced_quantities_closed_form::<3>();
 }

@@ -44,6 +44,10 @@
 //! # Ok::<(), granular_rheology::Error>(())
 //! ```
 
+// The formulas are sums over species pairs (i, j) indexing several per-species tables at
+// once; index loops read like the equations.
+#![allow(clippy::needless_range_loop)]
+
 mod cooling;
 mod eos;
 mod grad;
