@@ -340,7 +340,9 @@ fn sonine_branch(p: &Params, k: f64, maxwell_log_ratio: f64) -> Option<SonineCoo
         _ => return None,
     };
     let (cumulants, rates) = sonine_at(p, k, &temps)?;
-    if cumulants.iter().any(|a| !a.is_finite() || a.abs() >= 1.0) || rates.iter().any(|z| !z.is_finite()) {
+    if cumulants.iter().any(|a| !a.is_finite() || a.abs() >= 1.0)
+        || rates.iter().any(|z| !z.is_finite())
+    {
         return None;
     }
     let cooling_rate = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>()
