@@ -6,7 +6,7 @@
 //! ```
 //!
 //! Flags (defaults in brackets):
-//! `--method esmc` · `--dim 2|3` [2] · `--phi F` [0.2] · `--alpha F` [0.9] ·
+//! `--method esmc|grad|navier-stokes` · `--dim 2|3` [2] · `--phi F` [0.2] · `--alpha F` [0.9] ·
 //! `--alpha11/--alpha22/--alpha12 F` · `--mass-ratio F` [4] · `--size-ratio F` [1] ·
 //! `--x1 F` [0.5] · `--shear-rate A` [1; 0 gives the homogeneous cooling state] ·
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
@@ -22,7 +22,7 @@
 use std::process::ExitCode;
 
 use granular_rheology::prelude::*;
-use granular_rheology::{RunCounters, Tensor};
+use granular_rheology::{RunCounters, Tensor, theory};
 
 #[derive(Debug, Clone)]
 struct Options {
@@ -79,7 +79,7 @@ impl Default for Options {
     }
 }
 
-const USAGE: &str = "usage: rheology --method esmc [--dim 2|3] [--phi F] [--alpha F] \
+const USAGE: &str = "usage: rheology --method esmc|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
 [--warmup C] [--windows W] [--scheme exact|stepped] [--dt F] [--seed S] [--json] [--quiet]";
@@ -125,9 +125,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
             other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
         }
     }
-    if !matches!(o.method.as_str(), "esmc") {
+    if !matches!(o.method.as_str(), "esmc" | "grad" | "navier-stokes") {
         return Err(format!(
-            "--method: '{}' is not a method; expected esmc",
+            "--method: '{}' is not a method; expected esmc, grad or navier-stokes",
             o.method
         ));
     }
@@ -219,15 +219,75 @@ where
     })
 }
 
+/// Kinetic theory: Grad's dilute solution or the Navier–Stokes Enskog solution under shear;
+/// the cooling-state theory (Boltzmann or Enskog contact values) at zero shear.
+fn run_theory<const D: usize>(o: &Options, mix: &DiscreteMixture<D>) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
+    let dilute = o.method == "grad" || o.boltzmann;
+    let mix = if dilute { mix.to_dilute() } else { mix.clone() };
+    let (rheology, pressure) = if o.shear_rate == 0.0 {
+        let state = theory::cooling_state::<D>(&mix)?;
+        let rheology = state.sonine_rheology().unwrap_or_else(|| state.rheology());
+        let z = rheology.compressibility.mean;
+        let kinetic = Tensor::<D>::identity();
+        (
+            rheology,
+            PressureTensor {
+                kinetic,
+                collisional: kinetic.scaled(z - 1.0),
+            },
+        )
+    } else if o.method == "grad" {
+        let solution = theory::dilute_grad::<D>(&mix)?;
+        let kinetic = solution.pressure();
+        (
+            solution.rheology(),
+            PressureTensor {
+                kinetic,
+                collisional: Tensor::ZERO,
+            },
+        )
+    } else {
+        let solution = theory::navier_stokes_usf::<D>(&mix)?;
+        // Navier–Stokes order at T = 1, in units of nT: P^k = nT I − η^k a (x̂ŷ + ŷx̂) and
+        // P^c = (p − nT) I − η^c a (x̂ŷ + ŷx̂).
+        let n = solution.number_density;
+        let a = solution.shear_rate;
+        let shear = |eta: f64, diagonal: f64| {
+            let mut t = Tensor::<D>::identity().scaled(diagonal);
+            t.0[0][1] = -eta * a / n;
+            t.0[1][0] = -eta * a / n;
+            t
+        };
+        let eta_k: f64 = solution.kinetic_viscosities.iter().sum();
+        let pressure = PressureTensor {
+            kinetic: shear(eta_k, 1.0),
+            collisional: shear(
+                solution.collisional_viscosity,
+                solution.compressibility - 1.0,
+            ),
+        };
+        (solution.rheology(), pressure)
+    };
+    Ok(Outcome {
+        rheology,
+        pressure,
+        counters: None,
+        stopped: false,
+    })
+}
+
 fn solve<const D: usize>(o: &Options) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
 {
     let mix = mixture::<D>(o)?;
-    if o.shear_rate == 0.0 {
-        run_esmc(o, &mix, HomogeneousCooling)
-    } else {
-        run_esmc(o, &mix, UniformShear::new(o.shear_rate)?)
+    match o.method.as_str() {
+        "grad" | "navier-stokes" => run_theory(o, &mix),
+        _ if o.shear_rate == 0.0 => run_esmc(o, &mix, HomogeneousCooling),
+        _ => run_esmc(o, &mix, UniformShear::new(o.shear_rate)?),
     }
 }
 
