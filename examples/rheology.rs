@@ -11,7 +11,7 @@
 //! `--x1 F` [0.5] · `--shear-rate A` [1; 0 gives the homogeneous cooling state] ·
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
 //! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
-//! `--scheme exact|stepped` [exact] · `--dt F` [0.05, mean free times, stepped scheme] ·
+//! `--scheme exact|stepped` [exact] · `--majorant classes|maximum` [classes] · `--dt F` [0.05, mean free times, stepped scheme] ·
 //! `--seed S` [2006] · `--json` · `--quiet`.
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
@@ -44,6 +44,7 @@ struct Options {
     warmup: f64,
     windows: usize,
     scheme: String,
+    majorant: String,
     dt: f64,
     seed: u64,
     json: bool,
@@ -71,6 +72,7 @@ impl Default for Options {
             warmup: 100.0,
             windows: 40,
             scheme: "exact".into(),
+            majorant: "classes".into(),
             dt: 0.05,
             seed: 2006,
             json: false,
@@ -82,7 +84,7 @@ impl Default for Options {
 const USAGE: &str = "usage: rheology --method esmc|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
-[--warmup C] [--windows W] [--scheme exact|stepped] [--dt F] [--seed S] [--json] [--quiet]";
+[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--seed S] [--json] [--quiet]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -117,6 +119,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--warmup" => o.warmup = number(flag, value(flag, &mut it)?)?,
             "--windows" => o.windows = number(flag, value(flag, &mut it)?)?,
             "--scheme" => o.scheme = value(flag, &mut it)?.clone(),
+            "--majorant" => o.majorant = value(flag, &mut it)?.clone(),
             "--dt" => o.dt = number(flag, value(flag, &mut it)?)?,
             "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
             "--json" => o.json = true,
@@ -135,6 +138,12 @@ fn parse(args: &[String]) -> Result<Options, String> {
         return Err(format!(
             "--scheme: '{}' is not a scheme; expected exact or stepped",
             o.scheme
+        ));
+    }
+    if !matches!(o.majorant.as_str(), "classes" | "maximum") {
+        return Err(format!(
+            "--majorant: '{}' is not a majorant policy; expected classes or maximum",
+            o.majorant
         ));
     }
     if o.dim != 2 && o.dim != 3 {
@@ -194,6 +203,11 @@ where
             Scheme::Stepped { dt: o.dt }
         } else {
             Scheme::Exact
+        },
+        majorant: if o.majorant == "maximum" {
+            Majorant::SpeciesMaximum
+        } else {
+            Majorant::SpeedClasses
         },
         seed: o.seed,
         ..EsmcConfig::default()

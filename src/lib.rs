@@ -62,7 +62,7 @@ pub mod theory;
 pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
 pub use error::{Error, Result};
-pub use esmc::{Esmc, EsmcConfig, Scheme, TemperatureControl};
+pub use esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
 pub use mixture::{
     BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,
     PairTable,
@@ -80,7 +80,7 @@ pub mod prelude {
     pub use crate::collision::{EnskogCollision, SmoothInelastic};
     pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
     pub use crate::error::{Error, Result};
-    pub use crate::esmc::{Esmc, EsmcConfig, Scheme, TemperatureControl};
+    pub use crate::esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
     pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
     pub use crate::observe::{Estimate, Observer, PressureTensor, Rheology, WindowSample};
     pub use crate::run::{RunLength, RunPlan, RunReport, StopFlag};

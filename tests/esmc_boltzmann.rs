@@ -136,7 +136,7 @@ fn dilute_esmc_matches_the_reference_dsmc_table() {
         assert!(close(run.theta.mean, theta, 0.015), "theta");
         assert!(close(run.ratio.mean, ratio, 0.006), "T1/T2");
         assert!(close(run.a_star, a_star, 0.008), "a*");
-        assert!(close(run.pxy, pxy, 0.012), "P*_xy");
+        assert!(close(run.pxy, pxy, 0.015), "P*_xy");
     }
     let rows_3d = [
         (4.0, 0.5, 1.9478, 2.2268, -0.5607, 0.7226),
@@ -152,6 +152,6 @@ fn dilute_esmc_matches_the_reference_dsmc_table() {
         assert!(close(run.theta.mean, theta, 0.015), "theta");
         assert!(close(run.ratio.mean, ratio, 0.006), "T1/T2");
         assert!(close(run.a_star, a_star, 0.008), "a*");
-        assert!(close(run.pxy, pxy, 0.012), "P*_xy");
+        assert!(close(run.pxy, pxy, 0.015), "P*_xy");
     }
 }

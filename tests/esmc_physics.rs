@@ -538,3 +538,35 @@ fn invalid_configurations_are_rejected() {
         })
     ));
 }
+
+/// The two majorant policies sample the same process: their rheology agrees (a majorant
+/// that misses part of the kernel, such as the contact shift, shows up here).
+#[test]
+fn speed_class_and_species_maximum_majorants_agree() {
+    let mix = DiscreteMixture::<2>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.8)
+        .packing_fraction(0.3)
+        .build()
+        .unwrap();
+    let classes = EsmcConfig {
+        particles: 4000,
+        replicas: 4,
+        ..EsmcConfig::default()
+    };
+    let maximum = EsmcConfig {
+        majorant: Majorant::SpeciesMaximum,
+        seed: 3,
+        ..classes
+    };
+    let a = sheared_run(&mix, 1.0, classes, 100.0, 40.0).rheology;
+    let b = sheared_run(&mix, 1.0, maximum, 100.0, 40.0).rheology;
+    for (name, x, y) in [
+        ("mu", a.reduced_viscosity.unwrap(), b.reduced_viscosity.unwrap()),
+        ("theta", a.reduced_temperature.unwrap(), b.reduced_temperature.unwrap()),
+        ("Pi", a.reduced_pressure.unwrap(), b.reduced_pressure.unwrap()),
+        ("T1/T2", a.temperature_ratio, b.temperature_ratio),
+    ] {
+        assert!(x.agrees_with(&y, 4.0), "{name}: classes {x} vs maximum {y}");
+    }
+}

@@ -17,6 +17,17 @@ pub enum Scheme {
     },
 }
 
+/// How the exact scheme bounds the candidate rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Majorant {
+    /// |g| ≤ c_k + c_ℓ with per-particle speed bounds c, grouped in √2-spaced classes for
+    /// O(1) weighted selection. Accepts several times more candidates (the default).
+    SpeedClasses,
+    /// |g| ≤ B_i + B_j with B the largest speed of each species: the classic DSMC bound,
+    /// cheaper per candidate but rejecting most. The stepped scheme always uses it.
+    SpeciesMaximum,
+}
+
 /// How the temperature is treated during a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TemperatureControl {
@@ -45,6 +56,8 @@ pub struct EsmcConfig {
     /// Exact scheme: length of a majorant epoch, in mean free times. Longer epochs sync the
     /// population less often but loosen the majorant under shear by the factor (1 + |a| h).
     pub epoch: f64,
+    /// Majorant policy of the exact scheme.
+    pub majorant: Majorant,
     /// Temperature treatment.
     pub temperature_control: TemperatureControl,
     /// Initial (and, when rescaling, reference) temperature; `None` picks, under shear, the
@@ -67,6 +80,7 @@ impl Default for EsmcConfig {
             replicas: 4,
             scheme: Scheme::Exact,
             epoch: 1.0,
+            majorant: Majorant::SpeedClasses,
             temperature_control: TemperatureControl::Auto,
             initial_temperature: None,
             steady_tolerance: 0.05,

@@ -22,9 +22,12 @@
 //! pair scheme counts each collision once, so there is no factor 1/2), partial temperatures (9),
 //! and the cooling rate (10) from the energy dissipated in collisions.
 
+mod classes;
 mod config;
 
-pub use config::{EsmcConfig, Scheme, TemperatureControl};
+use classes::SpeedClasses;
+
+pub use config::{EsmcConfig, Majorant, Scheme, TemperatureControl};
 
 use std::time::Instant;
 
@@ -58,8 +61,11 @@ struct PairType {
     shift_bound: f64,
     /// |a| σ_ij/2, the bound of |a σ_ij σ̂_x σ̂_y|.
     shift_max: f64,
-    /// Candidate rate Λ_ij = M_ij kernel (B_1 speed_bound + shift_bound).
+    /// Candidate rate Λ_ij: M_ij kernel (B_1 speed_bound + shift_bound) with the species
+    /// maximum, velocity_rate + M_ij kernel shift_bound with speed classes.
     rate: f64,
+    /// Speed-class majorant: the part of `rate` proposed ∝ c_k + c_ℓ.
+    velocity_rate: f64,
 }
 
 /// Measurement sums of the current window.
@@ -145,6 +151,7 @@ where
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,
     speed_bounds: Vec<f64>,
+    classes: Vec<SpeedClasses>,
     total_rate: f64,
     remainders: Vec<f64>,
     rng: Pcg64,
@@ -267,6 +274,7 @@ where
             offsets,
             species_of_type: Vec::new(),
             speed_bounds: vec![0.0; s],
+            classes: counts.iter().map(|&c| SpeedClasses::new(c)).collect(),
             total_rate: 0.0,
             remainders: Vec::new(),
             rng,
@@ -304,6 +312,7 @@ where
                     shift_bound: 0.0,
                     shift_max: 0.0,
                     rate: 0.0,
+                    velocity_rate: 0.0,
                 });
             }
         }
@@ -390,7 +399,7 @@ where
     }
 
     /// Brings particle k's velocity to time `t`, integrating its kinetic tensor.
-    #[inline]
+    #[inline(always)]
     fn advance_particle<const SHEARED: bool>(&mut self, k: usize, species: usize, t: f64) {
         let tau = t - self.stamps[k];
         if tau > 0.0 {
@@ -500,8 +509,35 @@ where
             }
             (n, s)
         };
+        let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, observer);
+        // A collision can raise an individual peculiar speed above the species bound; the
+        // bound is then raised (and counted) so the majorant stays valid.
+        let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
+        if sk > bi * bi || sl > bj * bj {
+            self.speed_bounds[pt.i] = bi.max(sk.sqrt());
+            self.speed_bounds[pt.j] = self.speed_bounds[pt.j].max(sl.sqrt());
+            self.majorant_raises += 1;
+        }
+        true
+    }
+
+    /// Applies the collision rule to the pair (k, ℓ) of type `ty` with contact normal `n`
+    /// and approach speed `s`, and records it; returns the new squared speeds.
+    #[inline]
+    fn perform_collision<const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        ty: usize,
+        k: usize,
+        l: usize,
+        n: VecD<D>,
+        s: f64,
+        observer: &mut O,
+    ) -> (f64, f64) {
+        let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
-        let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
+        let out = self
+            .rule
+            .collide::<D>(&pair, self.velocities[k], self.velocities[l], n, s);
         self.velocities[k] = out.v1;
         self.velocities[l] = out.v2;
         self.collisions += 1;
@@ -527,36 +563,183 @@ where
                 });
             }
         }
-        // A collision can raise an individual peculiar speed above the species bound; the
-        // bound is then raised (and counted) so the majorant stays valid.
-        let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
-        let (sk, sl) = (out.v1.length_squared(), out.v2.length_squared());
-        if sk > bi * bi || sl > bj * bj {
-            self.speed_bounds[pt.i] = bi.max(sk.sqrt());
-            self.speed_bounds[pt.j] = self.speed_bounds[pt.j].max(sl.sqrt());
-            self.majorant_raises += 1;
+        (out.v1.length_squared(), out.v2.length_squared())
+    }
+
+    /// Rates of the class majorant: the velocity part kernel · B_1 · Σ_pairs (c_k + c_ℓ)
+    /// (N_j W_i + N_i W_j for i ≠ j, (N_i − 1) W_i for i = j, W_i = Σ_(k∈i) c_k) and the
+    /// shift part kernel · M_ij · S_d |a| σ_ij/2.
+    fn refresh_class_rates(&mut self) {
+        let b1 = Dim::<D>::hemisphere_moment(1);
+        let shifted = S::SHEARED && !self.dilute;
+        let a = self.shear.shear_rate().abs();
+        let mut total = 0.0;
+        for q in 0..self.species_of_type.len() {
+            if shifted {
+                let sigma = self
+                    .table
+                    .pair(self.species_of_type[q].i, self.species_of_type[q].j)
+                    .sigma;
+                self.species_of_type[q].shift_max = 0.5 * a * sigma;
+                self.species_of_type[q].shift_bound = Dim::<D>::SOLID_ANGLE * 0.5 * a * sigma;
+            }
+            let pt = self.species_of_type[q];
+            let (wi, wj) = (self.classes[pt.i].weight(), self.classes[pt.j].weight());
+            let (ni, nj) = (
+                self.species_count(pt.i) as f64,
+                self.species_count(pt.j) as f64,
+            );
+            let sum = if pt.i == pt.j {
+                (ni - 1.0) * wi
+            } else {
+                nj * wi + ni * wj
+            };
+            let velocity = pt.kernel * b1 * sum;
+            let ty = &mut self.species_of_type[q];
+            ty.velocity_rate = velocity;
+            ty.rate = velocity + ty.pairs * ty.kernel * ty.shift_bound;
+            total += ty.rate;
         }
-        true
+        self.total_rate = total;
+    }
+
+    /// Picks a pair type by its rate.
+    #[inline]
+    fn pick_type(&mut self) -> usize {
+        if self.species_of_type.len() == 1 {
+            return 0;
+        }
+        let mut target = self.rng.random::<f64>() * self.total_rate;
+        let last = self.species_of_type.len() - 1;
+        for (q, t) in self.species_of_type.iter().enumerate() {
+            if target < t.rate {
+                return q;
+            }
+            target -= t.rate;
+        }
+        last
+    }
+
+    /// The exact scheme with per-particle speed classes: a candidate pair is proposed with
+    /// rate ∝ c_k + c_ℓ and thinned by |g|/(c_k + c_ℓ); directions follow the cosine law, and
+    /// under Enskog shear a uniform-direction part bounds the contact shift.
+    fn exact_classes_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        end: f64,
+        growth: f64,
+        observer: &mut O,
+    ) -> StepStats {
+        let start_candidates = self.candidates;
+        let start_collisions = self.collisions;
+        let start_raises = self.majorant_raises;
+        for i in 0..self.table.species() {
+            let range = self.offsets[i]..self.offsets[i + 1];
+            self.classes[i].rebuild(&self.velocities[range], growth);
+        }
+        self.refresh_class_rates();
+        loop {
+            let tau: f64 = Exp1.sample(&mut self.rng);
+            let next = self.time + tau / self.total_rate;
+            if next >= end {
+                break;
+            }
+            self.time = next;
+            self.candidates += 1;
+            let ty = self.pick_type();
+            let pt = self.species_of_type[ty];
+            let velocity_part = !SHIFT || self.rng.random::<f64>() * pt.rate < pt.velocity_rate;
+            let (k, l, n, g) = if velocity_part {
+                let (k, l, bound) = self.pick_weighted(ty);
+                self.advance_particle::<SHEARED>(k, pt.i, next);
+                self.advance_particle::<SHEARED>(l, pt.j, next);
+                let g = self.velocities[k] - self.velocities[l];
+                let gabs = g.length();
+                debug_assert!(
+                    gabs <= bound * (1.0 + 1e-9),
+                    "class majorant violated: |g| = {gabs} > {bound}"
+                );
+                if self.rng.random::<f64>() * bound >= gabs {
+                    continue;
+                }
+                (
+                    k,
+                    l,
+                    Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng),
+                    g,
+                )
+            } else {
+                let (k, l) = self.pick_partners(ty);
+                self.advance_particle::<SHEARED>(k, pt.i, next);
+                self.advance_particle::<SHEARED>(l, pt.j, next);
+                let g = self.velocities[k] - self.velocities[l];
+                (k, l, Dim::<D>::random_unit(&mut self.rng), g)
+            };
+            let ng = n.dot(g);
+            let s = if SHIFT {
+                let a = self.shear.shear_rate();
+                let s = ng - a * self.table.pair(pt.i, pt.j).sigma * n[0] * n[1];
+                if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + pt.shift_max) >= s {
+                    continue;
+                }
+                s
+            } else {
+                if ng <= 0.0 {
+                    continue;
+                }
+                ng
+            };
+            let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, observer);
+            let raised_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, growth);
+            let raised_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, growth);
+            if raised_k || raised_l {
+                self.majorant_raises += 1;
+            }
+            self.refresh_class_rates();
+        }
+        self.synchronise(end);
+        self.time = end;
+        StepStats {
+            time: self.time,
+            candidates: self.candidates - start_candidates,
+            collisions: self.collisions - start_collisions,
+            majorant_raises: self.majorant_raises - start_raises,
+        }
+    }
+
+    /// Draws a pair of type `ty` with probability ∝ c_k + c_ℓ; returns it with c_k + c_ℓ.
+    #[inline]
+    fn pick_weighted(&mut self, ty: usize) -> (usize, usize, f64) {
+        let pt = self.species_of_type[ty];
+        let (oi, oj) = (self.offsets[pt.i], self.offsets[pt.j]);
+        if pt.i == pt.j {
+            let ni = self.species_count(pt.i);
+            let p = self.classes[pt.i].sample(self.rng.random(), self.rng.random());
+            let mut q = self.rng.random_range(0..ni - 1);
+            if q >= p {
+                q += 1;
+            }
+            let bound = self.classes[pt.i].bound(p) + self.classes[pt.i].bound(q);
+            (oi + p, oi + q, bound)
+        } else {
+            let (ni, nj) = (self.species_count(pt.i), self.species_count(pt.j));
+            let wi = nj as f64 * self.classes[pt.i].weight();
+            let wj = ni as f64 * self.classes[pt.j].weight();
+            let (p, q) = if self.rng.random::<f64>() * (wi + wj) < wi {
+                let p = self.classes[pt.i].sample(self.rng.random(), self.rng.random());
+                (p, self.rng.random_range(0..nj))
+            } else {
+                let q = self.classes[pt.j].sample(self.rng.random(), self.rng.random());
+                (self.rng.random_range(0..ni), q)
+            };
+            let bound = self.classes[pt.i].bound(p) + self.classes[pt.j].bound(q);
+            (oi + p, oj + q, bound)
+        }
     }
 
     /// Picks a pair type by rate and two distinct particles of it.
     #[inline]
     fn pick_pair(&mut self) -> (usize, usize, usize) {
-        let ty = if self.species_of_type.len() == 1 {
-            0
-        } else {
-            let mut target = self.rng.random::<f64>() * self.total_rate;
-            let last = self.species_of_type.len() - 1;
-            let mut chosen = last;
-            for (q, t) in self.species_of_type.iter().enumerate() {
-                if target < t.rate {
-                    chosen = q;
-                    break;
-                }
-                target -= t.rate;
-            }
-            chosen
-        };
+        let ty = self.pick_type();
         let (k, l) = self.pick_partners(ty);
         (ty, k, l)
     }
@@ -709,17 +892,28 @@ where
                     1.0
                 };
                 let start = self.time;
-                self.refresh_majorant(growth);
-                let stats = if S::SHEARED {
-                    if shift {
+                if self.config.majorant == Majorant::SpeciesMaximum {
+                    self.refresh_majorant(growth);
+                }
+                let stats = match (self.config.majorant, S::SHEARED, shift) {
+                    (Majorant::SpeedClasses, true, true) => {
+                        self.exact_classes_until::<true, true, O>(end, growth, observer)
+                    }
+                    (Majorant::SpeedClasses, true, false) => {
+                        self.exact_classes_until::<true, false, O>(end, growth, observer)
+                    }
+                    (Majorant::SpeedClasses, false, _) => {
+                        self.exact_classes_until::<false, false, O>(end, growth, observer)
+                    }
+                    (Majorant::SpeciesMaximum, true, true) => {
                         self.exact_until::<true, true, O>(end, growth, observer)
-                    } else {
+                    }
+                    (Majorant::SpeciesMaximum, true, false) => {
                         self.exact_until::<true, false, O>(end, growth, observer)
                     }
-                } else if self.dilute {
-                    self.exact_until::<false, false, O>(end, growth, observer)
-                } else {
-                    self.exact_until::<false, true, O>(end, growth, observer)
+                    (Majorant::SpeciesMaximum, false, _) => {
+                        self.exact_until::<false, false, O>(end, growth, observer)
+                    }
                 };
                 if self.measuring {
                     self.accumulators.shear_integral += self.shear.shear_rate() * (end - start);

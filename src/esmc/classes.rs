@@ -1,0 +1,213 @@
+//! Per-particle speed bounds grouped in classes, for weighted candidate selection.
+//!
+//! The pair majorant |g| ≤ c_k + c_ℓ with c_k ≥ |V_k| over the epoch accepts about
+//! E|g|/E(c_k + c_ℓ) of the candidates (≈ 0.7/1.2 near a Maxwellian) instead of
+//! E|g|/(B_i + B_j) with B the largest speed of each species (≈ 0.2). Sampling a particle
+//! with probability ∝ c_k in O(1) with O(1) updates uses composition: the bounds are rounded
+//! up to a grid B·2^(−g/2), particles are kept in one list per grid class, a class is chosen
+//! with probability ∝ (members × class bound) by a short scan from the fastest class, and a
+//! member uniformly within it. Speeds above the grid's top B (raised by a collision during
+//! the epoch) go to an overflow class whose bound is raised to cover them, and each raise is
+//! counted.
+
+use crate::dim::Vector;
+
+/// Number of √2-spaced classes below the top bound; slower particles share the last class.
+const CLASSES: usize = 48;
+/// Index of the overflow class.
+const OVERFLOW: usize = CLASSES;
+
+/// Speed classes of one species.
+#[derive(Debug, Clone)]
+pub(crate) struct SpeedClasses {
+    /// Square of the top bound B² (class 0 holds speeds² in (B²/2, B²]).
+    top2: f64,
+    /// Speed bound of each class; `bounds[OVERFLOW]` is the largest overflow speed.
+    bounds: [f64; CLASSES + 1],
+    /// Members of each class, as indices local to the species.
+    members: Vec<Vec<u32>>,
+    /// Class of each particle.
+    class_of: Vec<u8>,
+    /// Position of each particle in its class list.
+    position: Vec<u32>,
+    /// Σ_k c_k = Σ_g |members_g| bounds_g.
+    weight: f64,
+}
+
+impl SpeedClasses {
+    pub(crate) fn new(count: usize) -> Self {
+        Self {
+            top2: 0.0,
+            bounds: [0.0; CLASSES + 1],
+            members: vec![Vec::new(); CLASSES + 1],
+            class_of: vec![0; count],
+            position: vec![0; count],
+            weight: 0.0,
+        }
+    }
+
+    /// Σ_k c_k.
+    #[inline]
+    pub(crate) fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// The bound c_k of local particle `p`.
+    #[inline]
+    pub(crate) fn bound(&self, p: usize) -> f64 {
+        self.bounds[self.class_of[p] as usize]
+    }
+
+    #[inline]
+    fn class_for(&self, speed2: f64) -> usize {
+        if speed2 > self.top2 {
+            return OVERFLOW;
+        }
+        if speed2 <= 0.0 {
+            return CLASSES - 1;
+        }
+        // The binary exponent E of top²/speed² ≥ 1 puts speed² in (top² 2^(−E−1), top² 2^(−E)].
+        let ratio = self.top2 / speed2;
+        let exponent = ((ratio.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+        exponent.clamp(0, CLASSES as i64 - 1) as usize
+    }
+
+    /// Rebuilds every class from the speeds, each multiplied by `growth`, with the top bound
+    /// at the largest of them.
+    pub(crate) fn rebuild<V: Vector>(&mut self, velocities: &[V], growth: f64) {
+        let g2 = growth * growth;
+        self.top2 = velocities
+            .iter()
+            .map(|v| v.length_squared() * g2)
+            .fold(0.0f64, f64::max);
+        let top = self.top2.sqrt();
+        for (g, bound) in self.bounds.iter_mut().take(CLASSES).enumerate() {
+            *bound = top * (-(g as f64) / 2.0).exp2();
+        }
+        self.bounds[OVERFLOW] = top;
+        self.members.iter_mut().for_each(Vec::clear);
+        let mut weight = 0.0;
+        for (p, v) in velocities.iter().enumerate() {
+            let class = self.class_for(v.length_squared() * g2);
+            self.class_of[p] = class as u8;
+            self.position[p] = self.members[class].len() as u32;
+            self.members[class].push(p as u32);
+            weight += self.bounds[class];
+        }
+        self.weight = weight;
+    }
+
+    /// Moves local particle `p` to the class of its new speed² × growth²; returns true when
+    /// the overflow bound had to be raised.
+    #[inline]
+    pub(crate) fn update(&mut self, p: usize, speed2: f64, growth: f64) -> bool {
+        let old = self.class_of[p] as usize;
+        let new = self.class_for(speed2 * growth * growth);
+        let mut raised = false;
+        if new == OVERFLOW {
+            let speed = (speed2 * growth * growth).sqrt();
+            if speed > self.bounds[OVERFLOW] {
+                let overflow = self.members[OVERFLOW].len() as f64;
+                self.weight += overflow * (speed - self.bounds[OVERFLOW]);
+                self.bounds[OVERFLOW] = speed;
+                raised = true;
+            }
+        }
+        if new != old {
+            let pos = self.position[p] as usize;
+            let list = &mut self.members[old];
+            list.swap_remove(pos);
+            if let Some(&moved) = list.get(pos) {
+                self.position[moved as usize] = pos as u32;
+            }
+            self.position[p] = self.members[new].len() as u32;
+            self.members[new].push(p as u32);
+            self.class_of[p] = new as u8;
+            self.weight += self.bounds[new] - self.bounds[old];
+        }
+        raised
+    }
+
+    /// A local particle drawn with probability c_k/Σc from two uniforms in [0, 1).
+    #[inline]
+    pub(crate) fn sample(&self, u_class: f64, u_member: f64) -> usize {
+        let mut target = u_class * self.weight;
+        let mut chosen = None;
+        for class in core::iter::once(OVERFLOW).chain(0..CLASSES) {
+            let count = self.members[class].len();
+            if count == 0 {
+                continue;
+            }
+            let w = count as f64 * self.bounds[class];
+            chosen = Some(class);
+            if target < w {
+                break;
+            }
+            target -= w;
+        }
+        // Rounding can leave the target just past the last class: it is then the last
+        // non-empty class scanned, a negligible O(ε) distortion never outside the majorant.
+        let class = chosen.expect("a species always has members");
+        let list = &self.members[class];
+        let index = ((u_member * list.len() as f64) as usize).min(list.len() - 1);
+        list[index] as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    #[test]
+    fn bounds_cover_speeds_and_weights_add_up() {
+        let velocities: Vec<DVec2> = (0..1000)
+            .map(|k| DVec2::new((k as f64 * 0.37).sin() * 3.0, (k as f64 * 0.11).cos()))
+            .collect();
+        let mut classes = SpeedClasses::new(velocities.len());
+        classes.rebuild(&velocities, 1.1);
+        let mut total = 0.0;
+        for (p, v) in velocities.iter().enumerate() {
+            let c = classes.bound(p);
+            assert!(c >= v.length() * 1.1 * (1.0 - 1e-12));
+            assert!(c <= v.length() * 1.1 * 2f64.sqrt() * (1.0 + 1e-12) || v.length() < 1e-6);
+            total += c;
+        }
+        assert!((total - classes.weight()).abs() < 1e-9 * total);
+        // A faster particle goes to the overflow class and raises its bound.
+        assert!(classes.update(3, 100.0, 1.0));
+        assert!(classes.bound(3) >= 10.0);
+        classes.update(3, 0.01, 1.0);
+        let recomputed: f64 = (0..velocities.len()).map(|p| classes.bound(p)).sum();
+        assert!((recomputed - classes.weight()).abs() < 1e-9 * recomputed);
+    }
+
+    #[test]
+    fn sampling_is_proportional_to_bounds() {
+        let velocities = vec![
+            DVec2::new(1.0, 0.0),
+            DVec2::new(0.25, 0.0),
+            DVec2::new(0.5, 0.0),
+        ];
+        let mut classes = SpeedClasses::new(3);
+        classes.rebuild(&velocities, 1.0);
+        let mut counts = [0usize; 3];
+        let n = 200_000;
+        let mut state: u64 = 1;
+        let mut uniform = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..n {
+            counts[classes.sample(uniform(), uniform())] += 1;
+        }
+        let total: f64 = (0..3).map(|p| classes.bound(p)).sum();
+        for p in 0..3 {
+            let expected = classes.bound(p) / total;
+            let got = counts[p] as f64 / n as f64;
+            assert!((got - expected).abs() < 0.005, "{p}: {got} vs {expected}");
+        }
+    }
+}
