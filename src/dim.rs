@@ -203,7 +203,11 @@ impl Dimension for Dim<2> {
 
     fn hemisphere_moment(k: u32) -> f64 {
         // I_k = ∫ cos^k over a half circle obeys I_k = (k − 1)/k · I_(k−2), I_0 = π, I_1 = 2.
-        let mut moment = if k.is_multiple_of(2) { core::f64::consts::PI } else { 2.0 };
+        let mut moment = if k.is_multiple_of(2) {
+            core::f64::consts::PI
+        } else {
+            2.0
+        };
         let mut j = 2 + k % 2;
         while j <= k {
             moment *= (j as f64 - 1.0) / j as f64;

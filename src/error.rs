@@ -34,7 +34,9 @@ pub enum Error {
     /// The restitution matrix is not symmetric.
     ///
     /// Fix: alpha_ij and alpha_ji describe the same collision and must be equal.
-    #[error("restitution matrix is asymmetric: alpha[{i}][{j}] = {alpha_ij} but alpha[{j}][{i}] = {alpha_ji}")]
+    #[error(
+        "restitution matrix is asymmetric: alpha[{i}][{j}] = {alpha_ij} but alpha[{j}][{i}] = {alpha_ji}"
+    )]
     AsymmetricRestitution {
         /// First species index.
         i: usize,
@@ -78,7 +80,9 @@ pub enum Error {
     ///
     /// Fix: enable the collapse guard (the TC model) in the event-driven config, or raise the
     /// restitution coefficient.
-    #[error("inelastic collapse: {events} events in {window:e} time units; enable the collapse guard (TC model)")]
+    #[error(
+        "inelastic collapse: {events} events in {window:e} time units; enable the collapse guard (TC model)"
+    )]
     InelasticCollapse {
         /// Events in the window.
         events: u64,

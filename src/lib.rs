@@ -47,6 +47,7 @@
 
 pub mod collision;
 pub mod dim;
+pub mod edmd;
 pub mod error;
 pub mod mixture;
 pub mod observe;
@@ -58,6 +59,7 @@ pub mod testing;
 
 pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
+pub use edmd::{Edmd, EdmdConfig};
 pub use error::{Error, Result};
 pub use mixture::{
     BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,

@@ -138,8 +138,7 @@ mod tests {
         let shear = UniformShear::new(0.7).unwrap();
         let v = DVec3::new(0.3, -1.2, 0.5);
         let once = ShearState::<3>::stream(&shear, v, 2.5);
-        let twice =
-            ShearState::<3>::stream(&shear, ShearState::<3>::stream(&shear, v, 1.0), 1.5);
+        let twice = ShearState::<3>::stream(&shear, ShearState::<3>::stream(&shear, v, 1.0), 1.5);
         assert_eq!(once, DVec3::new(0.3 + 0.7 * 1.2 * 2.5, -1.2, 0.5));
         assert!((once - twice).length() < 1e-15);
     }

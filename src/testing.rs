@@ -87,11 +87,11 @@ where
         if dp > ROUNDING * p_scale {
             return Err(format!("momentum changed by {dp} (scale {p_scale})"));
         }
-        let kinetic = |a: VecD<D>, b: VecD<D>| 0.5 * (m1 * a.length_squared() + m2 * b.length_squared());
+        let kinetic =
+            |a: VecD<D>, b: VecD<D>| 0.5 * (m1 * a.length_squared() + m2 * b.length_squared());
         let e_before = kinetic(v1, v2);
         let e_after = kinetic(out.v1, out.v2);
-        let expected_loss =
-            0.5 * (1.0 - pair.alpha * pair.alpha) * pair.reduced_mass * gn * gn;
+        let expected_loss = 0.5 * (1.0 - pair.alpha * pair.alpha) * pair.reduced_mass * gn * gn;
         let e_scale = e_before + e_after + expected_loss;
         if ((e_before - e_after) - expected_loss).abs() > ROUNDING * e_scale {
             return Err(format!(
@@ -177,7 +177,9 @@ where
         arbitrary_vector::<D>(),
         arbitrary_unit::<D>(),
     )
-        .prop_filter("approaching pairs", |(_, v1, v2, n)| n.dot(*v1 - *v2) > 1e-9);
+        .prop_filter("approaching pairs", |(_, v1, v2, n)| {
+            n.dot(*v1 - *v2) > 1e-9
+        });
     runner
         .run(&strategy, |(pair, v1, v2, n)| {
             collision_invariants::<K, D>(rule, &pair, v1, v2, n).map_err(TestCaseError::fail)

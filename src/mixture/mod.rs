@@ -452,7 +452,12 @@ where
         }
         for &(mass, diameter, x) in &self.species {
             check("mass", mass, mass > 0.0, "a finite mass > 0")?;
-            check("diameter", diameter, diameter > 0.0, "a finite diameter > 0")?;
+            check(
+                "diameter",
+                diameter,
+                diameter > 0.0,
+                "a finite diameter > 0",
+            )?;
             check("mole_fraction", x, x >= 0.0, "0 <= mole fraction <= 1")?;
         }
         let sum: f64 = self.species.iter().map(|s| s.2).sum();
@@ -747,6 +752,9 @@ mod tests {
         // n = φ / (π/4 (x1 σ1² + x2 σ2²)), σ1 = 1, σ2 = 1/2.
         let expected = 0.3 / (core::f64::consts::FRAC_PI_4 * (0.25 + 0.75 * 0.25));
         assert_relative_eq!(mix.number_density(), expected, epsilon = 1e-14);
-        assert_relative_eq!(mix.material_density(1), 0.25 / (core::f64::consts::FRAC_PI_4 * 0.25));
+        assert_relative_eq!(
+            mix.material_density(1),
+            0.25 / (core::f64::consts::FRAC_PI_4 * 0.25)
+        );
     }
 }

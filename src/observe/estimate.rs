@@ -187,7 +187,11 @@ impl BlockAverager {
         let n = self.count as f64;
         levels.into_iter().find(|l| {
             let b = l.block_size as f64;
-            let ratio = if first > 0.0 { l.std_error / first } else { 1.0 };
+            let ratio = if first > 0.0 {
+                l.std_error / first
+            } else {
+                1.0
+            };
             b.powi(3) > 2.0 * n * ratio.powi(4) && l.blocks >= 4
         })
     }
@@ -197,12 +201,9 @@ impl BlockAverager {
     /// the coarsest level with at least 4 blocks, a lower bound, and `samples` says how many
     /// blocks it rests on.
     pub fn estimate(&self) -> Estimate {
-        let chosen = self.optimal_level().or_else(|| {
-            self.levels()
-                .into_iter()
-                .rev()
-                .find(|l| l.blocks >= 4)
-        });
+        let chosen = self
+            .optimal_level()
+            .or_else(|| self.levels().into_iter().rev().find(|l| l.blocks >= 4));
         match chosen {
             Some(level) => Estimate {
                 mean: self.mean(),
@@ -210,7 +211,11 @@ impl BlockAverager {
                 samples: level.blocks,
             },
             None => Estimate {
-                mean: if self.count > 0 { self.mean() } else { f64::NAN },
+                mean: if self.count > 0 {
+                    self.mean()
+                } else {
+                    f64::NAN
+                },
                 std_error: f64::INFINITY,
                 samples: self.count as usize,
             },
@@ -241,11 +246,19 @@ where
     let mut subset: Vec<(f64, &S)> = Vec::with_capacity(m - 1);
     for k in 0..m {
         subset.clear();
-        subset.extend(all.iter().enumerate().filter(|(q, _)| *q != k).map(|(_, s)| *s));
+        subset.extend(
+            all.iter()
+                .enumerate()
+                .filter(|(q, _)| *q != k)
+                .map(|(_, s)| *s),
+        );
         leave_out.push(f(&combine(&subset)));
     }
     let mean_loo = leave_out.iter().sum::<f64>() / m as f64;
-    let var = leave_out.iter().map(|v| (v - mean_loo).powi(2)).sum::<f64>();
+    let var = leave_out
+        .iter()
+        .map(|v| (v - mean_loo).powi(2))
+        .sum::<f64>();
     Estimate {
         mean: full,
         std_error: ((m as f64 - 1.0) / m as f64 * var).sqrt(),
@@ -264,7 +277,9 @@ mod tests {
         let mut b = BlockAverager::new();
         let n = 1 << 16;
         for _ in 0..n {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             b.push(if state >> 63 == 0 { 1.0 } else { -1.0 });
         }
         let e = b.estimate();

@@ -226,9 +226,8 @@ impl Rheology {
         let sheared = mean_rate != 0.0;
         let s = samples[0].partial_temperatures.len();
         let pressure = |w: &WindowSample<D>| w.pressure.pressure();
-        let reduced = |f: &dyn Fn(&WindowSample<D>) -> f64| -> Option<Estimate> {
-            sheared.then(|| est(f))
-        };
+        let reduced =
+            |f: &dyn Fn(&WindowSample<D>) -> f64| -> Option<Estimate> { sheared.then(|| est(f)) };
         let has_moments = samples
             .iter()
             .all(|w| w.speed_moments.len() == s && w.speed_moments.iter().all(|m| m[0] > 0.0));
@@ -355,11 +354,7 @@ where
     }
 }
 
-impl<const D: usize> Observer<D> for ()
-where
-    Dim<D>: Dimension,
-{
-}
+impl<const D: usize> Observer<D> for () where Dim<D>: Dimension {}
 
 impl<const D: usize, O: Observer<D> + ?Sized> Observer<D> for &mut O
 where

@@ -1,0 +1,279 @@
+//! Cell lists in a periodic box with Lees–Edwards (sliding-brick) boundaries (notes B.4-B.5).
+//!
+//! The box [0, L_x) × [0, L_y) (× [0, L_z)) is cut into cells at least as wide as the
+//! largest contact distance, so that particles in contact sit in neighbouring cells. Under
+//! shear the image box above (below) is displaced by +δ (−δ) along x and moves at +aL_y
+//! (−aL_y): the top row of cells neighbours a shifted row of the bottom row's images. With
+//! δ/ℓ_x = q + f (q integer, 0 ≤ f < 1) the reachable image columns of top-row column i_x are
+//! J ∈ {i_x − q − 2, …, i_x − q + 1} and those of bottom-row column i_x are
+//! J ∈ {i_x + q − 1, …, i_x + q + 2}, unwrapped: column J mod n_x, x-image floor(J/n_x). The
+//! solver keeps q as an integer that changes only at scheduled shift events, at which the one
+//! column entering each window is predicted against.
+//!
+//! Particles of a cell form a doubly linked list, so moves cost O(1) and nothing allocates.
+
+use crate::dim::{Dim, Dimension, VecD, Vector};
+
+/// End of a cell's list.
+pub(crate) const NIL: u32 = u32::MAX;
+
+/// The instantaneous state of the sliding images.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Slide {
+    /// True under shear.
+    pub sheared: bool,
+    /// The current offset δ(t) of the image box above.
+    pub offset: f64,
+    /// The window index q.
+    pub q: i64,
+    /// Velocity a L_y of the image box above.
+    pub velocity: f64,
+}
+
+/// A cell grid with linked lists of particles.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    pub length: VecD<D>,
+    pub n: [usize; D],
+    pub width: VecD<D>,
+    pub inv_width: VecD<D>,
+    pub head: Vec<u32>,
+    pub next: Vec<u32>,
+    pub prev: Vec<u32>,
+    pub cell_of: Vec<u32>,
+}
+
+impl<const D: usize> Grid<D>
+where
+    Dim<D>: Dimension,
+{
+    /// A grid of cells at least `min_width` wide; `None` when an axis has fewer than
+    /// `min_cells[k]` cells.
+    pub fn new(
+        length: VecD<D>,
+        min_width: f64,
+        particles: usize,
+        min_cells: [usize; D],
+    ) -> Option<Self> {
+        let mut n = [0usize; D];
+        for k in 0..D {
+            let cells = (length[k] / min_width).floor();
+            if !(cells >= min_cells[k] as f64) {
+                return None;
+            }
+            n[k] = (cells as usize).min(1 << 20);
+        }
+        let total: usize = n.iter().product();
+        if total >= u32::MAX as usize {
+            return None;
+        }
+        let width = VecD::<D>::from_fn(|k| length[k] / n[k] as f64);
+        let inv_width = VecD::<D>::from_fn(|k| n[k] as f64 / length[k]);
+        Some(Self {
+            length,
+            n,
+            width,
+            inv_width,
+            head: vec![NIL; total],
+            next: vec![NIL; particles],
+            prev: vec![NIL; particles],
+            cell_of: vec![0; particles],
+        })
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.head.len()
+    }
+
+    /// Cell coordinates of a linear index.
+    #[inline]
+    pub fn coords(&self, cell: usize) -> [usize; D] {
+        let mut c = [0usize; D];
+        let mut rest = cell;
+        for k in 0..D {
+            c[k] = rest % self.n[k];
+            rest /= self.n[k];
+        }
+        c
+    }
+
+    /// Linear index of cell coordinates.
+    #[inline]
+    pub fn index(&self, c: [usize; D]) -> usize {
+        let mut idx = 0;
+        for k in (0..D).rev() {
+            idx = idx * self.n[k] + c[k];
+        }
+        idx
+    }
+
+    /// The cell holding position `r` (clamped into the grid).
+    #[inline]
+    pub fn locate(&self, r: VecD<D>) -> [usize; D] {
+        let mut c = [0usize; D];
+        for k in 0..D {
+            let x = (r[k] * self.inv_width[k]).floor();
+            c[k] = if x <= 0.0 {
+                0
+            } else {
+                (x as usize).min(self.n[k] - 1)
+            };
+        }
+        c
+    }
+
+    /// Puts particle `p` into `cell`.
+    #[inline]
+    pub fn insert(&mut self, p: usize, cell: usize) {
+        let old = self.head[cell];
+        self.next[p] = old;
+        self.prev[p] = NIL;
+        if old != NIL {
+            self.prev[old as usize] = p as u32;
+        }
+        self.head[cell] = p as u32;
+        self.cell_of[p] = cell as u32;
+    }
+
+    /// Takes particle `p` out of its cell.
+    #[inline]
+    pub fn remove(&mut self, p: usize) {
+        let (prev, next) = (self.prev[p], self.next[p]);
+        if prev == NIL {
+            self.head[self.cell_of[p] as usize] = next;
+        } else {
+            self.next[prev as usize] = next;
+        }
+        if next != NIL {
+            self.prev[next as usize] = prev;
+        }
+    }
+
+    /// Moves particle `p` to `cell`.
+    #[inline]
+    pub fn relocate(&mut self, p: usize, cell: usize) {
+        self.remove(p);
+        self.insert(p, cell);
+    }
+
+    /// Calls `f(cell, image_shift, image_velocity_x)` for every neighbour cell of `c`
+    /// (itself included), each with the displacement of the image to use and the x-velocity
+    /// of that image relative to the original. With `layer = Some((axis, dir))` only the
+    /// cells newly adjacent after a crossing of `c`'s neighbour in direction `dir` along
+    /// `axis` into `c` are visited.
+    #[inline]
+    pub fn neighbours<F: FnMut(usize, VecD<D>, f64)>(
+        &self,
+        c: [usize; D],
+        slide: &Slide,
+        layer: Option<(usize, i64)>,
+        mut f: F,
+    ) {
+        let nx = self.n[0] as i64;
+        let ny = self.n[1] as i64;
+        let cx = c[0] as i64;
+        let cy = c[1] as i64;
+        let (lx, ly) = (self.length[0], self.length[1]);
+        let z_range = if D == 3 { -1i64..=1 } else { 0i64..=0 };
+        for dy in -1i64..=1 {
+            if let Some((1, dir)) = layer
+                && dy != dir
+            {
+                continue;
+            }
+            let mut row = cy + dy;
+            let mut y_shift = 0.0;
+            let mut x_offset = 0.0;
+            let mut v_shift = 0.0;
+            let (mut j_lo, mut j_hi) = (cx - 1, cx + 1);
+            if row < 0 {
+                row += ny;
+                y_shift = -ly;
+                if slide.sheared {
+                    x_offset = -slide.offset;
+                    v_shift = -slide.velocity;
+                    j_lo = cx + slide.q - 1;
+                    j_hi = j_lo + 3;
+                }
+            } else if row >= ny {
+                row -= ny;
+                y_shift = ly;
+                if slide.sheared {
+                    x_offset = slide.offset;
+                    v_shift = slide.velocity;
+                    j_lo = cx - slide.q - 2;
+                    j_hi = j_lo + 3;
+                }
+            }
+            if let Some((0, dir)) = layer {
+                if dir > 0 {
+                    j_lo = j_hi;
+                } else {
+                    j_hi = j_lo;
+                }
+            }
+            for j in j_lo..=j_hi {
+                let col = j.rem_euclid(nx);
+                let x_shift = j.div_euclid(nx) as f64 * lx + x_offset;
+                for dz in z_range.clone() {
+                    if let Some((2, dir)) = layer
+                        && dz != dir
+                    {
+                        continue;
+                    }
+                    let mut shift = VecD::<D>::ZERO;
+                    shift[0] = x_shift;
+                    shift[1] = y_shift;
+                    let cell = if D == 3 {
+                        let nz = self.n[D - 1] as i64;
+                        let z = c[D - 1] as i64 + dz;
+                        shift[D - 1] = z.div_euclid(nz) as f64 * self.length[D - 1];
+                        col + nx * (row + ny * z.rem_euclid(nz))
+                    } else {
+                        col + nx * row
+                    };
+                    f(cell as usize, shift, v_shift);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn index_and_coords_are_inverse() {
+        let g = Grid::<3>::new(DVec3::new(10.0, 8.0, 6.0), 1.0, 1, [3, 3, 3]).unwrap();
+        for cell in 0..g.cells() {
+            assert_eq!(g.index(g.coords(cell)), cell);
+        }
+    }
+
+    #[test]
+    fn neighbourhood_sizes() {
+        let g = Grid::<3>::new(DVec3::new(10.0, 8.0, 6.0), 1.0, 1, [3, 3, 3]).unwrap();
+        let slide = Slide {
+            sheared: true,
+            offset: 2.5,
+            q: 2,
+            velocity: 8.0,
+        };
+        let count = |c: [usize; 3], layer| {
+            let mut k = 0;
+            g.neighbours(c, &slide, layer, |_, _, _| k += 1);
+            k
+        };
+        assert_eq!(count([4, 3, 2], None), 27);
+        // Top row: 9 ordinary cells in the two rows below and 4 × 3 image cells above.
+        assert_eq!(count([4, 7, 2], None), 18 + 12);
+        assert_eq!(count([4, 7, 2], Some((0, 1))), 3 + 3 + 3);
+        assert_eq!(count([4, 7, 2], Some((1, 1))), 12);
+    }
+}

@@ -1,0 +1,1567 @@
+//! Event-driven molecular dynamics of smooth inelastic hard disks and spheres under
+//! Lees–Edwards boundaries.
+//!
+//! The dynamics is exact: particles fly on straight lines between binary collisions, which
+//! apply the rule of [`EnskogCollision`] (for [`SmoothInelastic`], the inverse of the paper's
+//! Eq. (5) with restitution α_ij) at the instant of contact. Uniform shear flow, Eq. (1), is
+//! imposed by sliding-brick boundaries: the image box above moves at +aL_y along x, so a
+//! particle leaving through the top re-enters at the bottom shifted by −δ(t) in x with its
+//! x-velocity lowered by aL_y, which keeps the peculiar velocity V = v − a (y − L_y/2) x̂
+//! continuous. [`HomogeneousCooling`](crate::HomogeneousCooling) is the ordinary periodic box
+//! at no extra cost.
+//!
+//! The algorithm follows the notes, Part B: delayed states (each particle stores its position,
+//! lab velocity and the time they refer to, and only particles taking part in an event are
+//! updated), cell lists whose top and bottom rows see the shifted rows of images (B.5,
+//! four-column windows with global shift events), cancellation-free collision prediction
+//! with the overlap-and-approach rule of Bannerman et al. (B.2), and an event queue with
+//! per-particle collision counters behind [`EventQueue`] (B.6). The TC model of Luding &
+//! McNamara (restitution 1 when a partner collided less than t_c ago) guards against
+//! inelastic collapse, and a watchdog reports [`Error::InelasticCollapse`] when the clock
+//! stalls.
+//!
+//! Measurements follow Eqs. (6)-(10): the kinetic tensor integrated exactly in the peculiar
+//! frame, the collisional tensor from the impulses at contact, partial temperatures, the
+//! cooling power, collision frequencies and speed moments, see [`WindowSample`].
+//!
+//! ```
+//! use granular_rheology::prelude::*;
+//! use granular_rheology::edmd::{Edmd, EdmdConfig};
+//!
+//! let mix = DiscreteMixture::<2>::binary()
+//!     .mass_ratio(4.0)
+//!     .restitution(0.9)
+//!     .packing_fraction(0.2)
+//!     .build()?;
+//! let config = EdmdConfig { particles: 200, ..EdmdConfig::default() };
+//! let mut md = Edmd::<2>::new(&mix, UniformShear::new(1.0)?, config)?;
+//! let plan = RunPlan::steady_state().warm_up(20.0).measure(20.0).windows(4);
+//! let report = md.run(&plan, &mut ())?;
+//! assert!(report.rheology.reduced_viscosity.unwrap().mean > 0.0);
+//! md.check_state()?;
+//! # Ok::<(), granular_rheology::Error>(())
+//! ```
+
+mod cells;
+mod init;
+mod measure;
+mod queue;
+
+pub use measure::Homogeneity;
+pub use queue::{Event, EventQueue, HeapQueue, QueueKind, QueueSelect, SingleEventQueue};
+
+use std::cell::OnceCell;
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+
+use cells::{Grid, NIL, Slide};
+use measure::{ProfileAccumulator, WindowAccumulator};
+
+use crate::collision::{EnskogCollision, SmoothInelastic};
+use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
+use crate::error::{Error, Result, check};
+use crate::mixture::{Mixture, PairTable};
+use crate::observe::{
+    CollisionRecord, Observer, PressureTensor, ReducedUnits, Rheology, Snapshot, WindowSample,
+};
+use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
+use crate::shear::{ShearState, UniformShear};
+use crate::solver::{EventDrivenSolver, EventKind, EventRecord};
+
+/// Settings of [`Edmd`]. Every field has a documented default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdmdConfig {
+    /// Number of particles N (default 1000); N_i follow the mole fractions.
+    pub particles: usize,
+    /// Seed of the initial state (default 2006). The dynamics itself is deterministic.
+    pub seed: u64,
+    /// Event queue (default [`QueueKind::SingleEvent`]).
+    pub queue: QueueKind,
+    /// TC model: collisions of a particle that collided less than t_c ago are elastic.
+    /// `None` (default) disables it; choose t_c ≪ the mean free time, e.g. 1e-4 of it.
+    pub collapse_guard: Option<f64>,
+    /// Cell width over the largest contact distance, ≥ 1 (default 1).
+    pub cell_size_factor: f64,
+    /// Number of bins across y of the homogeneity profiles (default 16).
+    pub profile_bins: usize,
+    /// Initial temperature (default 1).
+    pub temperature: f64,
+    /// Elastic collisions per particle that melt a lattice start (default 20); random
+    /// insertion starts are not melted.
+    pub melt_collisions: f64,
+}
+
+impl Default for EdmdConfig {
+    fn default() -> Self {
+        Self {
+            particles: 1000,
+            seed: 2006,
+            queue: QueueKind::SingleEvent,
+            collapse_guard: None,
+            cell_size_factor: 1.0,
+            profile_bins: 16,
+            temperature: 1.0,
+            melt_collisions: 20.0,
+        }
+    }
+}
+
+impl EdmdConfig {
+    fn validate(&self) -> Result<()> {
+        if self.particles < 2 || self.particles >= (u32::MAX / 2) as usize {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: self.particles as f64,
+                expected: "2 <= particles < 2^31",
+            });
+        }
+        check(
+            "cell_size_factor",
+            self.cell_size_factor,
+            self.cell_size_factor >= 1.0,
+            "a cell size factor >= 1",
+        )?;
+        if let Some(tc) = self.collapse_guard {
+            check("collapse_guard", tc, tc > 0.0, "a contact duration t_c > 0")?;
+        }
+        if self.profile_bins == 0 {
+            return Err(Error::OutOfRange {
+                name: "profile_bins",
+                value: 0.0,
+                expected: "at least 1 bin",
+            });
+        }
+        check(
+            "temperature",
+            self.temperature,
+            self.temperature > 0.0,
+            "a temperature > 0",
+        )?;
+        check(
+            "melt_collisions",
+            self.melt_collisions,
+            self.melt_collisions >= 0.0,
+            "collisions per particle >= 0",
+        )?;
+        Ok(())
+    }
+}
+
+/// Counts of executed events by kind, since construction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EventCounts {
+    /// Events taken from the queue, stale ones included.
+    pub processed: u64,
+    /// Accepted collisions.
+    pub collisions: u64,
+    /// Collisions made elastic by the TC model.
+    pub guarded: u64,
+    /// Ordinary cell crossings (periodic wraps included).
+    pub cell_crossings: u64,
+    /// Crossings of the sheared boundary (Lees–Edwards wraps).
+    pub boundary_crossings: u64,
+    /// Shifts of the Lees–Edwards neighbour window.
+    pub shifts: u64,
+    /// Stale events discarded or re-predicted.
+    pub stale: u64,
+    /// Predicted contacts that were no longer approaching when executed (round-off).
+    pub null_collisions: u64,
+    /// Pairs found overlapping and approaching at prediction (collided at once).
+    pub overlaps_resolved: u64,
+}
+
+/// Position, lab velocity and the time they refer to (the delayed state).
+#[derive(Debug, Clone, Copy)]
+struct State<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    r: VecD<D>,
+    v: VecD<D>,
+    t: f64,
+}
+
+/// Lees–Edwards bookkeeping: δ(t) = base + aL_y (t − t_ref) inside the current window.
+#[derive(Debug, Clone, Copy)]
+struct LeesEdwards {
+    /// Velocity aL_y of the image box above.
+    velocity: f64,
+    /// δ at `t_ref`.
+    base: f64,
+    t_ref: f64,
+    /// Window index q.
+    q: i64,
+    /// Time between window shifts, ℓ_x/(|a| L_y); infinite without shear.
+    interval: f64,
+    shifts: u64,
+    next: f64,
+}
+
+struct SnapshotData<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    positions: Vec<VecD<D>>,
+    velocities: Vec<VecD<D>>,
+}
+
+/// When a run stage ends.
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    Collisions(u64),
+    Time(f64),
+}
+
+/// Event-driven MD of a granular mixture under a [`ShearState`] `S`, with collision rule `K`
+/// and event queue `Q`.
+pub struct Edmd<const D: usize, K = SmoothInelastic, S = UniformShear, Q = QueueSelect>
+where
+    Dim<D>: Dimension,
+{
+    rule: K,
+    shear: S,
+    queue: Q,
+    pairs: PairTable,
+    units: ReducedUnits,
+    config: EdmdConfig,
+    length: VecD<D>,
+    volume: f64,
+    grid: Grid<D>,
+    state: Vec<State<D>>,
+    species: Vec<u32>,
+    stamps: Vec<u64>,
+    last_collision: Vec<f64>,
+    offsets: Vec<usize>,
+    masses: Vec<f64>,
+    sigma2: Vec<f64>,
+    le: LeesEdwards,
+    time: f64,
+    counts: EventCounts,
+    pair_counts: Vec<u64>,
+    watch_events: u64,
+    watch_time: f64,
+    time_scale: f64,
+    force_elastic: bool,
+    measuring: bool,
+    window: WindowAccumulator<D>,
+    profiles: ProfileAccumulator,
+    snapshot: OnceCell<SnapshotData<D>>,
+    compact_limit: usize,
+}
+
+impl<const D: usize, K, S, Q> core::fmt::Debug for Edmd<D, K, S, Q>
+where
+    Dim<D>: Dimension,
+    K: core::fmt::Debug,
+    S: core::fmt::Debug,
+{
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Edmd")
+            .field("dimension", &D)
+            .field("particles", &self.state.len())
+            .field("rule", &self.rule)
+            .field("shear", &self.shear)
+            .field("time", &self.time)
+            .field("counts", &self.counts)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<const D: usize, S> Edmd<D, SmoothInelastic, S, QueueSelect>
+where
+    Dim<D>: Dimension,
+    S: ShearState<D>,
+{
+    /// Builds the initial state of `config.particles` particles of `mixture` at its packing
+    /// fraction, in the imposed state `shear`, with the smooth inelastic rule and the queue
+    /// `config.queue`.
+    ///
+    /// Errors: [`Error::OutOfRange`] for a bad config or an infinite mass,
+    /// [`Error::InfeasiblePacking`] when the box is too small for the cell lists or no
+    /// non-overlapping configuration is found.
+    pub fn new<M: Mixture<D> + ?Sized>(mixture: &M, shear: S, config: EdmdConfig) -> Result<Self> {
+        Self::with_rule(mixture, shear, config, SmoothInelastic)
+    }
+}
+
+impl<const D: usize, K, S> Edmd<D, K, S, QueueSelect>
+where
+    Dim<D>: Dimension,
+    K: EnskogCollision,
+    S: ShearState<D>,
+{
+    /// As [`Edmd::new`] with another collision rule.
+    pub fn with_rule<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        shear: S,
+        config: EdmdConfig,
+        rule: K,
+    ) -> Result<Self> {
+        let queue = QueueSelect::new(config.queue);
+        Self::with_queue(mixture, shear, config, rule, queue)
+    }
+}
+
+impl<const D: usize, K, S, Q> Edmd<D, K, S, Q>
+where
+    Dim<D>: Dimension,
+    K: EnskogCollision,
+    S: ShearState<D>,
+    Q: EventQueue,
+{
+    /// As [`Edmd::with_rule`] with a queue of any [`EventQueue`] type (`config.queue` is then
+    /// ignored).
+    pub fn with_queue<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        shear: S,
+        config: EdmdConfig,
+        rule: K,
+        queue: Q,
+    ) -> Result<Self> {
+        config.validate()?;
+        let pairs = mixture.pair_table()?;
+        let s = pairs.species();
+        for &m in pairs.masses() {
+            check(
+                "mass",
+                m,
+                m > 0.0,
+                "a finite mass (event-driven MD has no walls)",
+            )?;
+        }
+        let n = config.particles;
+        let phi = mixture.packing_fraction();
+        let counts = init::composition(pairs.mole_fractions(), n);
+        let mut offsets = vec![0usize; s + 1];
+        for i in 0..s {
+            offsets[i + 1] = offsets[i] + counts[i];
+        }
+        let species: Vec<u32> = (0..s)
+            .flat_map(|i| core::iter::repeat_n(i as u32, counts[i]))
+            .collect();
+        let diam = pairs.diameters().to_vec();
+        let solid: f64 = (0..s)
+            .map(|i| counts[i] as f64 * Dim::<D>::VOLUME_FACTOR * diam[i].powi(D as i32))
+            .sum();
+        let volume = solid / phi;
+        let side = volume.powf(1.0 / D as f64);
+        let length = VecD::<D>::from_fn(|_| side);
+        let mut sigma2 = vec![0.0; s * s];
+        let mut sigma_max: f64 = 0.0;
+        for i in 0..s {
+            for j in 0..s {
+                let sig = pairs.pair(i, j).sigma;
+                sigma2[i * s + j] = sig * sig;
+                if counts[i] > 0 && counts[j] > 0 {
+                    sigma_max = sigma_max.max(sig);
+                }
+            }
+        }
+        let infeasible = |reason| Error::InfeasiblePacking {
+            particles: n,
+            packing_fraction: phi,
+            reason,
+        };
+        let mut min_cells = [3usize; D];
+        if S::SHEARED {
+            min_cells[0] = 4;
+        }
+        let width = sigma_max * config.cell_size_factor * (1.0 + 1e-9);
+        let grid = Grid::<D>::new(length, width, n, min_cells).ok_or_else(|| {
+            infeasible("the box holds fewer than 3 (4 along x under shear) cells per axis: use more particles or a smaller cell size factor")
+        })?;
+        let rate = shear.shear_rate();
+        let le_velocity = rate * length[1];
+        let interval = if S::SHEARED && rate != 0.0 {
+            grid.width[0] / le_velocity.abs()
+        } else {
+            f64::INFINITY
+        };
+        // δ starts at 0; for a < 0 it decreases from L_x, in window n_x − 1.
+        let (base, q) = if S::SHEARED && rate < 0.0 {
+            (length[0], grid.n[0] as i64 - 1)
+        } else {
+            (0.0, 0)
+        };
+        let le = LeesEdwards {
+            velocity: le_velocity,
+            base,
+            t_ref: 0.0,
+            q,
+            interval,
+            shifts: 0,
+            next: interval,
+        };
+
+        // Positions.
+        let mut rng = Pcg64::seed_from_u64(config.seed);
+        let particle_diam: Vec<f64> = species.iter().map(|&i| diam[i as usize]).collect();
+        let rsa_limit = if D == 2 { 0.5 } else { 0.36 };
+        let mut positions = None;
+        let mut lattice_start = false;
+        if phi <= rsa_limit {
+            // Insert the largest particles first.
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&a, &b| particle_diam[b].total_cmp(&particle_diam[a]));
+            let sorted: Vec<f64> = order.iter().map(|&k| particle_diam[k]).collect();
+            if let Some(p) =
+                init::random_insertion::<D, _>(length, &sorted, sigma_max, 5000, &mut rng)
+            {
+                let mut placed = vec![VecD::<D>::ZERO; n];
+                for (slot, &k) in order.iter().enumerate() {
+                    placed[k] = p[slot];
+                }
+                positions = Some(placed);
+            }
+        }
+        let positions = match positions {
+            Some(p) => p,
+            None => {
+                lattice_start = true;
+                let (mut sites, gap) = init::lattice::<D>(length, n);
+                if gap < sigma_max * (1.0 + 1e-9) {
+                    return Err(infeasible(
+                        "no lattice with the required spacing fits in the box: lower the packing fraction or use more particles",
+                    ));
+                }
+                init::shuffle(&mut sites, &mut rng);
+                sites.truncate(n);
+                sites
+            }
+        };
+        let masses = pairs.masses().to_vec();
+        let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
+        let peculiar = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
+        let centre = 0.5 * length[1];
+        let state: Vec<State<D>> = positions
+            .iter()
+            .zip(&peculiar)
+            .map(|(&r, &v)| State {
+                r,
+                v: v + shear.flow_velocity(r - VecD::<D>::UNIT_Y * centre),
+                t: 0.0,
+            })
+            .collect();
+
+        let lambda = mixture.mean_free_path().min(mixture.diameter(0));
+        let time_scale = lambda / (config.temperature / masses[0]).sqrt();
+        let mut md = Self {
+            rule,
+            shear,
+            queue,
+            units: ReducedUnits::of(mixture),
+            pairs,
+            length,
+            volume,
+            grid,
+            state,
+            species,
+            stamps: vec![0; n],
+            last_collision: vec![f64::NEG_INFINITY; n],
+            offsets,
+            masses,
+            sigma2,
+            le,
+            time: 0.0,
+            counts: EventCounts::default(),
+            pair_counts: vec![0; s * s],
+            watch_events: 0,
+            watch_time: 0.0,
+            time_scale,
+            force_elastic: false,
+            measuring: false,
+            window: WindowAccumulator::new(s),
+            profiles: ProfileAccumulator::new(config.profile_bins),
+            snapshot: OnceCell::new(),
+            compact_limit: 8 * n + 1024,
+            config,
+        };
+        for k in 0..n {
+            let c = md.grid.locate(md.state[k].r);
+            let idx = md.grid.index(c);
+            md.grid.insert(k, idx);
+        }
+        md.rebuild_queue();
+        if lattice_start && md.config.melt_collisions > 0.0 {
+            md.force_elastic = true;
+            let target = md.counts.collisions + (md.config.melt_collisions * n as f64 / 2.0) as u64;
+            md.advance_until(Target::Collisions(target), None, &mut ())?;
+            md.force_elastic = false;
+            md.sync_all();
+            // Fresh Maxwellian velocities on the melted structure.
+            let peculiar =
+                init::maxwellian::<D, _>(&particle_mass, md.config.temperature, &mut rng);
+            for k in 0..n {
+                let r = md.state[k].r;
+                md.state[k].v = peculiar[k] + md.flow(r);
+                md.stamps[k] += 1;
+            }
+            md.counts = EventCounts::default();
+            md.pair_counts.iter_mut().for_each(|c| *c = 0);
+            md.last_collision
+                .iter_mut()
+                .for_each(|t| *t = f64::NEG_INFINITY);
+            md.rebuild_queue();
+        }
+        Ok(md)
+    }
+
+    // ---------------------------------------------------------------- public accessors
+
+    /// Number of particles N.
+    pub fn particles(&self) -> usize {
+        self.state.len()
+    }
+    /// Particles per species, N_i.
+    pub fn species_counts(&self) -> Vec<usize> {
+        self.offsets.windows(2).map(|w| w[1] - w[0]).collect()
+    }
+    /// Box lengths L_x, L_y (, L_z).
+    pub fn box_lengths(&self) -> VecD<D> {
+        self.length
+    }
+    /// Box volume (area in 2D).
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+    /// Number density N/V.
+    pub fn number_density(&self) -> f64 {
+        self.state.len() as f64 / self.volume
+    }
+    /// The imposed shear rate a.
+    pub fn shear_rate(&self) -> f64 {
+        self.shear.shear_rate()
+    }
+    /// The configuration in use.
+    pub fn config(&self) -> &EdmdConfig {
+        &self.config
+    }
+    /// The Lees–Edwards offset δ(t) ∈ [0, L_x) of the image box above, at the current time.
+    pub fn lees_edwards_offset(&self) -> f64 {
+        let d = self.offset_at(self.time).rem_euclid(self.length[0]);
+        if d >= self.length[0] { 0.0 } else { d }
+    }
+    /// Event counts by kind since construction (after melting).
+    pub fn event_counts(&self) -> EventCounts {
+        self.counts
+    }
+    /// Collisions between species i and j since construction, row-major s × s and symmetric.
+    pub fn collision_counts(&self) -> &[u64] {
+        &self.pair_counts
+    }
+    /// Cells per axis of the cell lists.
+    pub fn cells(&self) -> [usize; D] {
+        self.grid.n
+    }
+    /// Events stored in the queue, stale ones included.
+    pub fn queued_events(&self) -> usize {
+        self.queue.len()
+    }
+    /// Approximate heap memory of the solver in bytes (particle data, cells and queue).
+    pub fn memory_bytes(&self) -> usize {
+        let n = self.state.len();
+        let per_particle = core::mem::size_of::<State<D>>()
+            + 4 // species
+            + 8 // stamp
+            + 8 // last collision
+            + 3 * 4; // cell links
+        let queue = if self.queue.keeps_every_event() {
+            self.queue.len().max(n) * core::mem::size_of::<Event>()
+        } else {
+            n * (2 * core::mem::size_of::<Event>() + 8) + n.next_power_of_two() * 12
+        };
+        n * per_particle + self.grid.cells() * 4 + queue
+    }
+    /// Lab-frame total momentum Σ m v.
+    pub fn momentum(&self) -> VecD<D> {
+        let mut p = VecD::<D>::ZERO;
+        for (k, s) in self.state.iter().enumerate() {
+            p += s.v * self.mass_of(k);
+        }
+        p
+    }
+    /// Total peculiar momentum Σ m V at the current time.
+    pub fn peculiar_momentum(&self) -> VecD<D> {
+        let mut p = VecD::<D>::ZERO;
+        for k in 0..self.state.len() {
+            p += self.peculiar_now(k) * self.mass_of(k);
+        }
+        p
+    }
+    /// Peculiar kinetic energy Σ m V²/2 at the current time.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.state.len())
+            .map(|k| 0.5 * self.mass_of(k) * self.peculiar_now(k).length_squared())
+            .sum()
+    }
+    /// Partial temperatures T_i = m_i⟨V²⟩_i/d at the current time.
+    pub fn partial_temperatures(&self) -> Vec<f64> {
+        (0..self.pairs.species())
+            .map(|i| {
+                let (a, b) = (self.offsets[i], self.offsets[i + 1]);
+                if b == a {
+                    return 0.0;
+                }
+                let e: f64 = (a..b)
+                    .map(|k| self.peculiar_now(k).length_squared())
+                    .sum::<f64>();
+                self.masses[i] * e / (D as f64 * (b - a) as f64)
+            })
+            .collect()
+    }
+    /// The homogeneity diagnostics accumulated since the last
+    /// [`Edmd::reset_homogeneity`] (by [`EventDrivenSolver::run`] at every window end, or by
+    /// [`Edmd::record_homogeneity`]).
+    pub fn homogeneity(&self) -> Homogeneity {
+        self.profiles.result::<D>(self.length, self.volume)
+    }
+    /// Clears the homogeneity diagnostics.
+    pub fn reset_homogeneity(&mut self) {
+        self.profiles.clear();
+    }
+    /// Adds the current state to the homogeneity diagnostics.
+    pub fn record_homogeneity(&mut self) {
+        self.sync_all();
+        let r: Vec<VecD<D>> = (0..self.state.len()).map(|k| self.wrapped(k)).collect();
+        let v: Vec<VecD<D>> = self.state.iter().map(|s| s.v).collect();
+        let species = &self.species;
+        let masses = &self.masses;
+        self.profiles
+            .record::<D>(self.length, &r, &v, |k| masses[species[k] as usize]);
+    }
+
+    /// Runs one measured window of the given length from the current state, without warm-up.
+    pub fn measure_window(&mut self, length: RunLength) -> Result<WindowSample<D>> {
+        self.begin_window();
+        let target = self.target(length, self.time, self.counts.collisions, 1.0);
+        let result = self.advance_until(target, None, &mut ());
+        self.sync_all();
+        self.measuring = false;
+        result?;
+        Ok(self.finish_window())
+    }
+
+    /// The largest overlap among all pairs by an O(N²) scan with the Lees–Edwards minimum
+    /// image, as `(k, l, depth)`; `None` when no pair overlaps by more than `tolerance` times
+    /// its contact distance.
+    pub fn max_overlap_brute(&self, tolerance: f64) -> Option<(usize, usize, f64)> {
+        let n = self.state.len();
+        let pos: Vec<VecD<D>> = (0..n).map(|k| self.position_now(k)).collect();
+        let mut worst: Option<(usize, usize, f64)> = None;
+        for k in 0..n {
+            for l in k + 1..n {
+                let (dr, _) = self.minimum_image(pos[k] - pos[l], self.time);
+                let s2 = self.pair_sigma2(k, l);
+                let d = dr.length();
+                let depth = s2.sqrt() - d;
+                if depth > tolerance * s2.sqrt() && worst.is_none_or(|w| depth > w.2) {
+                    worst = Some((k, l, depth));
+                }
+            }
+        }
+        worst
+    }
+
+    // ---------------------------------------------------------------- internals
+
+    #[inline]
+    fn mass_of(&self, k: usize) -> f64 {
+        self.masses[self.species[k] as usize]
+    }
+
+    #[inline]
+    fn pair_sigma2(&self, k: usize, l: usize) -> f64 {
+        let s = self.pairs.species();
+        self.sigma2[self.species[k] as usize * s + self.species[l] as usize]
+    }
+
+    #[inline]
+    fn flow(&self, r: VecD<D>) -> VecD<D> {
+        self.shear
+            .flow_velocity(r - VecD::<D>::UNIT_Y * (0.5 * self.length[1]))
+    }
+
+    #[inline]
+    fn position_now(&self, k: usize) -> VecD<D> {
+        let s = &self.state[k];
+        s.r + s.v * (self.time - s.t)
+    }
+
+    /// Position folded into the box (for diagnostics).
+    fn wrapped(&self, k: usize) -> VecD<D> {
+        let r = self.position_now(k);
+        VecD::<D>::from_fn(|a| {
+            let x = r[a].rem_euclid(self.length[a]);
+            if x >= self.length[a] { 0.0 } else { x }
+        })
+    }
+
+    #[inline]
+    fn peculiar_now(&self, k: usize) -> VecD<D> {
+        let r = self.position_now(k);
+        self.shear.peculiar(
+            r - VecD::<D>::UNIT_Y * (0.5 * self.length[1]),
+            self.state[k].v,
+        )
+    }
+
+    #[inline]
+    fn offset_at(&self, t: f64) -> f64 {
+        if S::SHEARED {
+            self.le.base + self.le.velocity * (t - self.le.t_ref)
+        } else {
+            0.0
+        }
+    }
+
+    #[inline]
+    fn slide(&self) -> Slide {
+        Slide {
+            sheared: S::SHEARED,
+            offset: self.offset_at(self.time),
+            q: self.le.q,
+            velocity: self.le.velocity,
+        }
+    }
+
+    /// Minimum image of a separation r_k − r_l at time t, and the x-velocity of l's image.
+    #[inline]
+    fn minimum_image(&self, mut dr: VecD<D>, t: f64) -> (VecD<D>, f64) {
+        let mut w = 0.0;
+        let mut first = 0;
+        if S::SHEARED {
+            let ny = (dr[1] / self.length[1]).round();
+            dr[1] -= ny * self.length[1];
+            dr[0] -= ny * self.offset_at(t);
+            w = ny * self.le.velocity;
+            dr[0] -= self.length[0] * (dr[0] / self.length[0]).round();
+            first = 2;
+        }
+        for a in first..D {
+            dr[a] -= self.length[a] * (dr[a] / self.length[a]).round();
+        }
+        (dr, w)
+    }
+
+    /// Brings particle k to the current time, adding its flight to the window integrals.
+    #[inline]
+    fn advance(&mut self, k: usize) {
+        let now = self.time;
+        let s = self.state[k];
+        let dt = now - s.t;
+        if dt == 0.0 {
+            return;
+        }
+        if self.measuring {
+            let i = self.species[k] as usize;
+            let v0 = self
+                .shear
+                .peculiar(s.r - VecD::<D>::UNIT_Y * (0.5 * self.length[1]), s.v);
+            self.window
+                .flight(i, self.masses[i], v0, s.v[1], dt, S::SHEARED);
+        }
+        let st = &mut self.state[k];
+        st.r = s.r + s.v * dt;
+        st.t = now;
+    }
+
+    /// Brings every particle to the current time.
+    fn sync_all(&mut self) {
+        for k in 0..self.state.len() {
+            self.advance(k);
+        }
+        self.snapshot.take();
+    }
+
+    fn rebuild_queue(&mut self) {
+        self.queue.reset(self.state.len());
+        for k in 0..self.state.len() {
+            self.schedule_crossing(k);
+            self.scan(k, None);
+        }
+        self.watch_events = self.counts.processed;
+        self.watch_time = self.time;
+    }
+
+    /// Schedules the next cell crossing of particle k from its stored state.
+    #[inline]
+    fn schedule_crossing(&mut self, k: usize) {
+        let s = self.state[k];
+        let c = self.grid.coords(self.grid.cell_of[k] as usize);
+        let mut best = f64::INFINITY;
+        let mut face = 0u32;
+        for a in 0..D {
+            let v = s.v[a];
+            let w = self.grid.width[a];
+            if v > 0.0 {
+                let t = ((c[a] + 1) as f64 * w - s.r[a]) / v;
+                if t < best {
+                    best = t;
+                    face = 2 * a as u32 + 1;
+                }
+            } else if v < 0.0 {
+                let t = (c[a] as f64 * w - s.r[a]) / v;
+                if t < best {
+                    best = t;
+                    face = 2 * a as u32;
+                }
+            }
+        }
+        let time = (s.t + best).max(self.time);
+        self.queue
+            .push_crossing(Event::crossing(time, k, face, self.stamps[k]));
+    }
+
+    /// Predicts collisions of particle k with the particles of its neighbour cells (or only
+    /// of the newly adjacent layer).
+    #[inline]
+    fn scan(&mut self, k: usize, layer: Option<(usize, i64)>) {
+        let now = self.time;
+        let sk = self.state[k];
+        let rk = sk.r + sk.v * (now - sk.t);
+        let vk = sk.v;
+        let s = self.pairs.species();
+        let row = self.species[k] as usize * s;
+        let stamp = self.stamps[k];
+        let coords = self.grid.coords(self.grid.cell_of[k] as usize);
+        let slide = self.slide();
+        let mut horizon = self.queue.horizon(k);
+        let mut overlaps = 0u64;
+        let grid = &self.grid;
+        let state = &self.state;
+        let species = &self.species;
+        let sigma2 = &self.sigma2;
+        let stamps = &self.stamps;
+        let queue = &mut self.queue;
+        grid.neighbours(coords, &slide, layer, |cell, shift, vshift| {
+            let mut l = grid.head[cell];
+            while l != NIL {
+                let li = l as usize;
+                l = grid.next[li];
+                if li == k {
+                    continue;
+                }
+                let sl = &state[li];
+                let dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
+                let mut dv = vk - sl.v;
+                dv[0] -= vshift;
+                let b = dr.dot(dv);
+                if b >= 0.0 {
+                    continue;
+                }
+                let c = dr.length_squared() - sigma2[row + species[li] as usize];
+                let dt = if c <= 0.0 {
+                    overlaps += 1;
+                    0.0
+                } else {
+                    // The root is at least c/(−2b): skip pairs that cannot beat the horizon.
+                    if c >= -2.0 * b * (horizon - now) {
+                        continue;
+                    }
+                    let disc = b * b - dv.length_squared() * c;
+                    if disc < 0.0 {
+                        continue;
+                    }
+                    c / (disc.sqrt() - b)
+                };
+                let t = now + dt;
+                if t < horizon {
+                    queue.push_collision(Event::collision(t, k, li, stamp, stamps[li]));
+                    horizon = queue.horizon(k);
+                }
+            }
+        });
+        self.counts.overlaps_resolved += overlaps;
+    }
+
+    /// Invalidates and predicts everything for particle k.
+    #[inline]
+    fn predict_all(&mut self, k: usize) {
+        self.queue.invalidate(k);
+        self.schedule_crossing(k);
+        self.scan(k, None);
+    }
+
+    fn purge_if_needed(&mut self) {
+        if self.queue.keeps_every_event() && self.queue.len() > self.compact_limit {
+            let stamps = &self.stamps;
+            self.queue.retain(&mut |e: &Event| {
+                e.owner_stamp == stamps[e.owner as usize]
+                    && e.partner().is_none_or(|p| e.other_stamp == stamps[p])
+            });
+            self.compact_limit = (2 * self.queue.len()).max(8 * self.state.len() + 1024);
+        }
+    }
+
+    fn watchdog(&mut self) -> Result<()> {
+        let n = self.state.len() as u64;
+        let window = 100 * n + 10_000;
+        if self.counts.processed - self.watch_events >= window {
+            let elapsed = self.time - self.watch_time;
+            let temperature = self.temperature().max(f64::MIN_POSITIVE);
+            let scale = self.time_scale * (self.config.temperature / temperature).sqrt();
+            if elapsed < 1e-4 * scale {
+                return Err(Error::InelasticCollapse {
+                    events: self.counts.processed - self.watch_events,
+                    window: elapsed,
+                });
+            }
+            self.watch_events = self.counts.processed;
+            self.watch_time = self.time;
+        }
+        Ok(())
+    }
+
+    /// Moves the Lees–Edwards window by one column at the scheduled time.
+    fn shift_window(&mut self) {
+        let le = &mut self.le;
+        le.shifts += 1;
+        let t_event = le.shifts as f64 * le.interval;
+        let nx = self.grid.n[0] as i64;
+        let width = self.grid.width[0];
+        if le.velocity > 0.0 {
+            le.q = (le.q + 1).rem_euclid(nx);
+            // δ advanced incrementally by one cell width and wrapped into [0, L_x), snapped to
+            // the exact multiple so that it cannot drift.
+            let advanced =
+                self.shear
+                    .advance_offset(le.base, le.interval, self.length[1], self.length[0]);
+            le.base = (advanced / width).round().rem_euclid(nx as f64) * width;
+            debug_assert_eq!(le.base, le.q as f64 * width);
+        } else {
+            le.q -= 1;
+            if le.q < 0 {
+                le.q += nx;
+            }
+            le.base = (le.q + 1) as f64 * width;
+        }
+        le.t_ref = t_event;
+        le.next = (le.shifts + 1) as f64 * le.interval;
+        self.counts.shifts += 1;
+        // Predict the top row against the image column that entered its window; the bottom
+        // row's new column holds the same pairs.
+        let ny = self.grid.n[1];
+        let nz = if D == 3 { self.grid.n[D - 1] } else { 1 };
+        let up = self.le.velocity > 0.0;
+        for z in 0..nz {
+            for x in 0..self.grid.n[0] {
+                let mut c = [0usize; D];
+                c[0] = x;
+                c[1] = ny - 1;
+                if D == 3 {
+                    c[D - 1] = z;
+                }
+                let cell = self.grid.index(c);
+                let mut p = self.grid.head[cell];
+                while p != NIL {
+                    let k = p as usize;
+                    p = self.grid.next[k];
+                    self.scan_new_column(k, up);
+                }
+            }
+        }
+        self.purge_if_needed();
+    }
+
+    /// Predicts top-row particle k against the one image column that entered its window.
+    fn scan_new_column(&mut self, k: usize, up: bool) {
+        // The new column is the lowest of the window when q grew and the highest when it
+        // shrank: exactly the layer a crossing in −x (+x) would add.
+        let dir = if up { -1 } else { 1 };
+        let now = self.time;
+        let sk = self.state[k];
+        let rk = sk.r + sk.v * (now - sk.t);
+        let vk = sk.v;
+        let s = self.pairs.species();
+        let row = self.species[k] as usize * s;
+        let stamp = self.stamps[k];
+        let coords = self.grid.coords(self.grid.cell_of[k] as usize);
+        let slide = self.slide();
+        let mut horizon = self.queue.horizon(k);
+        let grid = &self.grid;
+        let state = &self.state;
+        let species = &self.species;
+        let sigma2 = &self.sigma2;
+        let stamps = &self.stamps;
+        let queue = &mut self.queue;
+        grid.neighbours(coords, &slide, Some((0, dir)), |cell, shift, vshift| {
+            if shift[1] <= 0.0 {
+                return; // only the image row above
+            }
+            let mut l = grid.head[cell];
+            while l != NIL {
+                let li = l as usize;
+                l = grid.next[li];
+                let sl = &state[li];
+                let dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
+                let mut dv = vk - sl.v;
+                dv[0] -= vshift;
+                if let Some(dt) = predict(dr, dv, sigma2[row + species[li] as usize], horizon - now)
+                {
+                    let t = now + dt;
+                    if t < horizon {
+                        queue.push_collision(Event::collision(t, k, li, stamp, stamps[li]));
+                        horizon = queue.horizon(k);
+                    }
+                }
+            }
+        });
+    }
+
+    /// Executes the crossing of particle k through `face`.
+    fn cross(&mut self, k: usize, axis: usize, positive: bool) -> EventKind {
+        let mut c = self.grid.coords(self.grid.cell_of[k] as usize);
+        let n = self.grid.n[axis];
+        let dir: i64 = if positive { 1 } else { -1 };
+        let at_edge = if positive {
+            c[axis] == n - 1
+        } else {
+            c[axis] == 0
+        };
+        if S::SHEARED && axis == 1 && at_edge {
+            // Lees–Edwards wrap: position, x-velocity and x-cell change.
+            self.advance(k);
+            let delta = self.offset_at(self.time);
+            let sign = dir as f64;
+            let (lx, ly) = (self.length[0], self.length[1]);
+            let mut st = self.state[k];
+            st.r[1] -= sign * ly;
+            st.r[0] -= sign * delta;
+            st.v[0] -= sign * self.le.velocity;
+            let x = st.r[0].rem_euclid(lx);
+            st.r[0] = if x >= lx { 0.0 } else { x };
+            self.state[k] = st;
+            c[1] = if positive { 0 } else { n - 1 };
+            c[0] = self.grid.locate(st.r)[0];
+            let cell = self.grid.index(c);
+            self.grid.relocate(k, cell);
+            self.stamps[k] += 1;
+            self.predict_all(k);
+            self.counts.boundary_crossings += 1;
+            return EventKind::BoundaryCrossing { k };
+        }
+        if at_edge {
+            let shift = self.length[axis];
+            let st = &mut self.state[k];
+            if positive {
+                c[axis] = 0;
+                st.r[axis] -= shift;
+            } else {
+                c[axis] = n - 1;
+                st.r[axis] += shift;
+            }
+        } else if positive {
+            c[axis] += 1;
+        } else {
+            c[axis] -= 1;
+        }
+        let cell = self.grid.index(c);
+        self.grid.relocate(k, cell);
+        self.schedule_crossing(k);
+        self.scan(k, Some((axis, dir)));
+        self.counts.cell_crossings += 1;
+        EventKind::CellCrossing { k }
+    }
+
+    /// Executes a predicted collision of k and l at the current time; `None` when round-off
+    /// left the pair no longer approaching (both are then predicted again).
+    fn collide<O: Observer<D>>(
+        &mut self,
+        k: usize,
+        l: usize,
+        observer: &mut O,
+    ) -> Result<Option<EventRecord<D>>> {
+        self.advance(k);
+        self.advance(l);
+        let now = self.time;
+        let (dr, w) = self.minimum_image(self.state[k].r - self.state[l].r, now);
+        let dist = dr.length();
+        let n = dr * (-1.0 / dist);
+        let vk = self.state[k].v;
+        let mut vl = self.state[l].v;
+        vl[0] += w;
+        let gn = n.dot(vk - vl);
+        if !(gn > 0.0) {
+            // Round-off: not approaching any more. Treat as a velocity change so that every
+            // pending event of the pair is re-predicted.
+            self.counts.null_collisions += 1;
+            self.stamps[k] += 1;
+            self.stamps[l] += 1;
+            self.predict_all(k);
+            self.predict_all(l);
+            return Ok(None);
+        }
+        let (si, sj) = (self.species[k] as usize, self.species[l] as usize);
+        let mut pair = *self.pairs.pair(si, sj);
+        let guarded = match self.config.collapse_guard {
+            Some(tc) => now - self.last_collision[k] < tc || now - self.last_collision[l] < tc,
+            None => false,
+        };
+        if guarded && pair.alpha != 1.0 {
+            self.counts.guarded += 1;
+        }
+        if self.force_elastic || guarded {
+            pair.alpha = 1.0;
+        }
+        let out = self.rule.collide::<D>(&pair, vk, vl, n, gn);
+        if !(out.v1.is_finite() && out.v2.is_finite()) {
+            return Err(Error::NonFinite {
+                quantity: "post-collision velocity",
+                time: now,
+            });
+        }
+        self.state[k].v = out.v1;
+        let mut v2 = out.v2;
+        v2[0] -= w;
+        self.state[l].v = v2;
+        self.stamps[k] += 1;
+        self.stamps[l] += 1;
+        self.last_collision[k] = now;
+        self.last_collision[l] = now;
+        self.counts.collisions += 1;
+        let s = self.pairs.species();
+        self.pair_counts[si * s + sj] += 1;
+        if si != sj {
+            self.pair_counts[sj * s + si] += 1;
+        }
+        if self.measuring {
+            self.window
+                .collisional
+                .add_outer(1.0, dr, n * (-out.normal_impulse));
+            self.window.loss += out.energy_loss;
+            self.window.collisions += 1;
+            if observer.wants_collisions() {
+                observer.collision(&CollisionRecord {
+                    time: now,
+                    k,
+                    l,
+                    species_k: si,
+                    species_l: sj,
+                    normal: n,
+                    normal_speed: gn,
+                    impulse: out.normal_impulse,
+                    energy_loss: out.energy_loss,
+                });
+            }
+        }
+        self.predict_all(k);
+        self.predict_all(l);
+        self.purge_if_needed();
+        Ok(Some(EventRecord {
+            time: now,
+            kind: EventKind::Collision { k, l },
+            normal: n,
+        }))
+    }
+
+    /// Executes the next event before `until`; `None` when the clock reached `until` first.
+    fn step<O: Observer<D>>(
+        &mut self,
+        until: f64,
+        observer: &mut O,
+    ) -> Result<Option<EventRecord<D>>> {
+        self.snapshot.take();
+        loop {
+            let tq = self.queue.peek_time();
+            let ts = if S::SHEARED {
+                self.le.next
+            } else {
+                f64::INFINITY
+            };
+            let next = tq.min(ts);
+            if until < next {
+                self.time = until.max(self.time);
+                return Ok(None);
+            }
+            if next.is_nan() {
+                return Err(Error::NonFinite {
+                    quantity: "event time",
+                    time: self.time,
+                });
+            }
+            if next == f64::INFINITY {
+                return Err(Error::NonFinite {
+                    quantity: "next event time (nothing moves)",
+                    time: self.time,
+                });
+            }
+            self.watchdog()?;
+            if ts <= tq {
+                self.time = ts.max(self.time);
+                self.shift_window();
+                return Ok(Some(EventRecord {
+                    time: self.time,
+                    kind: EventKind::Bookkeeping,
+                    normal: VecD::<D>::ZERO,
+                }));
+            }
+            let Some(event) = self.queue.pop() else {
+                continue;
+            };
+            self.counts.processed += 1;
+            let k = event.owner as usize;
+            if event.owner_stamp != self.stamps[k] {
+                self.counts.stale += 1;
+                continue;
+            }
+            self.time = event.time.max(self.time);
+            if let Some((axis, positive)) = event.face() {
+                let kind = self.cross(k, axis, positive);
+                return Ok(Some(EventRecord {
+                    time: self.time,
+                    kind,
+                    normal: VecD::<D>::ZERO,
+                }));
+            }
+            let l = event.other as usize;
+            if event.other_stamp != self.stamps[l] {
+                self.counts.stale += 1;
+                if !self.queue.keeps_every_event() {
+                    self.scan(k, None);
+                }
+                continue;
+            }
+            if let Some(record) = self.collide(k, l, observer)? {
+                return Ok(Some(record));
+            }
+        }
+    }
+
+    /// Runs until `target`; returns true when the stop flag ended it early.
+    fn advance_until<O: Observer<D>>(
+        &mut self,
+        target: Target,
+        stop: Option<&StopFlag>,
+        observer: &mut O,
+    ) -> Result<bool> {
+        let mut since_check = 0u32;
+        loop {
+            let until = match target {
+                Target::Collisions(c) => {
+                    if self.counts.collisions >= c {
+                        return Ok(false);
+                    }
+                    f64::INFINITY
+                }
+                Target::Time(t) => {
+                    if self.time >= t {
+                        return Ok(false);
+                    }
+                    t
+                }
+            };
+            if self.step(until, observer)?.is_none() {
+                return Ok(false);
+            }
+            since_check += 1;
+            if since_check >= 4096 {
+                since_check = 0;
+                if stop.is_some_and(|s| s.is_stopped()) {
+                    return Ok(true);
+                }
+            }
+        }
+    }
+
+    fn target(&self, length: RunLength, start_time: f64, start_collisions: u64, f: f64) -> Target {
+        match length {
+            RunLength::CollisionsPerParticle(c) => Target::Collisions(
+                start_collisions + (f * c * self.state.len() as f64 / 2.0).round() as u64,
+            ),
+            RunLength::Time(t) => Target::Time(start_time + f * t),
+        }
+    }
+
+    fn begin_window(&mut self) {
+        self.sync_all();
+        self.window.clear(self.time);
+        self.measuring = true;
+    }
+
+    /// Closes the current window (particles must be synchronised).
+    fn finish_window(&mut self) -> WindowSample<D> {
+        let tau = self.time - self.window.start;
+        let s = self.pairs.species();
+        let n = self.state.len();
+        let rate = self.shear.shear_rate();
+        let scale = 1.0 / (self.volume * tau);
+        let mut kinetic = Tensor::<D>::ZERO;
+        let mut partial_temperatures = vec![0.0; s];
+        let mut speed_moments = vec![[0.0; 2]; s];
+        for i in 0..s {
+            let k = self
+                .window
+                .kinetic_integral(i, if S::SHEARED { rate } else { 0.0 });
+            kinetic += k;
+            let ni = self.offsets[i + 1] - self.offsets[i];
+            if ni > 0 {
+                partial_temperatures[i] = k.trace() / (D as f64 * ni as f64 * tau);
+                let (mut v2, mut v4) = (0.0, 0.0);
+                for p in self.offsets[i]..self.offsets[i + 1] {
+                    let w = self.peculiar_now(p).length_squared();
+                    v2 += w;
+                    v4 += w * w;
+                }
+                speed_moments[i] = [v2 / ni as f64, v4 / ni as f64];
+            }
+        }
+        WindowSample {
+            duration: tau,
+            shear_rate: rate,
+            number_density: n as f64 / self.volume,
+            mole_fractions: self
+                .species_counts()
+                .iter()
+                .map(|&c| c as f64 / n as f64)
+                .collect(),
+            pressure: PressureTensor {
+                kinetic: kinetic.scaled(scale),
+                collisional: self.window.collisional.scaled(scale),
+            },
+            partial_temperatures,
+            cooling_power: self.window.loss * scale,
+            speed_moments,
+            collision_frequency: 2.0 * self.window.collisions as f64 / (n as f64 * tau),
+        }
+    }
+
+    fn snapshot_data(&self) -> &SnapshotData<D> {
+        self.snapshot.get_or_init(|| SnapshotData {
+            positions: (0..self.state.len()).map(|k| self.wrapped(k)).collect(),
+            velocities: (0..self.state.len())
+                .map(|k| self.peculiar_now(k))
+                .collect(),
+        })
+    }
+
+    fn progress(&self, stage: Stage, fraction: f64) -> Progress {
+        Progress {
+            stage,
+            fraction,
+            time: self.time,
+            collisions: self.counts.collisions,
+            temperature: self.temperature(),
+        }
+    }
+
+    fn all_elastic(&self) -> bool {
+        let s = self.pairs.species();
+        (0..s).all(|i| (0..s).all(|j| self.pairs.pair(i, j).alpha == 1.0))
+    }
+}
+
+/// Cancellation-free prediction of the contact time of a pair at separation `dr` with
+/// relative velocity `dv` and contact distance² `sigma2` (notes B.2); `None` when receding,
+/// missing, or not before `horizon` (relative). Overlapping approaching pairs collide at 0.
+#[inline]
+fn predict<V: Vector>(dr: V, dv: V, sigma2: f64, horizon: f64) -> Option<f64> {
+    let b = dr.dot(dv);
+    if b >= 0.0 {
+        return None;
+    }
+    let c = dr.length_squared() - sigma2;
+    if c <= 0.0 {
+        return Some(0.0);
+    }
+    if c >= -2.0 * b * horizon {
+        return None;
+    }
+    let disc = b * b - dv.length_squared() * c;
+    if disc < 0.0 {
+        return None;
+    }
+    Some(c / (disc.sqrt() - b))
+}
+
+impl<const D: usize, K, S, Q> EventDrivenSolver<D> for Edmd<D, K, S, Q>
+where
+    Dim<D>: Dimension,
+    K: EnskogCollision,
+    S: ShearState<D>,
+    Q: EventQueue,
+{
+    fn next_event(&mut self) -> Result<EventRecord<D>> {
+        match self.step(f64::INFINITY, &mut ())? {
+            Some(record) => Ok(record),
+            None => Err(Error::NonFinite {
+                quantity: "next event time",
+                time: self.time,
+            }),
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn temperature(&self) -> f64 {
+        let n = self.state.len();
+        let e: f64 = (0..n)
+            .map(|k| self.mass_of(k) * self.peculiar_now(k).length_squared())
+            .sum();
+        e / (D as f64 * n as f64)
+    }
+
+    fn snapshot(&self) -> Snapshot<'_, D> {
+        let data = self.snapshot_data();
+        Snapshot {
+            time: self.time,
+            shear_rate: self.shear.shear_rate(),
+            velocities: &data.velocities,
+            species_offsets: &self.offsets,
+            positions: Some(&data.positions),
+        }
+    }
+
+    fn check_state(&self) -> Result<()> {
+        let now = self.time;
+        for (k, s) in self.state.iter().enumerate() {
+            if !(s.r.is_finite() && s.v.is_finite() && s.t.is_finite()) {
+                return Err(Error::NonFinite {
+                    quantity: if s.v.is_finite() {
+                        "position"
+                    } else {
+                        "velocity"
+                    },
+                    time: now,
+                });
+            }
+            let _ = k;
+        }
+        let slide = self.slide();
+        let s = self.pairs.species();
+        for k in 0..self.state.len() {
+            let rk = self.position_now(k);
+            let coords = self.grid.coords(self.grid.cell_of[k] as usize);
+            let row = self.species[k] as usize * s;
+            let mut found: Option<Error> = None;
+            self.grid
+                .neighbours(coords, &slide, None, |cell, shift, _| {
+                    let mut l = self.grid.head[cell];
+                    while l != NIL {
+                        let li = l as usize;
+                        l = self.grid.next[li];
+                        if li <= k || found.is_some() {
+                            continue;
+                        }
+                        let dr = rk - self.position_now(li) - shift;
+                        let sigma = self.sigma2[row + self.species[li] as usize].sqrt();
+                        let depth = sigma - dr.length();
+                        if depth > 1e-9 * sigma {
+                            found = Some(Error::Overlap {
+                                k,
+                                l: li,
+                                depth,
+                                time: now,
+                            });
+                        }
+                    }
+                });
+            if let Some(e) = found {
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
+    fn run<O: Observer<D>>(&mut self, plan: &RunPlan, observer: &mut O) -> Result<RunReport<D>> {
+        plan.validate()?;
+        let chunks = plan.windows;
+        let collisions_start = self.counts.collisions;
+        let events_start = self.counts.processed;
+        let wall = Instant::now();
+        let (warm_time, warm_collisions) = (self.time, self.counts.collisions);
+        let t_start = self.temperature();
+        for c in 1..=chunks {
+            let target = self.target(
+                plan.warm_up,
+                warm_time,
+                warm_collisions,
+                c as f64 / chunks as f64,
+            );
+            let stopped = self.advance_until(target, Some(&plan.stop), observer)?;
+            plan.report(&self.progress(Stage::WarmUp, c as f64 / chunks as f64));
+            if stopped || plan.stop.is_stopped() {
+                return Err(Error::TooFewSamples {
+                    what: "rheology (stopped during warm-up)",
+                    needed: 1,
+                    found: 0,
+                });
+            }
+        }
+        let warm_up_seconds = wall.elapsed().as_secs_f64();
+        let sheared = S::SHEARED && self.shear.shear_rate() != 0.0;
+        if sheared && plan.require_steady && self.all_elastic() {
+            // Elastic particles under shear heat without bound: measure the drift and stop.
+            let (mut t0, mut time0) = (t_start, warm_time);
+            if self.time <= warm_time {
+                t0 = self.temperature();
+                time0 = self.time;
+                let target = Target::Collisions(self.counts.collisions + self.state.len() as u64);
+                self.advance_until(target, Some(&plan.stop), observer)?;
+            }
+            let t1 = self.temperature();
+            let rate = (t1 / t0).ln() / (self.time - time0).max(f64::MIN_POSITIVE);
+            return Err(Error::NotSteady {
+                time: self.time,
+                rate,
+            });
+        }
+        let wall = Instant::now();
+        self.profiles.clear();
+        let (measure_time, measure_collisions) = (self.time, self.counts.collisions);
+        let mut windows = Vec::with_capacity(plan.windows);
+        let mut stopped = false;
+        self.begin_window();
+        for w in 1..=plan.windows {
+            let target = self.target(
+                plan.measure,
+                measure_time,
+                measure_collisions,
+                w as f64 / plan.windows as f64,
+            );
+            let result = self.advance_until(target, Some(&plan.stop), observer);
+            self.sync_all();
+            let interrupted = match result {
+                Ok(s) => s,
+                Err(e) => {
+                    self.measuring = false;
+                    return Err(e);
+                }
+            };
+            if self.time > self.window.start {
+                windows.push(self.finish_window());
+                self.record_homogeneity();
+                let snapshot = self.snapshot();
+                observer.sample(&snapshot);
+            }
+            plan.report(&self.progress(Stage::Measure, w as f64 / plan.windows as f64));
+            if interrupted || plan.stop.is_stopped() {
+                stopped = w < plan.windows;
+                break;
+            }
+            self.window.clear(self.time);
+        }
+        self.measuring = false;
+        let measure_seconds = wall.elapsed().as_secs_f64();
+        let rheology = Rheology::from_samples(&self.units, &windows)?;
+        let refs: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
+        let mean = WindowSample::weighted_average(&refs);
+        let nt = mean.number_density * mean.temperature();
+        Ok(RunReport {
+            rheology,
+            reduced_pressure_tensor: mean.pressure.scaled(1.0 / nt),
+            windows,
+            counters: RunCounters {
+                candidates: self.counts.processed - events_start,
+                collisions: self.counts.collisions - collisions_start,
+                majorant_raises: 0,
+                warm_up_seconds,
+                measure_seconds,
+            },
+            stopped,
+        })
+    }
+}

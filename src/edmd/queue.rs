@@ -1,0 +1,495 @@
+//! Event queues for event-driven dynamics (notes Part B.6).
+//!
+//! Every event carries the collision counters ("stamps") of the particles it was predicted
+//! for; the solver discards an event whose stamps no longer match (per-particle
+//! invalidation). Two interchangeable implementations sit behind [`EventQueue`]:
+//!
+//! - [`HeapQueue`]: every prediction goes into one binary heap (Rapaport 1980), stale entries
+//!   are dropped when popped and purged when the heap grows beyond a multiple of N. Simple and
+//!   the reference implementation.
+//! - [`SingleEventQueue`]: each particle keeps only its earliest predicted collision and its
+//!   next cell crossing, and a complete binary tournament tree over the particles yields the
+//!   global minimum (Marín, Risso & Cordero, J. Comput. Phys. 109, 306 (1993); the
+//!   "single event" scheme of Smallenburg, EPJE 45, 22 (2022)). When a popped collision is
+//!   stale the owner is predicted again. No allocation after construction.
+//!
+//! Both pop events in increasing time with deterministic tie-breaking.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Flag in [`Event::other`] marking a cell-crossing event; the low bits hold the face.
+const CROSSING: u32 = 1 << 31;
+
+/// One predicted event: a collision of `owner` with `other`, or a cell crossing of `owner`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Absolute time of the event.
+    pub time: f64,
+    /// The particle that predicted the event.
+    pub owner: u32,
+    /// The collision partner, or the crossing flag with the face `2 axis + (direction > 0)`.
+    pub other: u32,
+    /// Collision counter of `owner` when the event was predicted.
+    pub owner_stamp: u64,
+    /// Collision counter of the partner when the event was predicted (0 for crossings).
+    pub other_stamp: u64,
+}
+
+impl Event {
+    /// The empty event at infinite time.
+    pub const NONE: Event = Event {
+        time: f64::INFINITY,
+        owner: u32::MAX,
+        other: u32::MAX,
+        owner_stamp: 0,
+        other_stamp: 0,
+    };
+
+    /// A collision of `owner` with `partner` at `time`.
+    pub fn collision(
+        time: f64,
+        owner: usize,
+        partner: usize,
+        owner_stamp: u64,
+        partner_stamp: u64,
+    ) -> Self {
+        Self {
+            time,
+            owner: owner as u32,
+            other: partner as u32,
+            owner_stamp,
+            other_stamp: partner_stamp,
+        }
+    }
+
+    /// A crossing of `owner` through the face `2 axis + (direction > 0)` of its cell.
+    pub fn crossing(time: f64, owner: usize, face: u32, owner_stamp: u64) -> Self {
+        Self {
+            time,
+            owner: owner as u32,
+            other: CROSSING | face,
+            owner_stamp,
+            other_stamp: 0,
+        }
+    }
+
+    /// True for cell crossings.
+    #[inline]
+    pub fn is_crossing(&self) -> bool {
+        self.other & CROSSING != 0 && self.other != u32::MAX
+    }
+
+    /// The collision partner, `None` for crossings.
+    #[inline]
+    pub fn partner(&self) -> Option<usize> {
+        (!self.is_crossing()).then_some(self.other as usize)
+    }
+
+    /// The crossed face as (axis, positive direction), `None` for collisions.
+    #[inline]
+    pub fn face(&self) -> Option<(usize, bool)> {
+        self.is_crossing().then(|| {
+            (
+                ((self.other & !CROSSING) >> 1) as usize,
+                self.other & 1 == 1,
+            )
+        })
+    }
+
+    /// Total order: time, then owner, then partner or face.
+    #[inline]
+    fn order(&self, other: &Self) -> Ordering {
+        self.time
+            .total_cmp(&other.time)
+            .then(self.owner.cmp(&other.owner))
+            .then(self.other.cmp(&other.other))
+    }
+}
+
+/// A priority queue of predicted events with per-particle invalidation.
+pub trait EventQueue: Send + core::fmt::Debug {
+    /// Empties the queue and sizes it for `particles` particles.
+    fn reset(&mut self, particles: usize);
+    /// Schedules a collision predicted by `event.owner`.
+    fn push_collision(&mut self, event: Event);
+    /// Schedules the next cell crossing of `event.owner`, replacing a pending one.
+    fn push_crossing(&mut self, event: Event);
+    /// Drops the events owned by `particle` where the queue can; the others are recognised
+    /// as stale by their stamps when popped.
+    fn invalidate(&mut self, particle: usize);
+    /// Collisions of `particle` at or after this time need not be pushed.
+    fn horizon(&self, particle: usize) -> f64;
+    /// Time of the earliest stored event, infinity when empty.
+    fn peek_time(&self) -> f64;
+    /// Removes and returns the earliest event.
+    fn pop(&mut self) -> Option<Event>;
+    /// Number of stored events.
+    fn len(&self) -> usize;
+    /// True when nothing is stored.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// True when every pushed event is kept. False when only each owner's earliest collision
+    /// is kept: the solver then predicts the owner again when its collision turns out stale.
+    fn keeps_every_event(&self) -> bool;
+    /// Keeps only the events for which `keep` returns true (a purge of stale events).
+    fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool);
+}
+
+/// Which event queue [`crate::edmd::EdmdConfig`] selects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QueueKind {
+    /// [`HeapQueue`]: every prediction in one binary heap (the reference).
+    BinaryHeap,
+    /// [`SingleEventQueue`]: one collision and one crossing per particle in a tournament
+    /// tree (the fast default).
+    #[default]
+    SingleEvent,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct HeapEntry(Event);
+
+impl PartialEq for HeapEntry {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.order(&other.0) == Ordering::Equal
+    }
+}
+impl Eq for HeapEntry {}
+impl PartialOrd for HeapEntry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for HeapEntry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // BinaryHeap is a max-heap: reverse for the earliest event on top.
+        other.0.order(&self.0)
+    }
+}
+
+/// Every predicted event in one binary heap; stale events are skipped when popped.
+#[derive(Debug, Clone, Default)]
+pub struct HeapQueue {
+    heap: BinaryHeap<HeapEntry>,
+}
+
+impl HeapQueue {
+    /// An empty heap.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl EventQueue for HeapQueue {
+    fn reset(&mut self, particles: usize) {
+        self.heap.clear();
+        self.heap.reserve(8 * particles);
+    }
+    #[inline]
+    fn push_collision(&mut self, event: Event) {
+        self.heap.push(HeapEntry(event));
+    }
+    #[inline]
+    fn push_crossing(&mut self, event: Event) {
+        self.heap.push(HeapEntry(event));
+    }
+    #[inline]
+    fn invalidate(&mut self, _particle: usize) {}
+    #[inline]
+    fn horizon(&self, _particle: usize) -> f64 {
+        f64::INFINITY
+    }
+    #[inline]
+    fn peek_time(&self) -> f64 {
+        self.heap.peek().map_or(f64::INFINITY, |e| e.0.time)
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<Event> {
+        self.heap.pop().map(|e| e.0)
+    }
+    fn len(&self) -> usize {
+        self.heap.len()
+    }
+    fn keeps_every_event(&self) -> bool {
+        true
+    }
+    fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool) {
+        self.heap.retain(|e| keep(&e.0));
+    }
+}
+
+/// One collision and one crossing per particle, and a tournament tree over the particles.
+#[derive(Debug, Clone, Default)]
+pub struct SingleEventQueue {
+    collision: Vec<Event>,
+    crossing: Vec<Event>,
+    /// Earliest event time per leaf, padded with infinity to a power of two.
+    key: Vec<f64>,
+    /// Winning leaf of each internal node; node 1 is the root, leaves start at `leaves`.
+    tree: Vec<u32>,
+    leaves: usize,
+    stored: usize,
+}
+
+impl SingleEventQueue {
+    /// An empty queue; [`EventQueue::reset`] sizes it.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    #[inline]
+    fn update(&mut self, particle: usize) {
+        let key = self.collision[particle]
+            .time
+            .min(self.crossing[particle].time);
+        self.key[particle] = key;
+        let mut node = (self.leaves + particle) >> 1;
+        let mut winner = particle as u32;
+        // Walk up: at each level compare the updated subtree's winner with its sibling's.
+        let mut child = self.leaves + particle;
+        while node >= 1 {
+            let sibling = child ^ 1;
+            let other = if sibling >= self.leaves {
+                (sibling - self.leaves) as u32
+            } else {
+                self.tree[sibling]
+            };
+            let (left, right) = if child & 1 == 0 {
+                (winner, other)
+            } else {
+                (other, winner)
+            };
+            winner = if self.key[right as usize] < self.key[left as usize] {
+                right
+            } else {
+                left
+            };
+            self.tree[node] = winner;
+            child = node;
+            node >>= 1;
+        }
+    }
+}
+
+impl EventQueue for SingleEventQueue {
+    fn reset(&mut self, particles: usize) {
+        let leaves = particles.max(2).next_power_of_two();
+        self.leaves = leaves;
+        self.collision = vec![Event::NONE; particles];
+        self.crossing = vec![Event::NONE; particles];
+        self.key = vec![f64::INFINITY; leaves];
+        self.tree = vec![0; leaves];
+        // Build the tree bottom-up: every key is infinite, the leftmost leaf wins.
+        for node in (1..leaves).rev() {
+            let left = 2 * node;
+            self.tree[node] = if left >= leaves {
+                (left - leaves) as u32
+            } else {
+                self.tree[left]
+            };
+        }
+        self.stored = 0;
+    }
+
+    #[inline]
+    fn push_collision(&mut self, event: Event) {
+        let k = event.owner as usize;
+        let slot = &mut self.collision[k];
+        if event.order(slot) == Ordering::Less {
+            if slot.time == f64::INFINITY {
+                self.stored += 1;
+            }
+            *slot = event;
+            self.update(k);
+        }
+    }
+
+    #[inline]
+    fn push_crossing(&mut self, event: Event) {
+        let k = event.owner as usize;
+        if self.crossing[k].time == f64::INFINITY {
+            self.stored += 1;
+        }
+        if event.time == f64::INFINITY {
+            self.stored -= 1;
+        }
+        self.crossing[k] = event;
+        self.update(k);
+    }
+
+    #[inline]
+    fn invalidate(&mut self, particle: usize) {
+        let mut changed = false;
+        if self.collision[particle].time != f64::INFINITY {
+            self.collision[particle] = Event::NONE;
+            self.stored -= 1;
+            changed = true;
+        }
+        if self.crossing[particle].time != f64::INFINITY {
+            self.crossing[particle] = Event::NONE;
+            self.stored -= 1;
+            changed = true;
+        }
+        if changed {
+            self.update(particle);
+        }
+    }
+
+    #[inline]
+    fn horizon(&self, particle: usize) -> f64 {
+        self.collision[particle].time
+    }
+
+    #[inline]
+    fn peek_time(&self) -> f64 {
+        if self.leaves == 0 {
+            return f64::INFINITY;
+        }
+        self.key[self.tree[1] as usize]
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<Event> {
+        if self.leaves == 0 {
+            return None;
+        }
+        let k = self.tree[1] as usize;
+        if self.key[k] == f64::INFINITY {
+            return None;
+        }
+        let event = if self.collision[k].time <= self.crossing[k].time {
+            core::mem::replace(&mut self.collision[k], Event::NONE)
+        } else {
+            core::mem::replace(&mut self.crossing[k], Event::NONE)
+        };
+        self.stored -= 1;
+        self.update(k);
+        Some(event)
+    }
+
+    fn len(&self) -> usize {
+        self.stored
+    }
+
+    fn keeps_every_event(&self) -> bool {
+        false
+    }
+
+    fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool) {
+        for k in 0..self.collision.len() {
+            let mut changed = false;
+            for slot in [&mut self.collision[k], &mut self.crossing[k]] {
+                if slot.time != f64::INFINITY && !keep(slot) {
+                    *slot = Event::NONE;
+                    self.stored -= 1;
+                    changed = true;
+                }
+            }
+            if changed {
+                self.update(k);
+            }
+        }
+    }
+}
+
+/// The queue chosen at run time by [`QueueKind`]: static dispatch through one `match`.
+#[derive(Debug, Clone)]
+pub enum QueueSelect {
+    /// A [`HeapQueue`].
+    BinaryHeap(HeapQueue),
+    /// A [`SingleEventQueue`].
+    SingleEvent(SingleEventQueue),
+}
+
+impl QueueSelect {
+    /// An empty queue of the given kind.
+    pub fn new(kind: QueueKind) -> Self {
+        match kind {
+            QueueKind::BinaryHeap => Self::BinaryHeap(HeapQueue::new()),
+            QueueKind::SingleEvent => Self::SingleEvent(SingleEventQueue::new()),
+        }
+    }
+}
+
+macro_rules! dispatch {
+    ($self:ident, $q:ident => $e:expr) => {
+        match $self {
+            QueueSelect::BinaryHeap($q) => $e,
+            QueueSelect::SingleEvent($q) => $e,
+        }
+    };
+}
+
+impl EventQueue for QueueSelect {
+    fn reset(&mut self, particles: usize) {
+        dispatch!(self, q => q.reset(particles))
+    }
+    #[inline]
+    fn push_collision(&mut self, event: Event) {
+        dispatch!(self, q => q.push_collision(event))
+    }
+    #[inline]
+    fn push_crossing(&mut self, event: Event) {
+        dispatch!(self, q => q.push_crossing(event))
+    }
+    #[inline]
+    fn invalidate(&mut self, particle: usize) {
+        dispatch!(self, q => q.invalidate(particle))
+    }
+    #[inline]
+    fn horizon(&self, particle: usize) -> f64 {
+        dispatch!(self, q => q.horizon(particle))
+    }
+    #[inline]
+    fn peek_time(&self) -> f64 {
+        dispatch!(self, q => q.peek_time())
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<Event> {
+        dispatch!(self, q => q.pop())
+    }
+    fn len(&self) -> usize {
+        dispatch!(self, q => q.len())
+    }
+    fn keeps_every_event(&self) -> bool {
+        dispatch!(self, q => q.keeps_every_event())
+    }
+    fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool) {
+        dispatch!(self, q => q.retain(keep))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn crossing_faces_round_trip() {
+        let e = Event::crossing(1.0, 7, 2 * 2 + 1, 3);
+        assert!(e.is_crossing());
+        assert_eq!(e.face(), Some((2, true)));
+        assert_eq!(e.partner(), None);
+        let c = Event::collision(1.0, 7, 9, 1, 2);
+        assert_eq!(c.partner(), Some(9));
+        assert!(!Event::NONE.is_crossing());
+    }
+
+    #[test]
+    fn tournament_tree_keeps_the_minimum() {
+        let mut q = SingleEventQueue::new();
+        q.reset(5);
+        q.push_collision(Event::collision(3.0, 0, 1, 0, 0));
+        q.push_collision(Event::collision(2.0, 3, 1, 0, 0));
+        q.push_crossing(Event::crossing(2.5, 4, 0, 0));
+        q.push_collision(Event::collision(4.0, 3, 2, 0, 0)); // later: ignored
+        assert_eq!(q.len(), 3);
+        assert_eq!(q.peek_time(), 2.0);
+        assert_eq!(q.pop().unwrap().owner, 3);
+        assert_eq!(q.pop().unwrap().owner, 4);
+        q.invalidate(0);
+        assert!(q.pop().is_none());
+        assert!(q.is_empty());
+    }
+}
