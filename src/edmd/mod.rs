@@ -778,16 +778,15 @@ where
     fn rebuild_queue(&mut self) {
         self.queue.reset(self.state.len());
         for k in 0..self.state.len() {
-            self.schedule_crossing(k);
-            self.scan(k, None);
+            self.predict_all(k);
         }
         self.watch_events = self.counts.processed;
         self.watch_time = self.time;
     }
 
-    /// Schedules the next cell crossing of particle k from its stored state.
+    /// The next cell crossing of particle k, from its stored state.
     #[inline]
-    fn schedule_crossing(&mut self, k: usize) {
+    fn crossing_event(&self, k: usize) -> Event {
         let s = self.state[k];
         let c = self.grid.coords(self.grid.cell_of[k] as usize);
         let mut best = f64::INFINITY;
@@ -809,15 +808,32 @@ where
                 }
             }
         }
+        if best == f64::INFINITY {
+            return Event::NONE;
+        }
         let time = (s.t + best).max(self.time);
-        self.queue
-            .push_crossing(Event::crossing(time, k, face, self.stamps[k]));
+        Event::crossing(time, k, face, self.stamps[k])
+    }
+
+    /// Schedules the next cell crossing of particle k.
+    #[inline]
+    fn schedule_crossing(&mut self, k: usize) {
+        let e = self.crossing_event(k);
+        self.queue.push_crossing(e);
     }
 
     /// Predicts collisions of particle k with the particles of its neighbour cells (or only
-    /// of the newly adjacent layer).
+    /// of the newly adjacent layer, or of the row above only). A queue that keeps every
+    /// event receives each prediction; otherwise the earliest one before `horizon` is
+    /// returned and nothing is pushed.
     #[inline]
-    fn scan(&mut self, k: usize, layer: Option<(usize, i64)>) {
+    fn scan(
+        &mut self,
+        k: usize,
+        layer: Option<(usize, i64)>,
+        image_row_only: bool,
+        mut horizon: f64,
+    ) -> Event {
         let now = self.time;
         let sk = self.state[k];
         let rk = sk.r + sk.v * (now - sk.t);
@@ -827,7 +843,8 @@ where
         let stamp = self.stamps[k];
         let coords = self.grid.coords(self.grid.cell_of[k] as usize);
         let slide = self.slide();
-        let mut horizon = self.queue.horizon(k);
+        let keep_all = self.queue.keeps_every_event();
+        let mut best = Event::NONE;
         let mut overlaps = 0u64;
         let grid = &self.grid;
         let state = &self.state;
@@ -836,6 +853,9 @@ where
         let stamps = &self.stamps;
         let queue = &mut self.queue;
         grid.neighbours(coords, &slide, layer, |cell, shift, vshift| {
+            if image_row_only && shift[1] <= 0.0 {
+                return;
+            }
             let mut l = grid.head[cell];
             while l != NIL {
                 let li = l as usize;
@@ -868,20 +888,41 @@ where
                 };
                 let t = now + dt;
                 if t < horizon {
-                    queue.push_collision(Event::collision(t, k, li, stamp, stamps[li]));
-                    horizon = queue.horizon(k);
+                    let e = Event::collision(t, k, li, stamp, stamps[li]);
+                    if keep_all {
+                        queue.push_collision(e);
+                    } else {
+                        best = e;
+                        horizon = t;
+                    }
                 }
             }
         });
         self.counts.overlaps_resolved += overlaps;
+        best
+    }
+
+    /// Scans part of k's neighbourhood and keeps the earliest collision in the queue.
+    #[inline]
+    fn scan_into_queue(&mut self, k: usize, layer: Option<(usize, i64)>, image_row_only: bool) {
+        let horizon = self.queue.horizon(k);
+        let best = self.scan(k, layer, image_row_only, horizon);
+        if best.time < f64::INFINITY {
+            self.queue.push_collision(best);
+        }
     }
 
     /// Invalidates and predicts everything for particle k.
     #[inline]
     fn predict_all(&mut self, k: usize) {
-        self.queue.invalidate(k);
-        self.schedule_crossing(k);
-        self.scan(k, None);
+        let crossing = self.crossing_event(k);
+        if self.queue.keeps_every_event() {
+            self.queue.push_crossing(crossing);
+            self.scan(k, None, false, f64::INFINITY);
+        } else {
+            let best = self.scan(k, None, false, f64::INFINITY);
+            self.queue.replace(k, best, crossing);
+        }
     }
 
     fn purge_if_needed(&mut self) {
@@ -958,56 +999,11 @@ where
                 while p != NIL {
                     let k = p as usize;
                     p = self.grid.next[k];
-                    self.scan_new_column(k, up);
+                    self.scan_into_queue(k, Some((0, if up { -1 } else { 1 })), true);
                 }
             }
         }
         self.purge_if_needed();
-    }
-
-    /// Predicts top-row particle k against the one image column that entered its window.
-    fn scan_new_column(&mut self, k: usize, up: bool) {
-        // The new column is the lowest of the window when q grew and the highest when it
-        // shrank: exactly the layer a crossing in −x (+x) would add.
-        let dir = if up { -1 } else { 1 };
-        let now = self.time;
-        let sk = self.state[k];
-        let rk = sk.r + sk.v * (now - sk.t);
-        let vk = sk.v;
-        let s = self.pairs.species();
-        let row = self.species[k] as usize * s;
-        let stamp = self.stamps[k];
-        let coords = self.grid.coords(self.grid.cell_of[k] as usize);
-        let slide = self.slide();
-        let mut horizon = self.queue.horizon(k);
-        let grid = &self.grid;
-        let state = &self.state;
-        let species = &self.species;
-        let sigma2 = &self.sigma2;
-        let stamps = &self.stamps;
-        let queue = &mut self.queue;
-        grid.neighbours(coords, &slide, Some((0, dir)), |cell, shift, vshift| {
-            if shift[1] <= 0.0 {
-                return; // only the image row above
-            }
-            let mut l = grid.head[cell];
-            while l != NIL {
-                let li = l as usize;
-                l = grid.next[li];
-                let sl = &state[li];
-                let dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
-                let mut dv = vk - sl.v;
-                dv[0] -= vshift;
-                if let Some(dt) = predict(dr, dv, sigma2[row + species[li] as usize], horizon - now)
-                {
-                    let t = now + dt;
-                    if t < horizon {
-                        queue.push_collision(Event::collision(t, k, li, stamp, stamps[li]));
-                        horizon = queue.horizon(k);
-                    }
-                }
-            }
-        });
     }
 
     /// Executes the crossing of particle k through `face`.
@@ -1060,7 +1056,7 @@ where
         let cell = self.grid.index(c);
         self.grid.relocate(k, cell);
         self.schedule_crossing(k);
-        self.scan(k, Some((axis, dir)));
+        self.scan_into_queue(k, Some((axis, dir)), false);
         self.counts.cell_crossings += 1;
         EventKind::CellCrossing { k }
     }
@@ -1219,7 +1215,7 @@ where
             if event.other_stamp != self.stamps[l] {
                 self.counts.stale += 1;
                 if !self.queue.keeps_every_event() {
-                    self.scan(k, None);
+                    self.scan_into_queue(k, None, false);
                 }
                 continue;
             }
@@ -1350,29 +1346,6 @@ where
         let s = self.pairs.species();
         (0..s).all(|i| (0..s).all(|j| self.pairs.pair(i, j).alpha == 1.0))
     }
-}
-
-/// Cancellation-free prediction of the contact time of a pair at separation `dr` with
-/// relative velocity `dv` and contact distance² `sigma2` (notes B.2); `None` when receding,
-/// missing, or not before `horizon` (relative). Overlapping approaching pairs collide at 0.
-#[inline]
-fn predict<V: Vector>(dr: V, dv: V, sigma2: f64, horizon: f64) -> Option<f64> {
-    let b = dr.dot(dv);
-    if b >= 0.0 {
-        return None;
-    }
-    let c = dr.length_squared() - sigma2;
-    if c <= 0.0 {
-        return Some(0.0);
-    }
-    if c >= -2.0 * b * horizon {
-        return None;
-    }
-    let disc = b * b - dv.length_squared() * c;
-    if disc < 0.0 {
-        return None;
-    }
-    Some(c / (disc.sqrt() - b))
 }
 
 impl<const D: usize, K, S, Q> EventDrivenSolver<D> for Edmd<D, K, S, Q>

@@ -120,6 +120,17 @@ pub trait EventQueue: Send + core::fmt::Debug {
     fn invalidate(&mut self, particle: usize);
     /// Collisions of `particle` at or after this time need not be pushed.
     fn horizon(&self, particle: usize) -> f64;
+    /// Replaces everything owned by `particle` by one collision and one crossing (either may
+    /// be [`Event::NONE`]): the same as [`EventQueue::invalidate`] followed by both pushes.
+    fn replace(&mut self, particle: usize, collision: Event, crossing: Event) {
+        self.invalidate(particle);
+        if crossing.time < f64::INFINITY {
+            self.push_crossing(crossing);
+        }
+        if collision.time < f64::INFINITY {
+            self.push_collision(collision);
+        }
+    }
     /// Time of the earliest stored event, infinity when empty.
     fn peek_time(&self) -> f64;
     /// Removes and returns the earliest event.
@@ -239,16 +250,17 @@ impl SingleEventQueue {
         Self::default()
     }
 
+    /// Recomputes the winners on the path from `particle`'s leaf to the root, stopping where
+    /// a subtree's winner is unchanged and is another particle.
     #[inline]
     fn update(&mut self, particle: usize) {
         let key = self.collision[particle]
             .time
             .min(self.crossing[particle].time);
         self.key[particle] = key;
-        let mut node = (self.leaves + particle) >> 1;
-        let mut winner = particle as u32;
-        // Walk up: at each level compare the updated subtree's winner with its sibling's.
         let mut child = self.leaves + particle;
+        let mut winner = particle as u32;
+        let mut node = child >> 1;
         while node >= 1 {
             let sibling = child ^ 1;
             let other = if sibling >= self.leaves {
@@ -261,12 +273,16 @@ impl SingleEventQueue {
             } else {
                 (other, winner)
             };
-            winner = if self.key[right as usize] < self.key[left as usize] {
+            let new = if self.key[right as usize] < self.key[left as usize] {
                 right
             } else {
                 left
             };
-            self.tree[node] = winner;
+            if new == self.tree[node] && new != particle as u32 {
+                return;
+            }
+            self.tree[node] = new;
+            winner = new;
             child = node;
             node >>= 1;
         }
@@ -340,6 +356,18 @@ impl EventQueue for SingleEventQueue {
     #[inline]
     fn horizon(&self, particle: usize) -> f64 {
         self.collision[particle].time
+    }
+
+    #[inline]
+    fn replace(&mut self, particle: usize, collision: Event, crossing: Event) {
+        let before = (self.collision[particle].time < f64::INFINITY) as usize
+            + (self.crossing[particle].time < f64::INFINITY) as usize;
+        let after =
+            (collision.time < f64::INFINITY) as usize + (crossing.time < f64::INFINITY) as usize;
+        self.stored = self.stored + after - before;
+        self.collision[particle] = collision;
+        self.crossing[particle] = crossing;
+        self.update(particle);
     }
 
     #[inline]
@@ -437,6 +465,10 @@ impl EventQueue for QueueSelect {
     #[inline]
     fn invalidate(&mut self, particle: usize) {
         dispatch!(self, q => q.invalidate(particle))
+    }
+    #[inline]
+    fn replace(&mut self, particle: usize, collision: Event, crossing: Event) {
+        dispatch!(self, q => q.replace(particle, collision, crossing))
     }
     #[inline]
     fn horizon(&self, particle: usize) -> f64 {

@@ -1,0 +1,79 @@
+//! Collisions per second of the event-driven solver: elastic spheres at φ = 0.4 and sheared
+//! inelastic disks at φ = 0.2, α = 0.9, for N = 10³ and 10⁴ with both event queues.
+//! N = 10⁵ runs when the filter names it: `cargo bench --bench edmd -- 100000`.
+
+use std::time::{Duration, Instant};
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use granular_rheology::edmd::{Edmd, EdmdConfig, EventQueue, QueueKind};
+use granular_rheology::prelude::*;
+use granular_rheology::{EventKind, ShearState};
+
+fn mono<const D: usize>(phi: f64, alpha: f64) -> DiscreteMixture<D>
+where
+    Dim<D>: Dimension,
+{
+    DiscreteMixture::<D>::builder()
+        .species(1.0, 1.0, 1.0)
+        .restitution(alpha)
+        .packing_fraction(phi)
+        .build()
+        .unwrap()
+}
+
+/// Times `iters` batches of `batch` collisions.
+fn collisions<const D: usize, S, Q>(
+    md: &mut Edmd<D, SmoothInelastic, S, Q>,
+    batch: u64,
+    iters: u64,
+) -> Duration
+where
+    Dim<D>: Dimension,
+    S: ShearState<D>,
+    Q: EventQueue,
+{
+    let start = Instant::now();
+    for _ in 0..iters {
+        let mut done = 0;
+        while done < batch {
+            if let EventKind::Collision { .. } = md.next_event().unwrap().kind {
+                done += 1;
+            }
+        }
+    }
+    start.elapsed()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("edmd_collisions");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    let batch = 100_000u64;
+    group.throughput(Throughput::Elements(batch));
+    for n in [1_000usize, 10_000, 100_000] {
+        for queue in [QueueKind::SingleEvent, QueueKind::BinaryHeap] {
+            let config = EdmdConfig {
+                particles: n,
+                queue,
+                ..EdmdConfig::default()
+            };
+            let id = format!("{queue:?}/{n}");
+            let mix = mono::<3>(0.4, 1.0);
+            let mut md = Edmd::<3, _, _>::new(&mix, HomogeneousCooling, config.clone()).unwrap();
+            group.bench_function(BenchmarkId::new("elastic_3d_phi0.4", &id), |b| {
+                b.iter_custom(|iters| collisions(&mut md, batch, iters))
+            });
+            let mix = mono::<2>(0.2, 0.9);
+            let mut md = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
+            // Reach the sheared steady state first.
+            collisions(&mut md, 50 * n as u64, 1);
+            group.bench_function(BenchmarkId::new("sheared_2d_phi0.2_alpha0.9", &id), |b| {
+                b.iter_custom(|iters| collisions(&mut md, batch, iters))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
