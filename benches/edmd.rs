@@ -1,6 +1,7 @@
 //! Collisions per second of the event-driven solver: elastic spheres at φ = 0.4 and sheared
 //! inelastic disks at φ = 0.2, α = 0.9, for N = 10³ and 10⁴ with both event queues.
-//! N = 10⁵ runs when the filter names it: `cargo bench --bench edmd -- 100000`.
+//! N = 10⁵ is added when `EDMD_BENCH_LARGE` is set:
+//! `EDMD_BENCH_LARGE=1 cargo bench --bench edmd -- 100000`.
 
 use std::time::{Duration, Instant};
 
@@ -50,7 +51,11 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(5));
     let batch = 100_000u64;
     group.throughput(Throughput::Elements(batch));
-    for n in [1_000usize, 10_000, 100_000] {
+    let mut sizes = vec![1_000usize, 10_000];
+    if std::env::var_os("EDMD_BENCH_LARGE").is_some() {
+        sizes.push(100_000);
+    }
+    for n in sizes {
         for queue in [QueueKind::SingleEvent, QueueKind::BinaryHeap] {
             let config = EdmdConfig {
                 particles: n,

@@ -44,6 +44,7 @@ where
     pub next: Vec<u32>,
     pub prev: Vec<u32>,
     pub cell_of: Vec<u32>,
+    pub coords_of: Vec<[u32; D]>,
 }
 
 impl<const D: usize> Grid<D>
@@ -61,7 +62,7 @@ where
         let mut n = [0usize; D];
         for k in 0..D {
             let cells = (length[k] / min_width).floor();
-            if !(cells >= min_cells[k] as f64) {
+            if cells.is_nan() || cells < min_cells[k] as f64 {
                 return None;
             }
             n[k] = (cells as usize).min(1 << 20);
@@ -81,6 +82,7 @@ where
             next: vec![NIL; particles],
             prev: vec![NIL; particles],
             cell_of: vec![0; particles],
+            coords_of: vec![[0; D]; particles],
         })
     }
 
@@ -137,6 +139,15 @@ where
         }
         self.head[cell] = p as u32;
         self.cell_of[p] = cell as u32;
+        let c = self.coords(cell);
+        self.coords_of[p] = core::array::from_fn(|k| c[k] as u32);
+    }
+
+    /// Cell coordinates of particle `p`.
+    #[inline]
+    pub fn coords_of(&self, p: usize) -> [usize; D] {
+        let c = &self.coords_of[p];
+        core::array::from_fn(|k| c[k] as usize)
     }
 
     /// Takes particle `p` out of its cell.

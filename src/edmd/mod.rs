@@ -42,6 +42,9 @@
 //! # Ok::<(), granular_rheology::Error>(())
 //! ```
 
+// Loops over `0..D` index vectors, arrays and tensors together.
+#![allow(clippy::needless_range_loop)]
+
 mod cells;
 mod init;
 mod measure;
@@ -566,11 +569,12 @@ where
             + 4 // species
             + 8 // stamp
             + 8 // last collision
-            + 3 * 4; // cell links
+            + 3 * 4 // cell links
+            + 4 * D; // cell coordinates
         let queue = if self.queue.keeps_every_event() {
             self.queue.len().max(n) * core::mem::size_of::<Event>()
         } else {
-            n * (2 * core::mem::size_of::<Event>() + 8) + n.next_power_of_two() * 12
+            n * 2 * core::mem::size_of::<Event>() + n.next_power_of_two() * 24
         };
         n * per_particle + self.grid.cells() * 4 + queue
     }
@@ -788,7 +792,7 @@ where
     #[inline]
     fn crossing_event(&self, k: usize) -> Event {
         let s = self.state[k];
-        let c = self.grid.coords(self.grid.cell_of[k] as usize);
+        let c = self.grid.coords_of(k);
         let mut best = f64::INFINITY;
         let mut face = 0u32;
         for a in 0..D {
@@ -841,7 +845,7 @@ where
         let s = self.pairs.species();
         let row = self.species[k] as usize * s;
         let stamp = self.stamps[k];
-        let coords = self.grid.coords(self.grid.cell_of[k] as usize);
+        let coords = self.grid.coords_of(k);
         let slide = self.slide();
         let keep_all = self.queue.keeps_every_event();
         let mut best = Event::NONE;
@@ -1008,7 +1012,7 @@ where
 
     /// Executes the crossing of particle k through `face`.
     fn cross(&mut self, k: usize, axis: usize, positive: bool) -> EventKind {
-        let mut c = self.grid.coords(self.grid.cell_of[k] as usize);
+        let mut c = self.grid.coords_of(k);
         let n = self.grid.n[axis];
         let dir: i64 = if positive { 1 } else { -1 };
         let at_edge = if positive {
@@ -1079,7 +1083,7 @@ where
         let mut vl = self.state[l].v;
         vl[0] += w;
         let gn = n.dot(vk - vl);
-        if !(gn > 0.0) {
+        if gn.is_nan() || gn <= 0.0 {
             // Round-off: not approaching any more. Treat as a velocity change so that every
             // pending event of the pair is re-predicted.
             self.counts.null_collisions += 1;
@@ -1407,7 +1411,7 @@ where
         let s = self.pairs.species();
         for k in 0..self.state.len() {
             let rk = self.position_now(k);
-            let coords = self.grid.coords(self.grid.cell_of[k] as usize);
+            let coords = self.grid.coords_of(k);
             let row = self.species[k] as usize * s;
             let mut found: Option<Error> = None;
             self.grid

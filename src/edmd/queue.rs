@@ -89,12 +89,10 @@ impl Event {
     /// The crossed face as (axis, positive direction), `None` for collisions.
     #[inline]
     pub fn face(&self) -> Option<(usize, bool)> {
-        self.is_crossing().then(|| {
-            (
-                ((self.other & !CROSSING) >> 1) as usize,
-                self.other & 1 == 1,
-            )
-        })
+        self.is_crossing().then_some((
+            ((self.other & !CROSSING) >> 1) as usize,
+            self.other & 1 == 1,
+        ))
     }
 
     /// Total order: time, then owner, then partner or face.
@@ -236,10 +234,11 @@ impl EventQueue for HeapQueue {
 pub struct SingleEventQueue {
     collision: Vec<Event>,
     crossing: Vec<Event>,
-    /// Earliest event time per leaf, padded with infinity to a power of two.
+    /// Winning particle of each node; node 1 is the root, leaf of particle p is
+    /// `leaves + p`.
+    winner: Vec<u32>,
+    /// Key (earliest event time) of each node's winner.
     key: Vec<f64>,
-    /// Winning leaf of each internal node; node 1 is the root, leaves start at `leaves`.
-    tree: Vec<u32>,
     leaves: usize,
     stored: usize,
 }
@@ -254,37 +253,26 @@ impl SingleEventQueue {
     /// a subtree's winner is unchanged and is another particle.
     #[inline]
     fn update(&mut self, particle: usize) {
-        let key = self.collision[particle]
+        let mut node = self.leaves + particle;
+        let mut key = self.collision[particle]
             .time
             .min(self.crossing[particle].time);
-        self.key[particle] = key;
-        let mut child = self.leaves + particle;
-        let mut winner = particle as u32;
-        let mut node = child >> 1;
-        while node >= 1 {
-            let sibling = child ^ 1;
-            let other = if sibling >= self.leaves {
-                (sibling - self.leaves) as u32
-            } else {
-                self.tree[sibling]
-            };
-            let (left, right) = if child & 1 == 0 {
-                (winner, other)
-            } else {
-                (other, winner)
-            };
-            let new = if self.key[right as usize] < self.key[left as usize] {
-                right
-            } else {
-                left
-            };
-            if new == self.tree[node] && new != particle as u32 {
+        let mut win = particle as u32;
+        self.key[node] = key;
+        while node > 1 {
+            let sibling = node ^ 1;
+            let (sk, sw) = (self.key[sibling], self.winner[sibling]);
+            // Ties go to the left subtree.
+            if sk < key || (sk == key && sibling < node) {
+                key = sk;
+                win = sw;
+            }
+            node >>= 1;
+            if win == self.winner[node] && win != particle as u32 {
                 return;
             }
-            self.tree[node] = new;
-            winner = new;
-            child = node;
-            node >>= 1;
+            self.winner[node] = win;
+            self.key[node] = key;
         }
     }
 }
@@ -295,16 +283,14 @@ impl EventQueue for SingleEventQueue {
         self.leaves = leaves;
         self.collision = vec![Event::NONE; particles];
         self.crossing = vec![Event::NONE; particles];
-        self.key = vec![f64::INFINITY; leaves];
-        self.tree = vec![0; leaves];
-        // Build the tree bottom-up: every key is infinite, the leftmost leaf wins.
+        self.key = vec![f64::INFINITY; 2 * leaves];
+        self.winner = vec![0; 2 * leaves];
+        for p in 0..leaves {
+            self.winner[leaves + p] = p as u32;
+        }
+        // Every key is infinite: the leftmost leaf of each subtree wins.
         for node in (1..leaves).rev() {
-            let left = 2 * node;
-            self.tree[node] = if left >= leaves {
-                (left - leaves) as u32
-            } else {
-                self.tree[left]
-            };
+            self.winner[node] = self.winner[2 * node];
         }
         self.stored = 0;
     }
@@ -337,20 +323,7 @@ impl EventQueue for SingleEventQueue {
 
     #[inline]
     fn invalidate(&mut self, particle: usize) {
-        let mut changed = false;
-        if self.collision[particle].time != f64::INFINITY {
-            self.collision[particle] = Event::NONE;
-            self.stored -= 1;
-            changed = true;
-        }
-        if self.crossing[particle].time != f64::INFINITY {
-            self.crossing[particle] = Event::NONE;
-            self.stored -= 1;
-            changed = true;
-        }
-        if changed {
-            self.update(particle);
-        }
+        self.replace(particle, Event::NONE, Event::NONE);
     }
 
     #[inline]
@@ -375,18 +348,15 @@ impl EventQueue for SingleEventQueue {
         if self.leaves == 0 {
             return f64::INFINITY;
         }
-        self.key[self.tree[1] as usize]
+        self.key[1]
     }
 
     #[inline]
     fn pop(&mut self) -> Option<Event> {
-        if self.leaves == 0 {
+        if self.leaves == 0 || self.key[1] == f64::INFINITY {
             return None;
         }
-        let k = self.tree[1] as usize;
-        if self.key[k] == f64::INFINITY {
-            return None;
-        }
+        let k = self.winner[1] as usize;
         let event = if self.collision[k].time <= self.crossing[k].time {
             core::mem::replace(&mut self.collision[k], Event::NONE)
         } else {
