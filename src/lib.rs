@@ -48,6 +48,7 @@
 
 pub mod collision;
 pub mod dim;
+pub mod edmd;
 pub mod error;
 pub mod esmc;
 pub mod mixture;
@@ -61,6 +62,7 @@ pub mod theory;
 
 pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
+pub use edmd::{Edmd, EdmdConfig};
 pub use error::{Error, Result};
 pub use esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
 pub use mixture::{

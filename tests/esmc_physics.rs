@@ -562,9 +562,21 @@ fn speed_class_and_species_maximum_majorants_agree() {
     let a = sheared_run(&mix, 1.0, classes, 100.0, 40.0).rheology;
     let b = sheared_run(&mix, 1.0, maximum, 100.0, 40.0).rheology;
     for (name, x, y) in [
-        ("mu", a.reduced_viscosity.unwrap(), b.reduced_viscosity.unwrap()),
-        ("theta", a.reduced_temperature.unwrap(), b.reduced_temperature.unwrap()),
-        ("Pi", a.reduced_pressure.unwrap(), b.reduced_pressure.unwrap()),
+        (
+            "mu",
+            a.reduced_viscosity.unwrap(),
+            b.reduced_viscosity.unwrap(),
+        ),
+        (
+            "theta",
+            a.reduced_temperature.unwrap(),
+            b.reduced_temperature.unwrap(),
+        ),
+        (
+            "Pi",
+            a.reduced_pressure.unwrap(),
+            b.reduced_pressure.unwrap(),
+        ),
         ("T1/T2", a.temperature_ratio, b.temperature_ratio),
     ] {
         assert!(x.agrees_with(&y, 4.0), "{name}: classes {x} vs maximum {y}");

@@ -204,9 +204,9 @@ mod tests {
             counts[classes.sample(uniform(), uniform())] += 1;
         }
         let total: f64 = (0..3).map(|p| classes.bound(p)).sum();
-        for p in 0..3 {
+        for (p, &count) in counts.iter().enumerate() {
             let expected = classes.bound(p) / total;
-            let got = counts[p] as f64 / n as f64;
+            let got = count as f64 / n as f64;
             assert!((got - expected).abs() < 0.005, "{p}: {got} vs {expected}");
         }
     }
