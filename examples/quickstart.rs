@@ -1,11 +1,15 @@
-//! Quick start: the paper's 2D state (φ = 0.2, m1/m2 = 4, α = 0.9, x1 = 1/2, equal sizes),
-//! its contact values, densities and mean free path.
+//! Quick start: the paper's 2D state (φ = 0.2, m1/m2 = 4, α = 0.9, x1 = 1/2, equal sizes):
+//! its contact values, densities and mean free path, then its steady shear rheology by the
+//! three routes — a small ESMC, a small event-driven MD and kinetic theory — side by side.
 //!
 //! ```text
 //! cargo run --release --example quickstart
 //! ```
 
+use std::time::Instant;
+
 use granular_rheology::prelude::*;
+use granular_rheology::{Edmd, EdmdConfig, theory};
 
 fn main() -> Result<()> {
     let mix = DiscreteMixture::<2>::binary()
@@ -16,6 +20,67 @@ fn main() -> Result<()> {
         .packing_fraction(0.2)
         .build()?;
     describe(&mix);
+
+    let shear = UniformShear::new(1.0)?;
+    let plan = RunPlan::steady_state()
+        .warm_up(100.0)
+        .measure(100.0)
+        .windows(20);
+
+    let started = Instant::now();
+    let esmc_config = EsmcConfig {
+        particles: 10_000,
+        replicas: 4,
+        ..EsmcConfig::default()
+    };
+    let esmc = Esmc::<2>::run_replicas(&mix, shear, SmoothInelastic, esmc_config, &plan)?;
+    let esmc_seconds = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let md_config = EdmdConfig {
+        particles: 2000,
+        ..EdmdConfig::default()
+    };
+    let md = Edmd::<2>::new(&mix, shear, md_config)?.run(&plan, &mut ())?;
+    let md_seconds = started.elapsed().as_secs_f64();
+
+    let ns = theory::navier_stokes_usf::<2>(&mix)?.rheology();
+    let grad = theory::dilute_grad::<2>(&mix.to_dilute())?.rheology();
+
+    println!();
+    println!("steady uniform shear flow, reduced units of species 1 (Eqs. (13)-(15)):");
+    println!(
+        "{:>8} {:>24} {:>24} {:>14} {:>14}",
+        "", "ESMC (N = 1e4, 4 rep.)", "MD (N = 2000)", "Navier-Stokes", "Grad (dilute)"
+    );
+    let row = |name: &str, pick: &dyn Fn(&Rheology) -> Estimate| {
+        println!(
+            "{:>8} {:>24} {:>24} {:>14.5} {:>14.5}",
+            name,
+            pick(&esmc.rheology).to_string(),
+            pick(&md.rheology).to_string(),
+            pick(&ns).mean,
+            pick(&grad).mean
+        );
+    };
+    row("mu", &|r| r.reduced_viscosity.unwrap());
+    row("theta", &|r| r.reduced_temperature.unwrap());
+    row("Pi", &|r| r.reduced_pressure.unwrap());
+    row("T1/T2", &|r| r.temperature_ratio);
+    row("p/(nT)", &|r| r.compressibility);
+    println!();
+    println!(
+        "cost: ESMC {:.2} s ({:.2e} collisions/s, acceptance {:.2}), MD {:.2} s ({:.2e} collisions/s)",
+        esmc_seconds,
+        esmc.counters.collisions as f64 / esmc_seconds,
+        esmc.counters.acceptance_ratio(),
+        md_seconds,
+        md.counters.collisions as f64 / md_seconds
+    );
+    println!(
+        "The Grad column is the Boltzmann limit at the same density. The paper reports ESMC and MD \
+         within 5-7 % at this state; docs/validation.md compares the routes."
+    );
     Ok(())
 }
 

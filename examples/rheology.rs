@@ -6,13 +6,16 @@
 //! ```
 //!
 //! Flags (defaults in brackets):
-//! `--method esmc|grad|navier-stokes` · `--dim 2|3` [2] · `--phi F` [0.2] · `--alpha F` [0.9] ·
+//! `--method esmc|md|grad|navier-stokes` · `--dim 2|3` [2] · `--phi F` [0.2] · `--alpha F` [0.9] ·
 //! `--alpha11/--alpha22/--alpha12 F` · `--mass-ratio F` [4] · `--size-ratio F` [1] ·
 //! `--x1 F` [0.5] · `--shear-rate A` [1; 0 gives the homogeneous cooling state] ·
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
 //! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
 //! `--scheme exact|stepped` [exact] · `--majorant classes|maximum` [classes] · `--dt F` [0.05, mean free times, stepped scheme] ·
-//! `--seed S` [2006] · `--json` · `--quiet`.
+//! `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet`.
+//!
+//! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
+//! `--replicas`, `--scheme`, `--majorant` and `--dt` to ESMC only.
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
@@ -22,7 +25,7 @@
 use std::process::ExitCode;
 
 use granular_rheology::prelude::*;
-use granular_rheology::{RunCounters, Tensor, theory};
+use granular_rheology::{Edmd, EdmdConfig, RunCounters, Tensor, theory};
 
 #[derive(Debug, Clone)]
 struct Options {
@@ -46,6 +49,7 @@ struct Options {
     scheme: String,
     majorant: String,
     dt: f64,
+    tc: Option<f64>,
     seed: u64,
     json: bool,
     quiet: bool,
@@ -74,6 +78,7 @@ impl Default for Options {
             scheme: "exact".into(),
             majorant: "classes".into(),
             dt: 0.05,
+            tc: None,
             seed: 2006,
             json: false,
             quiet: false,
@@ -81,10 +86,10 @@ impl Default for Options {
     }
 }
 
-const USAGE: &str = "usage: rheology --method esmc|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
+const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
-[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--seed S] [--json] [--quiet]";
+[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--tc T] [--seed S] [--json] [--quiet]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -121,6 +126,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--scheme" => o.scheme = value(flag, &mut it)?.clone(),
             "--majorant" => o.majorant = value(flag, &mut it)?.clone(),
             "--dt" => o.dt = number(flag, value(flag, &mut it)?)?,
+            "--tc" => o.tc = Some(number(flag, value(flag, &mut it)?)?),
             "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
@@ -128,9 +134,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
             other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
         }
     }
-    if !matches!(o.method.as_str(), "esmc" | "grad" | "navier-stokes") {
+    if !matches!(o.method.as_str(), "esmc" | "md" | "grad" | "navier-stokes") {
         return Err(format!(
-            "--method: '{}' is not a method; expected esmc, grad or navier-stokes",
+            "--method: '{}' is not a method; expected esmc, md, grad or navier-stokes",
             o.method
         ));
     }
@@ -233,6 +239,41 @@ where
     })
 }
 
+fn run_md<const D: usize, S: ShearState<D>>(
+    o: &Options,
+    mix: &DiscreteMixture<D>,
+    shear: S,
+) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
+    let config = EdmdConfig {
+        particles: o.particles,
+        seed: o.seed,
+        collapse_guard: o.tc,
+        ..EdmdConfig::default()
+    };
+    let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
+    let quiet = o.quiet || o.json;
+    let mut plan = RunPlan::steady_state()
+        .warm_up(o.warmup)
+        .measure(o.collisions)
+        .windows(o.windows);
+    if !quiet {
+        plan = plan.progress(|p| eprint!("\r{p}   "));
+    }
+    let report = md.run(&plan, &mut ())?;
+    if !quiet {
+        eprintln!();
+    }
+    Ok(Outcome {
+        rheology: report.rheology,
+        pressure: report.reduced_pressure_tensor,
+        counters: Some(report.counters),
+        stopped: report.stopped,
+    })
+}
+
 /// Kinetic theory: Grad's dilute solution or the Navier–Stokes Enskog solution under shear;
 /// the cooling-state theory (Boltzmann or Enskog contact values) at zero shear.
 fn run_theory<const D: usize>(o: &Options, mix: &DiscreteMixture<D>) -> Result<Outcome<D>>
@@ -300,6 +341,8 @@ where
     let mix = mixture::<D>(o)?;
     match o.method.as_str() {
         "grad" | "navier-stokes" => run_theory(o, &mix),
+        "md" if o.shear_rate == 0.0 => run_md(o, &mix, HomogeneousCooling),
+        "md" => run_md(o, &mix, UniformShear::new(o.shear_rate)?),
         _ if o.shear_rate == 0.0 => run_esmc(o, &mix, HomogeneousCooling),
         _ => run_esmc(o, &mix, UniformShear::new(o.shear_rate)?),
     }
@@ -388,6 +431,10 @@ fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) {
             c.collisions_per_second()
         ));
         fields.push(format!("\"acceptance_ratio\": {:e}", c.acceptance_ratio()));
+        fields.push(format!(
+            "\"events_per_collision\": {:e}",
+            c.candidates as f64 / c.collisions.max(1) as f64
+        ));
         fields.push(format!("\"majorant_raises\": {}", c.majorant_raises));
     }
     fields.push(format!("\"stopped\": {}", out.stopped));
@@ -432,14 +479,24 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) {
     );
     if let Some(c) = &out.counters {
         let wall = c.warm_up_seconds + c.measure_seconds;
-        println!(
-            "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, acceptance {:.3}, majorant raises {}",
-            wall,
-            c.collisions,
-            c.collisions_per_second(),
-            c.acceptance_ratio(),
-            c.majorant_raises
-        );
+        if o.method == "md" {
+            println!(
+                "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, {:.2} events per collision",
+                wall,
+                c.collisions,
+                c.collisions_per_second(),
+                c.candidates as f64 / c.collisions.max(1) as f64
+            );
+        } else {
+            println!(
+                "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, acceptance {:.3}, majorant raises {}",
+                wall,
+                c.collisions,
+                c.collisions_per_second(),
+                c.acceptance_ratio(),
+                c.majorant_raises
+            );
+        }
     }
     if out.stopped {
         println!("  (stopped early: partial measurement)");
