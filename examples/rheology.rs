@@ -12,10 +12,10 @@
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
 //! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
 //! `--scheme exact|stepped` [exact] · `--majorant classes|maximum` [classes] · `--dt F` [0.05, mean free times, stepped scheme] ·
-//! `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet`.
+//! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet`.
 //!
 //! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
-//! `--replicas`, `--scheme`, `--majorant` and `--dt` to ESMC only.
+//! `--replicas`, `--scheme`, `--majorant`, `--dt` and `--epoch` to ESMC only.
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
@@ -49,6 +49,7 @@ struct Options {
     scheme: String,
     majorant: String,
     dt: f64,
+    epoch: f64,
     tc: Option<f64>,
     seed: u64,
     json: bool,
@@ -78,6 +79,7 @@ impl Default for Options {
             scheme: "exact".into(),
             majorant: "classes".into(),
             dt: 0.05,
+            epoch: 1.0,
             tc: None,
             seed: 2006,
             json: false,
@@ -89,7 +91,7 @@ impl Default for Options {
 const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
-[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--tc T] [--seed S] [--json] [--quiet]";
+[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -126,6 +128,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--scheme" => o.scheme = value(flag, &mut it)?.clone(),
             "--majorant" => o.majorant = value(flag, &mut it)?.clone(),
             "--dt" => o.dt = number(flag, value(flag, &mut it)?)?,
+            "--epoch" => o.epoch = number(flag, value(flag, &mut it)?)?,
             "--tc" => o.tc = Some(number(flag, value(flag, &mut it)?)?),
             "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
             "--json" => o.json = true,
@@ -210,6 +213,7 @@ where
         } else {
             Scheme::Exact
         },
+        epoch: o.epoch,
         majorant: if o.majorant == "maximum" {
             Majorant::SpeciesMaximum
         } else {

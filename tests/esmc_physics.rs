@@ -582,3 +582,58 @@ fn speed_class_and_species_maximum_majorants_agree() {
         assert!(x.agrees_with(&y, 4.0), "{name}: classes {x} vs maximum {y}");
     }
 }
+
+/// Free cooling of one species follows Haff's law T(t) = T0/(1 + ζ0 t/2)², with ζ0 the
+/// cooling rate at T0 (∝ √T), here taken from the theory module's first-Sonine value.
+#[test]
+fn free_cooling_follows_haffs_law() {
+    use granular_rheology::theory;
+    let mix = DiscreteMixture::<3>::builder()
+        .species(1.0, 1.0, 1.0)
+        .restitution(0.9)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    let config = EsmcConfig {
+        particles: 20_000,
+        temperature_control: TemperatureControl::Free,
+        initial_temperature: Some(1.0),
+        ..EsmcConfig::default()
+    };
+    let mut esmc =
+        Esmc::<3, SmoothInelastic, HomogeneousCooling>::new(&mix, HomogeneousCooling, config)
+            .unwrap();
+    let state = theory::cooling_state::<3>(&mix).unwrap();
+    let zeta0 = state.sonine.as_ref().unwrap().cooling_rate;
+    let t0 = esmc.temperature();
+    let mut worst: f64 = 0.0;
+    while esmc.time() < 20.0 / zeta0 {
+        esmc.advance().unwrap();
+        let haff = theory::haff_temperature(t0, zeta0, esmc.time());
+        worst = worst.max((esmc.temperature() / haff - 1.0).abs());
+    }
+    // T falls by a factor ~ 100; the Maxwellian start relaxes to the cooling state's a₂ ≈ 0
+    // within a few collisions, and the fluctuations of T with N = 2e4 are ≈ 1 %.
+    let final_ratio = esmc.temperature() / t0;
+    assert!(final_ratio < 0.02, "T/T0 = {final_ratio}");
+    assert!(worst < 0.02, "largest deviation from Haff's law {worst}");
+}
+
+#[test]
+fn memory_per_particle_stays_under_64_bytes_in_3d() {
+    let mix = DiscreteMixture::<3>::binary()
+        .restitution(0.7)
+        .build()
+        .unwrap();
+    let esmc = Esmc::<3>::new(
+        &mix,
+        UniformShear::new(1.0).unwrap(),
+        EsmcConfig {
+            particles: 100_000,
+            ..EsmcConfig::default()
+        },
+    )
+    .unwrap();
+    let bytes = esmc.memory_per_particle();
+    assert!(bytes <= 64.0, "{bytes} bytes per particle");
+}

@@ -46,6 +46,13 @@ impl SpeedClasses {
         }
     }
 
+    /// Heap bytes held: the class of each particle, its position and the member lists.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        self.class_of.capacity()
+            + 4 * self.position.capacity()
+            + self.members.iter().map(|m| 4 * m.capacity()).sum::<usize>()
+    }
+
     /// Σ_k c_k.
     #[inline]
     pub(crate) fn weight(&self) -> f64 {

@@ -96,6 +96,14 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
+/// The largest factor by which free streaming over a strain γ = a t can stretch a speed: the
+/// operator norm |γ|/2 + √(1 + γ²/4) of V ↦ V − γ V_y x̂ (tighter than 1 + |γ|).
+#[inline]
+fn shear_stretch(strain: f64) -> f64 {
+    let half = 0.5 * strain.abs();
+    half + (1.0 + half * half).sqrt()
+}
+
 /// Exact time integral of m V⊗V over a free flight of length τ from V under shear rate a:
 /// m[VV τ − (a V_y τ²/2)(x̂⊗V + V⊗x̂) + (a V_y)² τ³/3 x̂⊗x̂].
 #[inline]
@@ -343,6 +351,16 @@ where
             majorant_raises: self.majorant_raises,
             ..RunCounters::default()
         }
+    }
+
+    /// Heap memory held per simulated particle, in bytes: velocity, time stamp and the
+    /// speed-class bookkeeping (the fixed per-species and per-pair tables are not counted).
+    pub fn memory_per_particle(&self) -> f64 {
+        let n = self.velocities.len() as f64;
+        let vectors = self.velocities.capacity() * core::mem::size_of::<VecD<D>>();
+        let stamps = self.stamps.capacity() * core::mem::size_of::<f64>();
+        let classes: usize = self.classes.iter().map(|c| c.heap_bytes()).sum();
+        (vectors + stamps + classes) as f64 / n
     }
 
     /// The Maxwellian collision frequency per particle at temperature `t`:
@@ -689,8 +707,14 @@ where
                 ng
             };
             let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, observer);
-            let raised_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, growth);
-            let raised_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, growth);
+            // The new speeds only need to be bounded for the rest of the epoch.
+            let remaining = if SHEARED {
+                shear_stretch(self.shear.shear_rate() * (end - next))
+            } else {
+                1.0
+            };
+            let raised_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, remaining);
+            let raised_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, remaining);
             if raised_k || raised_l {
                 self.majorant_raises += 1;
             }
@@ -887,7 +911,7 @@ where
                 let h = (self.config.epoch * tau_mf).min(limit - self.time);
                 let end = self.time + h;
                 let growth = if S::SHEARED {
-                    1.0 + self.shear.shear_rate().abs() * h
+                    shear_stretch(self.shear.shear_rate() * h)
                 } else {
                     1.0
                 };
