@@ -395,13 +395,13 @@ fn drifting_temperature_is_reported() {
         UniformShear::new(1.0).unwrap(),
         EsmcConfig {
             particles: 2000,
-            initial_temperature: Some(1e12),
+            initial_temperature: Some(1e40),
             ..EsmcConfig::default()
         },
     )
     .unwrap();
-    // Half the warm-up is spent jumping towards the balance, by at most a factor 4 in T per
-    // chunk; from 1e12 times the steady temperature that is not enough.
+    // Half the warm-up is spent jumping towards the balance, by at most a factor 100 in T
+    // per chunk; from 1e40 times the steady temperature that is not enough.
     let plan = RunPlan::steady_state().warm_up(4.0).measure(4.0).windows(2);
     assert!(matches!(
         esmc.run(&plan, &mut ()),

@@ -96,6 +96,9 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
+/// Largest shear strain a h of one exact-scheme epoch.
+const MAX_EPOCH_STRAIN: f64 = 0.25;
+
 /// The largest factor by which free streaming over a strain γ = a t can stretch a speed: the
 /// operator norm |γ|/2 + √(1 + γ²/4) of V ↦ V − γ V_y x̂ (tighter than 1 + |γ|).
 #[inline]
@@ -908,7 +911,12 @@ where
         let shift = S::SHEARED && !self.dilute;
         let stats = match self.config.scheme {
             Scheme::Exact => {
-                let h = (self.config.epoch * tau_mf).min(limit - self.time);
+                // Under shear the epoch is also capped at a strain of 1/4, so the speed
+                // stretch factor of the majorant stays below 1.13 however large a* is.
+                let mut h = (self.config.epoch * tau_mf).min(limit - self.time);
+                if S::SHEARED && self.shear.shear_rate() != 0.0 {
+                    h = h.min(MAX_EPOCH_STRAIN / self.shear.shear_rate().abs());
+                }
                 let end = self.time + h;
                 let growth = if S::SHEARED {
                     shear_stretch(self.shear.shear_rate() * h)
@@ -1301,10 +1309,12 @@ where
                 let sample = me.close_window();
                 if accelerate && history.len() < warm_chunks / 2 && sample.cooling_power > 0.0 {
                     // Newton-like jump towards the steady temperature: with the shear rate
-                    // fixed, heating −a P_xy ∝ a²√T and cooling ∝ T^(3/2), so the balance
-                    // sits near T · heating/cooling. Rescaling V by λ is the same jump.
+                    // fixed, heating −a P_xy ∝ a²√T and cooling ∝ T^(3/2) near the
+                    // Newtonian regime, so the balance sits near T · heating/cooling; far
+                    // above it P_xy saturates and the jump undershoots, so repeated jumps
+                    // converge from either side. Rescaling V by λ is the same jump.
                     let heating = -sample.shear_rate * sample.pressure.shear_stress();
-                    let ratio = (heating / sample.cooling_power).clamp(0.25, 4.0);
+                    let ratio = (heating / sample.cooling_power).clamp(0.01, 100.0);
                     if ratio.is_finite() {
                         let lambda = ratio.sqrt();
                         me.velocities.iter_mut().for_each(|v| *v *= lambda);
