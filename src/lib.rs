@@ -81,6 +81,7 @@ pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStat
 pub mod prelude {
     pub use crate::collision::{EnskogCollision, SmoothInelastic};
     pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
+    pub use crate::edmd::{Edmd, EdmdConfig};
     pub use crate::error::{Error, Result};
     pub use crate::esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
     pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
@@ -89,3 +90,8 @@ pub mod prelude {
     pub use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
     pub use crate::solver::{EsmcSolver, EventDrivenSolver};
 }
+
+/// The README's driver, compiled and run as a doctest so it cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
