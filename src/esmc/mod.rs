@@ -419,34 +419,50 @@ where
         self.total_rate = total;
     }
 
-    /// Brings particle k's velocity to time `t`, integrating its kinetic tensor.
+    /// Particle k's velocity at time `t`, streamed from its stored value without storing it:
+    /// rejected candidates leave the population untouched.
     #[inline(always)]
-    fn advance_particle<const SHEARED: bool>(&mut self, k: usize, species: usize, t: f64) {
-        let tau = t - self.stamps[k];
-        if tau > 0.0 {
-            let v = self.velocities[k];
-            let a = self.shear.shear_rate();
-            if self.measuring {
-                let m = self.table.masses()[species];
-                add_flight::<D, SHEARED>(&mut self.accumulators.kinetic[species], m, v, tau, a);
-            }
-            if SHEARED {
-                self.velocities[k] = self.shear.stream(v, tau);
-            }
-            self.stamps[k] = t;
+    fn current_velocity<const SHEARED: bool>(&self, k: usize, t: f64) -> VecD<D> {
+        let v = self.velocities[k];
+        if SHEARED {
+            self.shear.stream(v, t - self.stamps[k])
+        } else {
+            v
         }
     }
 
-    /// Streams every particle to time `t` (exact scheme: from its own stamp).
+    /// Streams every particle to time `t` from its own stamp. The kinetic tensor is not
+    /// integrated here: [`Self::integrate_epoch`] booked each flight up front.
     fn synchronise(&mut self, t: f64) {
+        if S::SHEARED {
+            for (v, stamp) in self.velocities.iter_mut().zip(self.stamps.iter_mut()) {
+                *v = self.shear.stream(*v, t - *stamp);
+                *stamp = t;
+            }
+        } else {
+            self.stamps.iter_mut().for_each(|stamp| *stamp = t);
+        }
+    }
+
+    /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
+    /// `h` ahead, at the epoch start (all particles synchronised). A collision later replaces
+    /// the rest of the two flights (see [`Self::perform_collision`]), so the sum is exact.
+    fn integrate_epoch(&mut self, h: f64) {
+        if !self.measuring || h <= 0.0 {
+            return;
+        }
+        let a = self.shear.shear_rate();
         for i in 0..self.table.species() {
-            for k in self.offsets[i]..self.offsets[i + 1] {
+            let m = self.table.masses()[i];
+            let mut acc = Tensor::ZERO;
+            for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
                 if S::SHEARED {
-                    self.advance_particle::<true>(k, i, t);
+                    add_flight::<D, true>(&mut acc, 1.0, *v, h, a);
                 } else {
-                    self.advance_particle::<false>(k, i, t);
+                    add_flight::<D, false>(&mut acc, 1.0, *v, h, a);
                 }
             }
+            self.accumulators.kinetic[i] += acc.scaled(m);
         }
     }
 
@@ -484,17 +500,19 @@ where
     /// current time; returns true if it collided. `SHIFT` is whether the kernel carries the
     /// Enskog contact shift.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn try_candidate<const SHIFT: bool, O: Observer<D>>(
         &mut self,
         ty: usize,
         k: usize,
         l: usize,
+        vk: VecD<D>,
+        vl: VecD<D>,
+        rest: f64,
         observer: &mut O,
     ) -> bool {
         let pt = self.species_of_type[ty];
         let b1 = Dim::<D>::hemisphere_moment(1);
-        let vk = self.velocities[k];
-        let vl = self.velocities[l];
         let g = vk - vl;
         let g2 = g.length_squared();
         let gabs = g2.sqrt();
@@ -530,7 +548,8 @@ where
             }
             (n, s)
         };
-        let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, observer);
+        let (sk, sl) =
+            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, rest, observer);
         // A collision can raise an individual peculiar speed above the species bound; the
         // bound is then raised (and counted) so the majorant stays valid.
         let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
@@ -542,25 +561,47 @@ where
         true
     }
 
-    /// Applies the collision rule to the pair (k, ℓ) of type `ty` with contact normal `n`
-    /// and approach speed `s`, and records it; returns the new squared speeds.
+    /// Applies the collision rule to the pair (k, ℓ) of type `ty`, whose velocities at the
+    /// current time are given, with contact normal `n` and approach speed `s`, and records
+    /// it; returns the new squared speeds. `rest` is the time to the end of the epoch, over
+    /// which the flights booked with the old velocities are replaced by the new ones.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn perform_collision<const SHIFT: bool, O: Observer<D>>(
         &mut self,
         ty: usize,
-        k: usize,
-        l: usize,
+        (k, vk): (usize, VecD<D>),
+        (l, vl): (usize, VecD<D>),
         n: VecD<D>,
         s: f64,
+        rest: f64,
         observer: &mut O,
     ) -> (f64, f64) {
         let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
-        let out = self
-            .rule
-            .collide::<D>(&pair, self.velocities[k], self.velocities[l], n, s);
+        let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
         self.velocities[k] = out.v1;
         self.velocities[l] = out.v2;
+        self.stamps[k] = self.time;
+        self.stamps[l] = self.time;
+        if self.measuring && rest > 0.0 {
+            let a = self.shear.shear_rate();
+            let mut jump_k = Tensor::ZERO;
+            let mut jump_l = Tensor::ZERO;
+            if S::SHEARED {
+                add_flight::<D, true>(&mut jump_k, pair.mass_i, out.v1, rest, a);
+                add_flight::<D, true>(&mut jump_k, -pair.mass_i, vk, rest, a);
+                add_flight::<D, true>(&mut jump_l, pair.mass_j, out.v2, rest, a);
+                add_flight::<D, true>(&mut jump_l, -pair.mass_j, vl, rest, a);
+            } else {
+                add_flight::<D, false>(&mut jump_k, pair.mass_i, out.v1, rest, a);
+                add_flight::<D, false>(&mut jump_k, -pair.mass_i, vk, rest, a);
+                add_flight::<D, false>(&mut jump_l, pair.mass_j, out.v2, rest, a);
+                add_flight::<D, false>(&mut jump_l, -pair.mass_j, vl, rest, a);
+            }
+            self.accumulators.kinetic[pt.i] += jump_k;
+            self.accumulators.kinetic[pt.j] += jump_l;
+        }
         self.collisions += 1;
         if self.measuring {
             let acc = &mut self.accumulators;
@@ -671,9 +712,11 @@ where
             let velocity_part = !SHIFT || self.rng.random::<f64>() * pt.rate < pt.velocity_rate;
             let (k, l, n, g) = if velocity_part {
                 let (k, l, bound) = self.pick_weighted(ty);
-                self.advance_particle::<SHEARED>(k, pt.i, next);
-                self.advance_particle::<SHEARED>(l, pt.j, next);
-                let g = self.velocities[k] - self.velocities[l];
+                let (vk, vl) = (
+                    self.current_velocity::<SHEARED>(k, next),
+                    self.current_velocity::<SHEARED>(l, next),
+                );
+                let g = vk - vl;
                 let gabs = g.length();
                 debug_assert!(
                     gabs <= bound * (1.0 + 1e-9),
@@ -683,17 +726,23 @@ where
                     continue;
                 }
                 (
-                    k,
-                    l,
+                    (k, vk),
+                    (l, vl),
                     Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng),
                     g,
                 )
             } else {
                 let (k, l) = self.pick_partners(ty);
-                self.advance_particle::<SHEARED>(k, pt.i, next);
-                self.advance_particle::<SHEARED>(l, pt.j, next);
-                let g = self.velocities[k] - self.velocities[l];
-                (k, l, Dim::<D>::random_unit(&mut self.rng), g)
+                let (vk, vl) = (
+                    self.current_velocity::<SHEARED>(k, next),
+                    self.current_velocity::<SHEARED>(l, next),
+                );
+                (
+                    (k, vk),
+                    (l, vl),
+                    Dim::<D>::random_unit(&mut self.rng),
+                    vk - vl,
+                )
             };
             let ng = n.dot(g);
             let s = if SHIFT {
@@ -709,7 +758,8 @@ where
                 }
                 ng
             };
-            let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, observer);
+            let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, end - next, observer);
+            let (k, l) = (k.0, l.0);
             // The new speeds only need to be bounded for the rest of the epoch.
             let remaining = if SHEARED {
                 shear_stretch(self.shear.shear_rate() * (end - next))
@@ -809,11 +859,10 @@ where
             self.time = next;
             self.candidates += 1;
             let (ty, k, l) = self.pick_pair();
-            let pt = self.species_of_type[ty];
-            self.advance_particle::<SHEARED>(k, pt.i, next);
-            self.advance_particle::<SHEARED>(l, pt.j, next);
+            let vk = self.current_velocity::<SHEARED>(k, next);
+            let vl = self.current_velocity::<SHEARED>(l, next);
             let raises = self.majorant_raises;
-            self.try_candidate::<SHIFT, O>(ty, k, l, observer);
+            self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, end - next, observer);
             if self.majorant_raises != raises {
                 self.refresh_rates(growth);
             }
@@ -873,8 +922,11 @@ where
             for _ in 0..count as u64 {
                 self.candidates += 1;
                 let (k, l) = self.pick_partners(ty);
+                let (vk, vl) = (self.velocities[k], self.velocities[l]);
                 let raises = self.majorant_raises;
-                self.try_candidate::<SHIFT, O>(ty, k, l, observer);
+                // Collisions sit at the step's midpoint; the second half-stream integrates
+                // the new velocities, so nothing is booked ahead (rest = 0).
+                self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, 0.0, observer);
                 if self.majorant_raises != raises {
                     // The bound must hold for the rest of this step's candidates.
                     self.refresh_rates(1.0);
@@ -927,6 +979,7 @@ where
                 if self.config.majorant == Majorant::SpeciesMaximum {
                     self.refresh_majorant(growth);
                 }
+                self.integrate_epoch(h);
                 let stats = match (self.config.majorant, S::SHEARED, shift) {
                     (Majorant::SpeedClasses, true, true) => {
                         self.exact_classes_until::<true, true, O>(end, growth, observer)
