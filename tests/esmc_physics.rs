@@ -609,7 +609,7 @@ fn free_cooling_follows_haffs_law() {
     let mut worst: f64 = 0.0;
     while esmc.time() < 20.0 / zeta0 {
         esmc.advance().unwrap();
-        let haff = theory::haff_temperature(t0, zeta0, esmc.time());
+        let haff = theory::haff_temperature(t0, zeta0, esmc.time()).unwrap();
         worst = worst.max((esmc.temperature() / haff - 1.0).abs());
     }
     // T falls by a factor ~ 100; the Maxwellian start relaxes to the cooling state's a₂ ≈ 0

@@ -317,7 +317,7 @@ fn haff_law_solves_the_cooling_equation() {
     let (t0, zeta0) = (2.0, 0.8);
     let rhs = |t: f64| -zeta0 * (t / t0).sqrt() * t;
     let (mut temp, mut time, h) = (t0, 0.0, 1e-3);
-    assert_eq!(theory::haff_temperature(t0, zeta0, 0.0), t0);
+    assert_eq!(theory::haff_temperature(t0, zeta0, 0.0).unwrap(), t0);
     for step in 1..=20_000 {
         let k1 = rhs(temp);
         let k2 = rhs(temp + 0.5 * h * k1);
@@ -326,7 +326,7 @@ fn haff_law_solves_the_cooling_equation() {
         temp += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         time += h;
         if step % 5000 == 0 {
-            let haff = theory::haff_temperature(t0, zeta0, time);
+            let haff = theory::haff_temperature(t0, zeta0, time).unwrap();
             assert!(
                 ((temp - haff) / haff).abs() < 1e-10,
                 "t = {time}: {temp} vs {haff}"

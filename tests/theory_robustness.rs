@@ -1,7 +1,9 @@
 //! Robustness sweeps of the theory routes: α from 0.05 to 0.99, mass ratios 1e-2 to 1e2,
 //! size ratios 1/4 to 4, x1 ∈ {1e-4, 1/2, 1 − 1e-4} and unequal α_ij, in 2D and 3D. Every call
-//! must give a finite, physical result or a clear error; the dilute Grad solution must always
-//! exist (the theory notes' scan of 1470 parameter sets found exactly one root every time).
+//! must give a finite, physical result that satisfies the equations it solves, re-evaluated
+//! here from the returned fields. The dilute Grad solution must always exist with exactly one
+//! root (as in the theory notes' scan of 1470 parameter sets), the HCS likewise, and at
+//! φ = 0.2 the Navier–Stokes route solves every case.
 
 use granular_rheology::prelude::*;
 use granular_rheology::theory;
@@ -51,12 +53,100 @@ fn assert_physical(r: &Rheology, sheared: bool, what: &str) {
             "{what}"
         );
         assert!(r.reduced_cooling_rate.mean > 0.0, "{what}");
-        let balance = r.energy_balance.expect("energy balance").mean;
+        assert!(r.energy_balance.is_some(), "{what}");
+    }
+}
+
+/// The scale of the pair terms in ζ_i, free of their cancellation near the elastic limit:
+/// Σ_j n_j χ_ij σ_ij^(d−1) (T_i/m_i + T_j/m_j)^(1/2).
+fn gross_rate<const D: usize>(mix: &DiscreteMixture<D>, gamma: &[f64], i: usize) -> f64
+where
+    Dim<D>: Dimension,
+{
+    (0..2)
+        .map(|j| {
+            let chi = if mix.is_dilute() {
+                1.0
+            } else {
+                mix.contact_value(i, j)
+            };
+            mix.number_density()
+                * mix.mole_fraction(j)
+                * chi
+                * mix.contact_distance(i, j).powi(D as i32 - 1)
+                * (gamma[i] / mix.mass(i) + gamma[j] / mix.mass(j)).sqrt()
+        })
+        .sum()
+}
+
+/// |got − want| ≤ `rel` max(|got|, |want|).
+fn close(got: f64, want: f64, rel: f64) -> bool {
+    (got - want).abs() <= rel * got.abs().max(want.abs())
+}
+
+/// The equations the Grad root solves, re-evaluated from the returned fields: the partial
+/// cooling rates at the returned T_i (recomputed from the mixture), and the energy balance of
+/// each species, a P_i,xy = −(d/2) p_i ζ_i (per nT: a P*_i,xy = −(d/2) x_i γ_i ζ_i).
+///
+/// The rates agree to rounding. The balance holds to the resolution of the root, relative
+/// 1e−8 (the scaled residual can be as steep as |dF/ds| ~ 3e5, leaving ~5e−10), or to the
+/// rounding of the loss itself, which near the elastic limit is a small difference of the
+/// pair terms: 1e−11 of the gross scale x_i T_i [`gross_rate`] (the largest mismatch in the
+/// sweep is 2e−13 of it, at α = (0.9, 1, 1) with a light tracer). A jump across a singular
+/// point taken for a root would miss by order one.
+fn check_grad_balance<const D: usize>(
+    grad: &theory::GradSolution<D>,
+    mix: &DiscreteMixture<D>,
+    what: &str,
+) where
+    Dim<D>: Dimension,
+{
+    let gamma = &grad.temperature_fractions;
+    let zeta = theory::partial_cooling_rates::<D>(mix, gamma).unwrap();
+    for i in 0..2 {
         assert!(
-            (balance - 1.0).abs() < 1e-9,
-            "{what}: energy balance {balance}"
+            close(grad.partial_cooling_rates[i], zeta[i], 1e-12),
+            "{what}: zeta_{i} {} vs {}",
+            grad.partial_cooling_rates[i],
+            zeta[i]
+        );
+        let x = mix.mole_fraction(i);
+        let work = grad.shear_rate * grad.partial_pressure[i].get(0, 1);
+        let loss = -0.5 * D as f64 * x * gamma[i] * zeta[i];
+        let gross = x * gamma[i] * gross_rate(mix, gamma, i);
+        assert!(
+            (work - loss).abs() <= 1e-8 * work.abs().max(loss.abs()) + 1e-11 * gross,
+            "{what}: species {i}: a P_xy = {work:e}, -(d/2) p zeta = {loss:e}"
         );
     }
+    assert_eq!(grad.roots, 1, "{what}: {} roots", grad.roots);
+}
+
+/// The equation the HCS root solves, ζ_1 = ζ_2, re-evaluated at the returned temperatures, and
+/// the total rate Σ x_i γ_i ζ_i. ζ_1 = ζ_2 holds to the resolution of the root or to the
+/// rounding of the pair terms, as for the Grad balance ([`check_grad_balance`]).
+fn check_hcs_rates<const D: usize>(
+    gamma: &[f64],
+    cooling_rate: f64,
+    mix: &DiscreteMixture<D>,
+    what: &str,
+) where
+    Dim<D>: Dimension,
+{
+    let zeta = theory::partial_cooling_rates::<D>(mix, gamma).unwrap();
+    let gross = gross_rate(mix, gamma, 0).max(gross_rate(mix, gamma, 1));
+    let miss = (zeta[0] - zeta[1]).abs();
+    assert!(
+        miss <= 1e-8 * zeta[0].abs().max(zeta[1].abs()) + 1e-11 * gross,
+        "{what}: zeta_i {zeta:?}"
+    );
+    let total: f64 = (0..2)
+        .map(|i| mix.mole_fraction(i) * gamma[i] * zeta[i])
+        .sum();
+    assert!(
+        close(cooling_rate, total, 1e-12),
+        "{what}: {cooling_rate} vs {total}"
+    );
 }
 
 fn sweep<const D: usize>()
@@ -68,7 +158,7 @@ where
         cases.push((alpha, alpha, alpha));
     }
     cases.extend_from_slice(&UNEQUAL);
-    let (mut solved, mut refused) = (0usize, 0usize);
+    let mut solved = 0usize;
     for &(a11, a22, a12) in &cases {
         for &mr in &MASS_RATIOS {
             for &sr in &SIZE_RATIOS {
@@ -90,6 +180,7 @@ where
                     let grad = theory::dilute_grad::<D>(&dilute)
                         .unwrap_or_else(|e| panic!("{what}: Grad failed: {e}"));
                     assert_physical(&grad.rheology(), true, &format!("Grad {what}"));
+                    check_grad_balance(&grad, &dilute, &what);
                     let p = grad.pressure();
                     assert!(
                         p.is_finite() && p.get(1, 1) > 0.0 && p.get(0, 1) < 0.0,
@@ -99,25 +190,34 @@ where
                     let hcs = theory::cooling_state::<D>(&dense)
                         .unwrap_or_else(|e| panic!("{what}: HCS failed: {e}"));
                     assert_physical(&hcs.rheology(), false, &format!("HCS {what}"));
+                    check_hcs_rates(&hcs.temperature_fractions, hcs.cooling_rate, &dense, &what);
+                    assert_eq!(hcs.roots, 1, "{what}");
                     if let Some(r) = hcs.sonine_rheology() {
                         assert_physical(&r, false, &format!("HCS Sonine {what}"));
                     }
 
-                    match theory::navier_stokes_usf::<D>(&dense) {
-                        Ok(ns) => {
-                            assert_physical(&ns.rheology(), true, &format!("NS {what}"));
-                            solved += 1;
-                        }
-                        // A clear refusal: the first-Sonine viscosity is not positive.
-                        Err(Error::NoConvergence { .. }) => refused += 1,
-                        Err(e) => panic!("{what}: unexpected NS error {e}"),
-                    }
+                    // At φ = 0.2 the first-Sonine viscosity stays positive over the whole
+                    // sweep, so no case may be refused.
+                    let ns = theory::navier_stokes_usf::<D>(&dense)
+                        .unwrap_or_else(|e| panic!("{what}: NS failed: {e}"));
+                    assert_physical(&ns.rheology(), true, &format!("NS {what}"));
+                    check_hcs_rates(&ns.temperature_fractions, ns.cooling_rate, &dense, &what);
+                    // The NS balance η a² = (d/2) n T ζ from the returned fields.
+                    let d = D as f64;
+                    assert!(
+                        close(
+                            ns.viscosity * ns.shear_rate * ns.shear_rate,
+                            0.5 * d * ns.number_density * ns.cooling_rate,
+                            1e-12
+                        ),
+                        "NS {what}"
+                    );
+                    solved += 1;
                 }
             }
         }
     }
-    assert!(solved > 0);
-    assert_eq!(solved + refused, cases.len() * 45);
+    assert_eq!(solved, cases.len() * 45);
 }
 
 #[test]

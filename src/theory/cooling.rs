@@ -99,10 +99,44 @@ where
 /// Haff's law of one species cooling freely: T(t) = T_0/(1 + ζ_0 t/2)², where ζ_0 is the
 /// cooling rate at T_0 (ζ ∝ √T).
 ///
-/// Valid for T_0 > 0, ζ_0 ≥ 0 and t ≥ 0, where it is finite and positive.
-pub fn haff_temperature(t0: f64, zeta0: f64, t: f64) -> f64 {
+/// Errors: [`Error::OutOfRange`] unless T_0 is finite and > 0, ζ_0 finite and ≥ 0 and t
+/// finite and ≥ 0. The result is then finite, and positive unless ζ_0 t is so large
+/// (≳ 1e154) that T underflows to 0.
+///
+/// ```
+/// use granular_rheology::theory;
+/// // T falls to a quarter when ζ_0 t = 2.
+/// assert_eq!(theory::haff_temperature(2.0, 0.5, 4.0)?, 0.5);
+/// assert!(theory::haff_temperature(1.0, -0.1, 1.0).is_err());
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+pub fn haff_temperature(t0: f64, zeta0: f64, t: f64) -> Result<f64> {
+    let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
+        if value.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name,
+                value,
+                expected,
+            })
+        }
+    };
+    check(
+        "t0 (initial temperature)",
+        t0,
+        t0 > 0.0,
+        "a finite value > 0",
+    )?;
+    check(
+        "zeta0 (initial cooling rate)",
+        zeta0,
+        zeta0 >= 0.0,
+        "a finite value >= 0",
+    )?;
+    check("t (time)", t, t >= 0.0, "a finite value >= 0")?;
     let s = 1.0 + 0.5 * zeta0 * t;
-    t0 / (s * s)
+    Ok(t0 / (s * s))
 }
 
 /// The first-Sonine (fourth-cumulant) branch of the homogeneous cooling state.
@@ -144,8 +178,13 @@ pub struct CoolingState {
     pub cooling_rate: f64,
     /// p/(nT) of the Enskog equation of state at the HCS partial temperatures.
     pub compressibility: f64,
-    /// The first-Sonine branch; `None` for three or more species, or where its linearised
-    /// equations have no root or give a cumulant |a_i| ≥ 1, outside their range.
+    /// Number of distinct roots of ζ_1 = ζ_2 found for ln(T_1/T_2) in [−40, 40]; the state
+    /// is the root nearest equipartition. 1 for one species, and for elastic or identical
+    /// species, where equipartition is taken without a scan.
+    pub roots: usize,
+    /// The first-Sonine branch; `None` where its linearised equations have no root or give a
+    /// cumulant |a_i| ≥ 1, outside their range (three or more species are an error of
+    /// [`cooling_state`], not `None`).
     pub sonine: Option<SonineCooling>,
 }
 
@@ -216,20 +255,20 @@ impl CoolingState {
 }
 
 /// The HCS temperatures (T = 1) of the Maxwellian theory: T_1/T_2 from ζ_1 = ζ_2 for two
-/// species, T = 1 for one.
-pub(crate) fn hcs_temperatures(p: &Params, k: f64) -> Result<Vec<f64>> {
+/// species, T = 1 for one; with the number of roots found (1 where no scan is needed).
+pub(crate) fn hcs_temperatures(p: &Params, k: f64) -> Result<(Vec<f64>, usize)> {
     match p.s {
-        1 => Ok(vec![1.0]),
+        1 => Ok((vec![1.0], 1)),
         2 => {
             if p.elastic() || p.identical_species() {
-                return Ok(vec![1.0, 1.0]);
+                return Ok((vec![1.0, 1.0], 1));
             }
             let mut residual = |s: f64| {
                 let z = maxwellian_rates(p, k, &p.binary_temperatures(s));
                 (z[0] - z[1]) / (z[0].abs() + z[1].abs())
             };
-            let s = log_ratio_root("HCS temperature ratio (zeta_1 = zeta_2)", &mut residual)?;
-            Ok(p.binary_temperatures(s))
+            let root = log_ratio_root("HCS temperature ratio (zeta_1 = zeta_2)", &mut residual)?;
+            Ok((p.binary_temperatures(root.s), root.roots))
         }
         found => Err(Error::Shape {
             name: "species (the HCS temperature ratio is solved for one or two species)",
@@ -384,7 +423,7 @@ where
 {
     let p = Params::of::<D, _>(mixture)?;
     let k = k_d::<D>();
-    let temps = hcs_temperatures(&p, k)?;
+    let (temps, roots) = hcs_temperatures(&p, k)?;
     let rates = maxwellian_rates(&p, k, &temps);
     let cooling_rate = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>();
     let compressibility = super::eos::compressibility_of(&p, &temps);
@@ -406,6 +445,7 @@ where
         partial_cooling_rates: rates,
         cooling_rate,
         compressibility,
+        roots,
         sonine,
     })
 }

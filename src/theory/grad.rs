@@ -52,6 +52,10 @@ pub struct GradSolution<const D: usize> {
     /// ν_0 = [8K_d/(d+2)] n σ_12^(d−1) [2T/(m_1+m_2)]^(1/2) at T = 1, the elastic
     /// Navier–Stokes frequency p/η_0 for identical species.
     pub nu0: f64,
+    /// Number of distinct roots of the energy-balance residual found for ln(T_1/T_2) in
+    /// [−40, 40] (1 for one species). The solution is the root nearest equipartition; more
+    /// than one root has not been seen (theory notes, §5).
+    pub roots: usize,
 }
 
 impl<const D: usize> GradSolution<D>
@@ -125,6 +129,7 @@ struct Moments {
     pi_yy: Vec<f64>,
     /// ξ_i = −P_i,xy/(a n_i).
     xi: Vec<f64>,
+    /// Maxwellian partial cooling rates ζ_i.
     zeta: Vec<f64>,
 }
 
@@ -183,11 +188,14 @@ fn moments(p: &Params, k: f64, temps: &[f64]) -> Option<Moments> {
 /// The mixture's number density sets the collision frequency; its contact values are not used
 /// (this is the χ_ij = 1 limit whatever the contact model). The temperature ratio is the root
 /// of the scaled energy-balance residual in ln(T_1/T_2) ∈ [−40, 40] nearest equipartition,
-/// bracketed on a grid and refined by Brent's method.
+/// bracketed on a grid and refined by Brent's method; every refined root is re-checked, so a
+/// sign change across a singular collision matrix is not taken for a root, and the number of
+/// roots is reported in [`GradSolution::roots`].
 ///
 /// Errors: an invalid mixture; three or more species ([`Error::Shape`]); all α_ij = 1
-/// ([`Error::OutOfRange`]: elastic particles have no steady shear state); no root, or a root
-/// with a* ≤ 0 or a non-positive normal stress ([`Error::NoConvergence`]).
+/// ([`Error::OutOfRange`]: elastic particles have no steady shear state); no root (the detail
+/// says where the moment equations are singular, if anywhere), or a root with a* ≤ 0 or a
+/// non-positive normal stress ([`Error::NoConvergence`]).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -225,8 +233,8 @@ where
         });
     }
     let k = k_d::<D>();
-    let log_ratio = if p.s == 1 {
-        0.0
+    let (log_ratio, roots) = if p.s == 1 {
+        (0.0, 1)
     } else {
         let mut residual = |s: f64| match moments(&p, k, &p.binary_temperatures(s)) {
             Some(mo) => {
@@ -236,10 +244,11 @@ where
             }
             None => f64::NAN,
         };
-        log_ratio_root(
+        let root = log_ratio_root(
             "Grad USF temperature ratio (energy balance per species)",
             &mut residual,
-        )?
+        )?;
+        (root.s, root.roots)
     };
     let temps = p.binary_temperatures(log_ratio);
     let mo = moments(&p, k, &temps).ok_or_else(|| Error::NoConvergence {
@@ -298,6 +307,7 @@ where
         number_density: p.n,
         units: ReducedUnits::of::<D, _>(mixture),
         nu0,
+        roots,
     })
 }
 

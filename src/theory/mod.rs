@@ -84,17 +84,23 @@ pub(crate) struct Params {
     pub s: usize,
     /// Dimension d as a float.
     pub d: f64,
+    /// Masses m_i.
     pub mass: Vec<f64>,
+    /// Diameters σ_i.
     pub diameter: Vec<f64>,
+    /// Mole fractions x_i.
     pub x: Vec<f64>,
     /// Total number density n.
     pub n: f64,
+    /// α_ij, row-major s × s.
     alpha: Vec<f64>,
+    /// χ_ij, row-major s × s (all 1 in the Boltzmann limit).
     chi: Vec<f64>,
     /// Boltzmann limit: no collisional transfer.
     pub dilute: bool,
     /// Solid angle S_d.
     pub solid_angle: f64,
+    /// Dimension d as an integer exponent.
     dim: i32,
 }
 
@@ -278,23 +284,155 @@ pub(crate) fn mixture_temperature(params: &Params, temperatures: &[f64]) -> f64 
     params.x.iter().zip(temperatures).map(|(x, t)| x * t).sum()
 }
 
-/// The root of a scaled residual in s = ln(T_1/T_2) nearest to equipartition (s = 0),
-/// scanning s ∈ [−40, 40].
+/// |F| below which a refined root of a scaled residual F ∈ [−1, 1] is accepted outright.
+/// Brent refines s to ~1e−15 and F is mostly gentle, leaving |F| ≲ 1e−10 at a root.
+const ROOT_RESIDUAL: f64 = 1e-6;
+
+/// Whether a refined sign change `s` of F, with |F(s)| = `at_root`, is a root and not a jump.
+///
+/// Near-elastic tracers make F a steep step (|dF/ds| ~ 1e9, and F loses digits to the
+/// cancellation in the loss terms), so |F| at a true root can exceed [`ROOT_RESIDUAL`]. Such a
+/// root is still continuous: |F| grows away from it, to many times |F(s)| a step of
+/// 1e−12 (1 + |s|) away on either side. Across a jump or pole (a singular collision matrix)
+/// |F| stays of the same order on both sides instead.
+fn is_root(residual: &mut dyn FnMut(f64) -> f64, s: f64, at_root: f64) -> bool {
+    if at_root <= ROOT_RESIDUAL {
+        return true;
+    }
+    let h = 1e-12 * (1.0 + s.abs());
+    let (below, above) = (residual(s - h).abs(), residual(s + h).abs());
+    below.is_finite() && above.is_finite() && at_root <= 0.1 * below.min(above)
+}
+
+/// A root of a temperature-ratio residual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LogRatioRoot {
+    /// s = ln(T_1/T_2) of the root nearest equipartition.
+    pub s: f64,
+    /// Number of distinct roots found for s ∈ [−40, 40].
+    pub roots: usize,
+}
+
+/// The root of a scaled residual F(s) ∈ [−1, 1] in s = ln(T_1/T_2) nearest to equipartition
+/// (s = 0), scanning s ∈ [−40, 40], with the number of roots found.
+///
+/// Every sign change is refined by Brent's method and then re-checked: a point where |F| is
+/// neither small nor continuously rising away from it is a jump of F across a singular
+/// point, not a root, and is discarded. F may
+/// return NaN where its equations are singular; the error then names where.
 pub(crate) fn log_ratio_root(
     what: &'static str,
     residual: &mut dyn FnMut(f64) -> f64,
-) -> Result<f64> {
-    let at_zero = residual(0.0);
-    if at_zero == 0.0 {
-        return Ok(0.0);
+) -> Result<LogRatioRoot> {
+    let mut singular: Vec<f64> = Vec::new();
+    let mut tracked = |s: f64| {
+        let f = residual(s);
+        if !f.is_finite() {
+            singular.push(s);
+        }
+        f
+    };
+    // Equipartition is never a grid node; an exact zero there (identical species) comes
+    // first, so that the refined copy of it is merged into s = 0 exactly.
+    let mut candidates = Vec::new();
+    if tracked(0.0) == 0.0 {
+        candidates.push(0.0);
     }
-    let roots = numerics::scan_roots(residual, -40.0, 40.0, 0.1, 0.0372);
-    roots
-        .into_iter()
-        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .ok_or_else(|| Error::NoConvergence {
-            what,
-            detail: "no sign change of the temperature-ratio residual for ln(T1/T2) in [-40, 40]"
-                .to_string(),
-        })
+    candidates.extend(numerics::scan_roots(&mut tracked, -40.0, 40.0, 0.1, 0.0372));
+    let mut roots: Vec<f64> = Vec::new();
+    let mut jumps: Vec<(f64, f64)> = Vec::new();
+    for s in candidates {
+        let f = tracked(s);
+        if f.is_finite() && is_root(&mut tracked, s, f.abs()) {
+            if roots.iter().all(|r| (r - s).abs() > 1e-9) {
+                roots.push(s);
+            }
+        } else {
+            jumps.push((s, f));
+        }
+    }
+    if let Some(&s) = roots.iter().min_by(|a, b| a.abs().total_cmp(&b.abs())) {
+        return Ok(LogRatioRoot {
+            s,
+            roots: roots.len(),
+        });
+    }
+    let detail = if let Some(&(s, f)) = jumps.first() {
+        format!(
+            "the temperature-ratio residual changes sign only across a singular point: \
+             |F| = {:e} at ln(T1/T2) = {s:e}, not a root",
+            f.abs()
+        )
+    } else if let Some(&s) = singular.first() {
+        format!(
+            "no root of the temperature-ratio residual for ln(T1/T2) in [-40, 40]; its \
+             equations are singular at s = {s:e} ({} singular points scanned)",
+            singular.len()
+        )
+    } else {
+        "no sign change of the temperature-ratio residual for ln(T1/T2) in [-40, 40]".to_string()
+    };
+    Err(Error::NoConvergence { what, detail })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn detail(r: Result<LogRatioRoot>) -> String {
+        match r {
+            Err(Error::NoConvergence { detail, .. }) => detail,
+            other => panic!("expected NoConvergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn nearest_root_and_count() {
+        let mut f = |s: f64| {
+            let g = (s - 1.0) * (s + 2.0);
+            g / (1.0 + g.abs())
+        };
+        let root = log_ratio_root("test", &mut f).unwrap();
+        assert!((root.s - 1.0).abs() < 1e-14);
+        assert_eq!(root.roots, 2);
+        let mut zero = |s: f64| s / (1.0 + s.abs());
+        assert_eq!(
+            log_ratio_root("test", &mut zero).unwrap(),
+            LogRatioRoot { s: 0.0, roots: 1 }
+        );
+    }
+
+    #[test]
+    fn steep_root_is_accepted() {
+        let mut f = |s: f64| (1e9 * (s - 0.5)).tanh();
+        let root = log_ratio_root("test", &mut f).unwrap();
+        assert!((root.s - 0.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn jump_is_not_a_root() {
+        let mut f = |s: f64| if s < 1.3 { 0.4 } else { -0.6 };
+        let d = detail(log_ratio_root("test", &mut f));
+        assert!(
+            d.contains("singular point") && d.contains("not a root"),
+            "{d}"
+        );
+        // A pole with a sign change: F = 1/(s − 1.3), scaled.
+        let mut pole = |s: f64| {
+            let g = 1.0 / (s - 1.3);
+            g / (1.0 + g.abs())
+        };
+        let d = detail(log_ratio_root("test", &mut pole));
+        assert!(d.contains("not a root"), "{d}");
+    }
+
+    #[test]
+    fn singular_equations_are_named() {
+        let mut f = |s: f64| if s > 2.0 { f64::NAN } else { 1.0 };
+        let d = detail(log_ratio_root("test", &mut f));
+        assert!(d.contains("singular at s = 2.0"), "{d}");
+        let mut none = |_: f64| 1.0;
+        let d = detail(log_ratio_root("test", &mut none));
+        assert!(d.contains("no sign change"), "{d}");
+    }
 }

@@ -192,7 +192,7 @@ where
         });
     }
     let k = k_d::<D>();
-    let temps = hcs_temperatures(p, k)?;
+    let (temps, _) = hcs_temperatures(p, k)?;
     let rates = maxwellian_rates(p, k, &temps);
     let zeta = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>()
         / mixture_temperature(p, &temps);
