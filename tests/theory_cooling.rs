@@ -205,6 +205,36 @@ fn van_noije_ernst_cumulant() {
             }
             let expected = s.cooling_rate * (1.0 + 3.0 * a2 / 16.0);
             assert!(((b.cooling_rate - expected) / expected).abs() < 1e-12);
+            // Identical species take T1 = T2 without solving; masses 1 ± δ apart, δ = 1e−6, go
+            // through the root finders and must land within O(δ) of the same state (measured:
+            // T1/T2 − 1 = ±0.87δ at most, a_i − a₂ below 0.09δ).
+            for mr in [1.0 + 1e-6, 1.0 - 1e-6] {
+                let near = DiscreteMixture::<3>::binary()
+                    .mass_ratio(mr)
+                    .mole_fraction(x1)
+                    .restitution(alpha)
+                    .packing_fraction(0.2)
+                    .build()
+                    .unwrap();
+                let s = theory::cooling_state::<3>(&near).unwrap();
+                let b = s.sonine.unwrap();
+                assert!(
+                    (s.temperature_ratio - 1.0).abs() < 2e-6,
+                    "{}",
+                    s.temperature_ratio
+                );
+                assert!(
+                    (b.temperature_ratio - 1.0).abs() < 2e-6,
+                    "{}",
+                    b.temperature_ratio
+                );
+                for a in &b.cumulants {
+                    assert!(
+                        (a - a2).abs() < 1e-6,
+                        "alpha {alpha}, m1/m2 {mr}: {a} vs {a2}"
+                    );
+                }
+            }
         }
     }
 }
@@ -283,6 +313,19 @@ fn elastic_mixture_does_not_cool() {
     let z = theory::partial_cooling_rates::<3>(&mix, &temps).unwrap();
     let balance = 0.5 * temps[0] * z[0] + 0.5 * temps[1] * z[1];
     assert!(balance.abs() < 1e-14 * (temps[0] * z[0]).abs());
+    // `cooling_state` takes equipartition for elastic mixtures without solving; check that it
+    // is the root: both rates vanish there (to rounding; the pair terms are of order one).
+    let z = theory::partial_cooling_rates::<3>(&mix, &[1.0, 1.0]).unwrap();
+    assert!(z.iter().all(|z| z.abs() < 1e-14), "{z:?}");
+    // And the solved ratio tends to it continuously: T1/T2 − 1 = C ε + O(ε²) at α = 1 − ε.
+    let ratio = |eps: f64| {
+        theory::cooling_state::<3>(&mixture::<3>(4.0, 2.0, 1.0 - eps, Some(0.1)))
+            .unwrap()
+            .temperature_ratio
+    };
+    let (c6, c7) = ((ratio(1e-6) - 1.0) / 1e-6, (ratio(1e-7) - 1.0) / 1e-7);
+    assert!(c6.is_finite() && c6.abs() < 10.0, "C = {c6}");
+    assert!((c6 - c7).abs() < 1e-4 * c6.abs().max(1.0), "{c6} vs {c7}");
 }
 
 /// Relabelling the species leaves the HCS unchanged with T1/T2 → T2/T1.
@@ -333,6 +376,24 @@ fn haff_law_solves_the_cooling_equation() {
             );
         }
     }
+    // Invalid arguments are errors, not garbage.
+    for (t0, zeta0, t, name) in [
+        (0.0, 0.8, 1.0, "t0"),
+        (f64::NAN, 0.8, 1.0, "t0"),
+        (1.0, -0.1, 1.0, "zeta0"),
+        (1.0, f64::INFINITY, 1.0, "zeta0"),
+        (1.0, 0.8, -1.0, "t (time)"),
+        (1.0, 0.8, f64::NAN, "t (time)"),
+    ] {
+        match theory::haff_temperature(t0, zeta0, t) {
+            Err(Error::OutOfRange { name: got, .. }) => {
+                assert!(got.starts_with(name), "{got} for ({t0}, {zeta0}, {t})")
+            }
+            other => panic!("({t0}, {zeta0}, {t}): {other:?}"),
+        }
+    }
+    // No cooling: T stays T_0.
+    assert_eq!(theory::haff_temperature(t0, 0.0, 1e9).unwrap(), t0);
     // The Maxwellian HCS cooling rate of one species feeds the law directly.
     let mix = DiscreteMixture::<2>::builder()
         .species(1.0, 1.0, 1.0)
@@ -347,6 +408,15 @@ fn haff_law_solves_the_cooling_equation() {
 }
 
 /// x1 → 0 and x1 → 1: the HCS stays finite and the host keeps the one-component rate.
+///
+/// The host's partial rate ζ_h at its temperature T_h = γ_h T is compared with the cooling
+/// state of the host species alone at the same packing fraction, scaled by √γ_h (ζ ∝ √T). A
+/// vanishing tracer leaves the host exactly one-component (rounding, 1e−12). A tracer at mole
+/// fraction x changes ζ_h at O(x), through its collisions with the host and the contact
+/// values; here the coefficient is below 10 (measured: the big, heavy tracer at x1 = 1e−6 moves
+/// ζ_2 by 7.6e−6, the small, light one at x2 = 1e−6 moves ζ_1 by 6.7e−7), so 1e−4 bounds the
+/// relative change with margin, while a host rate that lost or doubled its self-collisions
+/// would miss by order one.
 #[test]
 fn tracer_limits() {
     for x1 in [0.0, 1e-6, 1.0 - 1e-6, 1.0] {
@@ -363,5 +433,26 @@ fn tracer_limits() {
         assert!(hcs.cooling_rate.is_finite() && hcs.cooling_rate > 0.0);
         let r = hcs.rheology();
         assert!(r.temperature_fractions.iter().all(|g| g.mean > 0.0));
+
+        let host = if x1 < 0.5 { 1 } else { 0 };
+        let tracer_fraction = mix.mole_fraction(1 - host);
+        let alone = DiscreteMixture::<2>::builder()
+            .species(mix.mass(host), mix.diameter(host), 1.0)
+            .restitution(0.8)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap();
+        let one = theory::cooling_state::<2>(&alone).unwrap();
+        let gamma = hcs.temperature_fractions[host];
+        let expected = one.cooling_rate * gamma.sqrt();
+        let got = hcs.partial_cooling_rates[host];
+        let change = (got / expected - 1.0).abs();
+        let tol = if tracer_fraction == 0.0 { 1e-12 } else { 1e-4 };
+        assert!(
+            change <= tol,
+            "x1 = {x1}: host zeta {got} vs one-component {expected} (relative {change:e})"
+        );
+        // The total rate is the host's up to the tracer's weight.
+        assert!(((hcs.cooling_rate - gamma * got) / hcs.cooling_rate).abs() < 1e-4);
     }
 }

@@ -333,6 +333,27 @@ where
                 v.reduced
             );
             assert!((v.temperature_fractions[0] - 1.0).abs() < 1e-12);
+            // Identical species take T1 = T2 without solving; masses 1 ± δ apart, δ = 1e−6, go
+            // through the root finder and must land within O(δ) of the same viscosity
+            // (measured: η changes by ∓0.35δ, T1/T − 1 by at most 0.24δ).
+            for mr in [1.0 + 1e-6, 1.0 - 1e-6] {
+                let near = DiscreteMixture::<D>::binary()
+                    .mass_ratio(mr)
+                    .mole_fraction(0.3)
+                    .restitution(alpha)
+                    .packing_fraction(phi)
+                    .build()
+                    .unwrap();
+                let w =
+                    theory::shear_viscosity::<D>(&near, ChapmanEnskogReference::HomogeneousCooling)
+                        .unwrap();
+                assert!(
+                    ((w.reduced - expected) / expected).abs() < 1e-6,
+                    "d {D}, alpha {alpha}, phi {phi}, m1/m2 {mr}: {} vs {expected}",
+                    w.reduced
+                );
+                assert!((w.temperature_fractions[0] - 1.0).abs() < 1e-6);
+            }
         }
     }
 }
