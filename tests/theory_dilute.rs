@@ -1,9 +1,9 @@
 //! Dilute mixtures under uniform shear flow in Grad's approximation: the reference values and
 //! closed forms of the theory notes (theory-boltzmann-grad.md), limits and symmetries.
 //!
-//! Tolerances follow the printed digits: a table entry printed with k significant digits is
-//! checked to half a unit in its last digit (relative 0.5·10^(1−k), rounded up to the next
-//! power of ten where the entry's magnitude makes that tighter than double precision).
+//! Tolerances follow the printed digits: an entry printed with k decimals is checked to half a
+//! unit of its last decimal, |got − printed| ≤ 0.5·10^(−k) (widened by a factor 1 + 1e−9
+//! against the rounding of the decimal representation), whatever its magnitude.
 
 use granular_rheology::prelude::*;
 use granular_rheology::theory::{self, GradSolution};
@@ -39,7 +39,7 @@ fn decimals(s: &str) -> i32 {
 struct Row {
     mass_ratio: f64,
     alpha: f64,
-    cols: [&'static str; 9],
+    cols: [&'static str; 8],
 }
 
 fn check_row<const D: usize>(row: &Row, phi: f64)
@@ -60,7 +60,7 @@ where
         p.get(1, 1),
         p.get(0, 1),
     ];
-    for (k, (value, text)) in got.iter().zip(row.cols.iter().skip(1)).enumerate() {
+    for (k, (value, text)) in got.iter().zip(row.cols.iter()).enumerate() {
         let want: f64 = text.parse().unwrap();
         let dec = decimals(text);
         let tol = 0.5 * 10f64.powi(-dec) * (1.0 + 1e-9);
@@ -336,13 +336,11 @@ fn reference_table_disks() {
         ),
     ];
     for (m, a, c) in table {
-        let mut cols = [""; 9];
-        cols[1..].copy_from_slice(c);
         check_row::<2>(
             &Row {
                 mass_ratio: *m,
                 alpha: *a,
-                cols,
+                cols: *c,
             },
             0.05,
         );
@@ -472,13 +470,11 @@ fn reference_table_spheres() {
         ),
     ];
     for (a, c) in table {
-        let mut cols = [""; 9];
-        cols[1..].copy_from_slice(c);
         check_row::<3>(
             &Row {
                 mass_ratio: 4.0,
                 alpha: *a,
-                cols,
+                cols: *c,
             },
             0.1,
         );
@@ -714,14 +710,17 @@ fn elastic_limit() {
                 s.reduced_viscosity(),
             )
         };
-        // Leading order in ε; the O(ε) corrections are far below the printed digits.
+        // Printed to six decimals: half a unit, 5e−7, plus 1e−7 for evaluating the ε → 0
+        // limits at finite ε (their O(ε) drift is ~1e−7 here: a*²/ε moves by 2e−7 between
+        // ε = 1e−7 and the one-component closed form below).
+        let tol = 5e-7 + 1e-7;
         assert!(
-            (g.0 * g.0 / eps - a2).abs() < 5e-6,
+            (g.0 * g.0 / eps - a2).abs() < tol,
             "d = {d}: a*^2/eps = {}",
             g.0 * g.0 / eps
         );
         assert!(
-            (((g.1 - 1.0) / eps) - gamma).abs() < 5e-6,
+            (((g.1 - 1.0) / eps) - gamma).abs() < tol,
             "d = {d}: {}",
             (g.1 - 1.0) / eps
         );
@@ -736,8 +735,9 @@ fn elastic_limit() {
         .unwrap();
     let s = theory::dilute_grad::<2>(&one).unwrap();
     let pi = core::f64::consts::PI;
-    assert!((s.reduced_shear_rate.powi(2) / eps - pi).abs() < 1e-5);
-    assert!((s.reduced_viscosity() - 1.0 / pi.sqrt()).abs() < 1e-6);
+    // Exact limits, so only the O(ε) drift remains: 2.3e−7 and 7e−8 at ε = 1e−7.
+    assert!((s.reduced_shear_rate.powi(2) / eps - pi).abs() < 5e-7);
+    assert!((s.reduced_viscosity() - 1.0 / pi.sqrt()).abs() < 2e-7);
 }
 
 #[test]
