@@ -210,7 +210,7 @@ fn moments(p: &Params, k: f64, temps: &[f64]) -> Option<Moments> {
 /// assert!((grad.reduced_shear_rate - 0.4965577).abs() < 1e-7);
 /// assert!((grad.temperature_ratio - 1.2487830).abs() < 1e-7);
 /// let theta = grad.rheology().reduced_temperature.unwrap().mean;
-/// assert!((theta - 100.06915).abs() < 1e-4);
+/// assert!((theta - 100.06915).abs() < 5e-6);
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 pub fn dilute_grad<const D: usize>(mixture: &(impl Mixture<D> + ?Sized)) -> Result<GradSolution<D>>

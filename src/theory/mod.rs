@@ -40,7 +40,7 @@
 //! let ns = theory::navier_stokes_usf::<3>(&mix)?;
 //! let rheology = ns.rheology();
 //! let theta = rheology.reduced_temperature.unwrap().mean;
-//! assert!((theta - 3.666366).abs() < 1e-5);
+//! assert!((theta - 3.666366).abs() < 5e-7);
 //! # Ok::<(), granular_rheology::Error>(())
 //! ```
 
