@@ -625,7 +625,7 @@ fn memory_per_particle_stays_under_64_bytes_in_3d() {
         .restitution(0.7)
         .build()
         .unwrap();
-    let esmc = Esmc::<3>::new(
+    let mut esmc = Esmc::<3>::new(
         &mix,
         UniformShear::new(1.0).unwrap(),
         EsmcConfig {
@@ -634,6 +634,9 @@ fn memory_per_particle_stays_under_64_bytes_in_3d() {
         },
     )
     .unwrap();
+    // One epoch fills the speed-class lists.
+    esmc.advance().unwrap();
     let bytes = esmc.memory_per_particle();
+    println!("ESMC memory: {bytes:.1} bytes per particle (3D, N = 1e5)");
     assert!(bytes <= 64.0, "{bytes} bytes per particle");
 }
