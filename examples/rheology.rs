@@ -133,7 +133,10 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
-            "--help" | "-h" => return Err(USAGE.to_string()),
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
             other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
         }
     }
