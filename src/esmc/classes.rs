@@ -22,6 +22,12 @@ const OVERFLOW: usize = CLASSES;
 pub(crate) struct SpeedClasses {
     /// Square of the top bound B² (class 0 holds speeds² in (B²/2, B²]).
     top2: f64,
+    /// 1/B², so a class is found with a multiplication.
+    inv_top2: f64,
+    /// Number of members of each class, contiguous for the selection scan.
+    counts: [u32; CLASSES + 1],
+    /// Classes past this index are empty (the selection scan stops there).
+    scan_end: usize,
     /// Speed bound of each class; `bounds[OVERFLOW]` is the largest overflow speed.
     bounds: [f64; CLASSES + 1],
     /// Members of each class, as indices local to the species.
@@ -38,6 +44,9 @@ impl SpeedClasses {
     pub(crate) fn new(count: usize) -> Self {
         Self {
             top2: 0.0,
+            inv_top2: 0.0,
+            counts: [0; CLASSES + 1],
+            scan_end: 0,
             bounds: [0.0; CLASSES + 1],
             members: vec![Vec::new(); CLASSES + 1],
             class_of: vec![0; count],
@@ -74,8 +83,9 @@ impl SpeedClasses {
             return CLASSES - 1;
         }
         // The binary exponent E of top²/speed² ≥ 1 puts speed² in (top² 2^(−E−1), top² 2^(−E)].
-        let ratio = self.top2 / speed2;
-        let exponent = ((ratio.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+        // speed²/top² ∈ (2^(−E−1), 2^(−E)] has binary exponent −E−1, or 0 at speed = top.
+        let ratio = speed2 * self.inv_top2;
+        let exponent = 1023 - ((ratio.to_bits() >> 52) & 0x7ff) as i64 - 1;
         exponent.clamp(0, CLASSES as i64 - 1) as usize
     }
 
@@ -87,21 +97,32 @@ impl SpeedClasses {
             .iter()
             .map(|v| v.length_squared() * g2)
             .fold(0.0f64, f64::max);
+        self.inv_top2 = if self.top2 > 0.0 {
+            1.0 / self.top2
+        } else {
+            0.0
+        };
         let top = self.top2.sqrt();
         for (g, bound) in self.bounds.iter_mut().take(CLASSES).enumerate() {
             *bound = top * (-(g as f64) / 2.0).exp2();
         }
         self.bounds[OVERFLOW] = top;
         self.members.iter_mut().for_each(Vec::clear);
+        self.counts = [0; CLASSES + 1];
         let mut weight = 0.0;
         for (p, v) in velocities.iter().enumerate() {
             let class = self.class_for(v.length_squared() * g2);
             self.class_of[p] = class as u8;
             self.position[p] = self.members[class].len() as u32;
             self.members[class].push(p as u32);
+            self.counts[class] += 1;
             weight += self.bounds[class];
         }
         self.weight = weight;
+        self.scan_end = (0..CLASSES)
+            .rev()
+            .find(|&g| self.counts[g] > 0)
+            .map_or(0, |g| g + 1);
     }
 
     /// Moves local particle `p` to the class of its new speed² × growth²; returns true when
@@ -114,7 +135,7 @@ impl SpeedClasses {
         if new == OVERFLOW {
             let speed = (speed2 * growth * growth).sqrt();
             if speed > self.bounds[OVERFLOW] {
-                let overflow = self.members[OVERFLOW].len() as f64;
+                let overflow = self.counts[OVERFLOW] as f64;
                 self.weight += overflow * (speed - self.bounds[OVERFLOW]);
                 self.bounds[OVERFLOW] = speed;
                 raised = true;
@@ -130,6 +151,11 @@ impl SpeedClasses {
             self.position[p] = self.members[new].len() as u32;
             self.members[new].push(p as u32);
             self.class_of[p] = new as u8;
+            self.counts[old] -= 1;
+            self.counts[new] += 1;
+            if new < CLASSES && new >= self.scan_end {
+                self.scan_end = new + 1;
+            }
             self.weight += self.bounds[new] - self.bounds[old];
         }
         raised
@@ -139,23 +165,26 @@ impl SpeedClasses {
     #[inline]
     pub(crate) fn sample(&self, u_class: f64, u_member: f64) -> usize {
         let mut target = u_class * self.weight;
-        let mut chosen = None;
-        for class in core::iter::once(OVERFLOW).chain(0..CLASSES) {
-            let count = self.members[class].len();
-            if count == 0 {
-                continue;
+        let mut chosen = OVERFLOW;
+        let overflow = self.counts[OVERFLOW] as f64 * self.bounds[OVERFLOW];
+        if target >= overflow || self.counts[OVERFLOW] == 0 {
+            target -= overflow;
+            // Rounding can leave the target just past the last class: the last non-empty
+            // class scanned is then taken, an O(ε) distortion that stays inside the majorant.
+            for class in 0..self.scan_end {
+                let count = self.counts[class];
+                if count == 0 {
+                    continue;
+                }
+                chosen = class;
+                let w = count as f64 * self.bounds[class];
+                if target < w {
+                    break;
+                }
+                target -= w;
             }
-            let w = count as f64 * self.bounds[class];
-            chosen = Some(class);
-            if target < w {
-                break;
-            }
-            target -= w;
         }
-        // Rounding can leave the target just past the last class: it is then the last
-        // non-empty class scanned, a negligible O(ε) distortion never outside the majorant.
-        let class = chosen.expect("a species always has members");
-        let list = &self.members[class];
+        let list = &self.members[chosen];
         let index = ((u_member * list.len() as f64) as usize).min(list.len() - 1);
         list[index] as usize
     }
