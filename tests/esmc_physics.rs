@@ -640,3 +640,32 @@ fn memory_per_particle_stays_under_64_bytes_in_3d() {
     println!("ESMC memory: {bytes:.1} bytes per particle (3D, N = 1e5)");
     assert!(bytes <= 64.0, "{bytes} bytes per particle");
 }
+
+/// Replicas are independent streams combined in a fixed order: the thread count does not
+/// change a single bit of the result.
+#[cfg(feature = "rayon")]
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let mix = DiscreteMixture::<3>::binary()
+        .mass_ratio(2.0)
+        .restitution(0.8)
+        .packing_fraction(0.15)
+        .build()
+        .unwrap();
+    let config = EsmcConfig {
+        particles: 1000,
+        replicas: 4,
+        ..EsmcConfig::default()
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| sheared_run(&mix, 1.0, config, 40.0, 10.0))
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_eq!(one.windows, two.windows);
+    assert_eq!(one.rheology, two.rheology);
+}
