@@ -42,6 +42,7 @@
 //!
 //! ## Features
 //! - `rayon` (default): ESMC replicas in parallel.
+//! - `plot` (default): four-panel SVG figures (`plot`).
 //! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
@@ -53,6 +54,8 @@ pub mod error;
 pub mod esmc;
 pub mod mixture;
 pub mod observe;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod run;
 pub mod shear;
 pub mod solver;
