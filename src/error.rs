@@ -150,6 +150,44 @@ pub enum Error {
         /// Samples found.
         found: usize,
     },
+
+    /// A file could not be read or written, or holds a line that is not a sweep record.
+    ///
+    /// Fix: check that the path exists and is writable (for sweep output, that its folder
+    /// can be created); a damaged sweep file can be repaired by deleting the offending line,
+    /// whose point is then run again on resume.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong, with the operating system's message.
+        message: String,
+    },
+
+    /// A sweep file belongs to a different sweep (its fingerprint differs), so resuming into
+    /// it or merging it would mix results of different descriptions.
+    ///
+    /// Fix: resume with exactly the sweep that wrote the file (same points, methods, settings
+    /// and seed), write to a fresh output folder, or merge only the shards of one sweep.
+    #[error("{path} belongs to sweep {found}, expected sweep {expected}")]
+    SweepMismatch {
+        /// The file holding the foreign record.
+        path: String,
+        /// Fingerprint of the sweep being run or merged.
+        expected: String,
+        /// Fingerprint found in the file.
+        found: String,
+    },
+
+    /// A sweep description is inconsistent (a duplicate point or method label, an empty
+    /// sweep, a shard outside 0..n).
+    ///
+    /// Fix: the message names the offending entry; remove the duplicate or correct it.
+    #[error("invalid sweep: {reason}")]
+    InvalidSweep {
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 /// `Result` with the crate's [`Error`].

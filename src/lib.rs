@@ -41,7 +41,8 @@
 //! ```
 //!
 //! ## Features
-//! - `rayon` (default): ESMC replicas in parallel.
+//! - `rayon` (default): ESMC replicas and [`sweep`] points in parallel.
+//! - `progress` (default): a terminal progress bar for [`sweep`]s.
 //! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
@@ -56,6 +57,7 @@ pub mod observe;
 pub mod run;
 pub mod shear;
 pub mod solver;
+pub mod sweep;
 #[cfg(feature = "proptest")]
 pub mod testing;
 pub mod theory;
@@ -76,6 +78,10 @@ pub use observe::{
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 pub use shear::{HomogeneousCooling, ShearState, UniformShear};
 pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStats};
+pub use sweep::{
+    EsmcSettings, MdSettings, Method, MethodSettings, MethodSpec, RunSettings, StatePoint, Sweep,
+    SweepFiles, SweepRecord, SweepRunner, SweepSummary, merge,
+};
 
 /// Everything a driver usually needs, in one `use`.
 pub mod prelude {
