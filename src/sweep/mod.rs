@@ -1298,6 +1298,8 @@ impl ProgressDisplay {
                 ) {
                     bar.set_style(style.progress_chars("=> "));
                 }
+                // Redraws the clock while long points run.
+                bar.enable_steady_tick(std::time::Duration::from_millis(500));
                 bar
             });
             Self { bar }
