@@ -164,6 +164,31 @@ fn an_interrupted_sweep_resumes_to_the_uninterrupted_result() {
         read_records(&whole.jsonl).unwrap(),
         read_records(&parts.jsonl).unwrap(),
     );
+
+    // In parallel, stopped while other simulations run: those are discarded, not failed.
+    let parallel = SweepFiles::in_dir(&dir, "parallel");
+    let stop = StopFlag::new();
+    let flag = stop.clone();
+    let summary = sweep
+        .runner()
+        .threads(3)
+        .progress_bar(false)
+        .stop_flag(stop)
+        .on_record(move |r| {
+            if r.label == "esmc" {
+                flag.stop()
+            }
+        })
+        .run(&parallel)
+        .unwrap();
+    assert_eq!(summary.failed, 0, "{summary}");
+    assert!(summary.written >= 1);
+    let summary = sweep.runner().progress_bar(false).run(&parallel).unwrap();
+    assert!(summary.is_complete() && summary.failed == 0, "{summary}");
+    assert_same_records(
+        read_records(&whole.jsonl).unwrap(),
+        read_records(&parallel.jsonl).unwrap(),
+    );
 }
 
 #[test]

@@ -674,8 +674,9 @@ impl Sweep {
             .collect()
     }
 
-    /// Runs one task and returns its record, or `None` when `stop` ended the run early. A
-    /// failed run is a record with its error. Rerunning a task gives the same record up to
+    /// Runs one task and returns its record, or `None` when `stop` ended the run early (a
+    /// run that completed before the flag was seen is kept). A failed run is a record with
+    /// its error. Rerunning a task gives the same record up to
     /// wall-clock times.
     pub fn run_task(&self, task: &SweepTask, stop: &StopFlag) -> Option<SweepRecord> {
         self.run_task_with(task, stop, &self.fingerprint())
@@ -700,6 +701,8 @@ impl Sweep {
         };
         let (rheology, error, cost) = match outcome {
             Ok(None) => return None,
+            // A run stopped during its warm-up reports too few samples: interrupted, not failed.
+            Err(_) if stop.is_stopped() => return None,
             Ok(Some((rheology, cost))) => (Some(rheology), None, cost),
             Err(e) => (None, Some(e.to_string()), None),
         };
@@ -799,8 +802,7 @@ where
 {
     let report =
         Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, plan)?;
-    Ok((!report.stopped && !plan.stop.is_stopped())
-        .then_some((report.rheology, Some(report.counters))))
+    Ok((!report.stopped).then_some((report.rheology, Some(report.counters))))
 }
 
 fn md<const D: usize, S: ShearState<D>>(
@@ -813,8 +815,7 @@ where
     Dim<D>: Dimension,
 {
     let report = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?.run(plan, &mut ())?;
-    Ok((!report.stopped && !plan.stop.is_stopped())
-        .then_some((report.rheology, Some(report.counters))))
+    Ok((!report.stopped).then_some((report.rheology, Some(report.counters))))
 }
 
 /// The two output files of a sweep or shard.
