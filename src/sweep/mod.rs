@@ -74,20 +74,25 @@
 //!
 //! [`SweepRunner::shard`]`(k, n)` runs only the tasks with `index % n == k`. Give every shard
 //! its own files ([`SweepFiles::shard`]), then [`merge`] them. Method-major indices spread
-//! each method's points evenly over the shards. With SLURM, a job array of n tasks:
+//! each method's points evenly over the shards. Build once, then start the binary (concurrent
+//! `cargo run`s would queue on the build lock). With SLURM, a job array of 8 tasks, each on
+//! its cores:
 //!
 //! ```text
-//! #!/bin/bash
-//! #SBATCH --array=0-7 --cpus-per-task=16
-//! cargo run --release --example sweep -- --shard $SLURM_ARRAY_TASK_ID/8 --out results
-//! # afterwards, once:
-//! cargo run --release --example sweep -- --out results --merge results/fig1-shard-*-of-8.jsonl
+//! cargo build --release --example sweep
+//! sbatch --array=0-7 --cpus-per-task=16 --wrap \
+//!     'target/release/examples/sweep --shard $SLURM_ARRAY_TASK_ID/8 --threads $SLURM_CPUS_PER_TASK --out results'
+//! # once every task has finished:
+//! target/release/examples/sweep --out results --merge results/fig1-shard-*-of-8.jsonl
 //! ```
 //!
-//! With GNU parallel on one or several hosts (`--sshloginfile`):
+//! With GNU parallel, 4 shards on one 16-core host (give each shard its share of the cores,
+//! or every shard starts a pool as large as the machine), or across hosts with
+//! `--sshloginfile`:
 //!
 //! ```text
-//! parallel -j 4 cargo run --release --example sweep -- --shard {}/4 --out results ::: 0 1 2 3
+//! parallel -j 4 target/release/examples/sweep --shard {}/4 --threads 4 --out results ::: 0 1 2 3
+//! target/release/examples/sweep --out results --merge results/fig1-shard-*-of-4.jsonl
 //! ```
 //!
 //! A shard that was killed (time limit) resumes when it is submitted again.
