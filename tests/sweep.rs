@@ -350,3 +350,29 @@ fn inconsistent_sweeps_are_refused() {
     assert!(records[0].rheology.is_none());
     assert!(records[0].error.as_ref().unwrap().contains("out of range"));
 }
+
+#[test]
+fn md_points_run_and_reproduce() {
+    use granular_rheology::EdmdConfig;
+    use granular_rheology::sweep::MdSettings;
+    let md = MdSettings {
+        config: EdmdConfig {
+            particles: 200,
+            ..EdmdConfig::default()
+        },
+        run: RunSettings {
+            require_steady: false,
+            ..RunSettings::collisions(10.0, 20.0, 4)
+        },
+    };
+    let sweep = Sweep::new(3)
+        .point(StatePoint::new(2).packing_fraction(0.1).mass_ratio(2.0))
+        .method(MethodSpec::md(md));
+    let task = sweep.task(0).unwrap();
+    let stop = StopFlag::new();
+    let a = sweep.run_task(&task, &stop).unwrap();
+    let b = sweep.run_task(&task, &stop).unwrap();
+    assert!(a.error.is_none(), "{:?}", a.error);
+    assert!(a.same_result(&b));
+    assert!(a.cost.unwrap().collisions > 0);
+}
