@@ -41,7 +41,8 @@
 //! ```
 //!
 //! ## Features
-//! - `rayon` (default): ESMC replicas in parallel.
+//! - `rayon` (default): ESMC replicas and [`sweep`] points in parallel.
+//! - `progress` (default): a terminal progress bar for [`sweep`]s.
 //! - `plot` (default): four-panel SVG figures (`plot`).
 //! - `proptest`: the `testing` module, property checks for user collision rules.
 
@@ -59,6 +60,7 @@ pub mod plot;
 pub mod run;
 pub mod shear;
 pub mod solver;
+pub mod sweep;
 #[cfg(feature = "proptest")]
 pub mod testing;
 pub mod theory;
@@ -79,6 +81,10 @@ pub use observe::{
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 pub use shear::{HomogeneousCooling, ShearState, UniformShear};
 pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStats};
+pub use sweep::{
+    EsmcSettings, MdSettings, Method, MethodSettings, MethodSpec, RunSettings, StatePoint, Sweep,
+    SweepFiles, SweepRecord, SweepRunner, SweepSummary, merge,
+};
 
 /// Everything a driver usually needs, in one `use`.
 pub mod prelude {
