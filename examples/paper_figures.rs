@@ -1,0 +1,385 @@
+//! The reference paper's Figs. 1-6: Π, μ, θ and T1/T2 by ESMC (circles), event-driven MD
+//! (triangles) and kinetic theory (lines).
+//!
+//! ```text
+//! cargo run --release --example paper_figures -- --quick          # all six in a few minutes
+//! cargo run --release --example paper_figures                     # small error bars
+//! cargo run --release --example paper_figures -- --figures 1,6 --out figures --threads 2
+//! ```
+//!
+//! Figs. 1-5: hard disks, x1 = 1/2, σ1 = σ2, against m1/m2 from 1 to 10, with the Boltzmann
+//! (Grad) solution at the same packing: Fig. 1 φ = 0.05, α = 0.9; Fig. 2 φ = 0.05, α = 0.75;
+//! Fig. 3 φ = 0.1, α = 0.9; Fig. 4 φ = 0.2, α = 0.9; Fig. 5 φ = 0.2, α = 0.75. Fig. 6: hard
+//! spheres, φ = 0.1, m1/m2 = 4, against α from 0.5 to 0.95, with the Chapman–Enskog
+//! Navier–Stokes solution (α = 1 has no steady shear state).
+//!
+//! Each figure is a sweep (`granular_rheology::sweep`): its points are appended to
+//! `OUT/figN.jsonl` and `OUT/figN.csv` as they finish, so an interrupted run resumes; the
+//! theory lines go to `OUT/figN-theory.csv` and the figure to `OUT/figN.svg`. The quick and
+//! default presets are different sweeps and keep separate files (`figN-quick.*`).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use granular_rheology::plot::{Figure, Marker, Panel, Series};
+use granular_rheology::prelude::*;
+use granular_rheology::sweep::{
+    EsmcSettings, MdSettings, Method, MethodSpec, RunSettings, StatePoint, Sweep, SweepFiles,
+    read_records,
+};
+use granular_rheology::theory;
+
+struct Options {
+    quick: bool,
+    out: PathBuf,
+    figures: Vec<usize>,
+    threads: Option<usize>,
+    quiet: bool,
+}
+
+const USAGE: &str =
+    "usage: paper_figures [--quick] [--out DIR] [--figures 1,2,..,6] [--threads T] [--quiet]";
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        quick: false,
+        out: PathBuf::from("figures"),
+        figures: (1..=6).collect(),
+        threads: None,
+        quiet: false,
+    };
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let mut value = || it.next().ok_or_else(|| format!("{flag} needs a value"));
+        match flag.as_str() {
+            "--quick" => o.quick = true,
+            "--quiet" => o.quiet = true,
+            "--out" => o.out = PathBuf::from(value()?),
+            "--threads" => {
+                let text = value()?;
+                o.threads = Some(
+                    text.parse()
+                        .map_err(|_| format!("--threads: '{text}' is not a count"))?,
+                );
+            }
+            "--figures" => {
+                let text = value()?;
+                let list: Option<Vec<usize>> = text
+                    .split(',')
+                    .map(|f| f.trim().parse().ok().filter(|n| (1..=6).contains(n)))
+                    .collect();
+                o.figures =
+                    list.ok_or_else(|| format!("--figures: '{text}' is not a list of 1..6"))?;
+            }
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
+            other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
+        }
+    }
+    Ok(o)
+}
+
+/// The state of a figure and its swept parameter.
+struct Spec {
+    number: usize,
+    dimension: usize,
+    phi: f64,
+    /// Fixed α (Figs. 1-5) or fixed m1/m2 (Fig. 6).
+    fixed: f64,
+}
+
+impl Spec {
+    fn of(number: usize) -> Self {
+        let (dimension, phi, fixed) = match number {
+            1 => (2, 0.05, 0.9),
+            2 => (2, 0.05, 0.75),
+            3 => (2, 0.1, 0.9),
+            4 => (2, 0.2, 0.9),
+            5 => (2, 0.2, 0.75),
+            _ => (3, 0.1, 4.0),
+        };
+        Self {
+            number,
+            dimension,
+            phi,
+            fixed,
+        }
+    }
+
+    fn against_alpha(&self) -> bool {
+        self.number == 6
+    }
+
+    fn x_label(&self) -> &'static str {
+        if self.against_alpha() {
+            "alpha"
+        } else {
+            "m1/m2"
+        }
+    }
+
+    fn title(&self) -> String {
+        if self.against_alpha() {
+            format!(
+                "Fig. 6: spheres, phi = {}, m1/m2 = {}, x1 = 1/2",
+                self.phi, self.fixed
+            )
+        } else {
+            format!(
+                "Fig. {}: disks, phi = {}, alpha = {}, x1 = 1/2, sigma1 = sigma2",
+                self.number, self.phi, self.fixed
+            )
+        }
+    }
+
+    fn point(&self, x: f64) -> StatePoint {
+        let base = StatePoint::new(self.dimension)
+            .packing_fraction(self.phi)
+            .mole_fraction(0.5)
+            .size_ratio(1.0);
+        if self.against_alpha() {
+            base.mass_ratio(self.fixed).restitution(x)
+        } else {
+            base.mass_ratio(x).restitution(self.fixed)
+        }
+    }
+
+    fn x_of(&self, p: &StatePoint) -> f64 {
+        if self.against_alpha() {
+            p.restitution[0]
+        } else {
+            p.mass_ratio
+        }
+    }
+
+    fn sweep_values(&self, quick: bool) -> Vec<f64> {
+        match (self.against_alpha(), quick) {
+            (true, true) => vec![0.5, 0.6, 0.7, 0.8, 0.9],
+            (true, false) => vec![0.5, 0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95],
+            (false, true) => vec![1.0, 2.0, 4.0, 7.0, 10.0],
+            (false, false) => (1..=10).map(f64::from).collect(),
+        }
+    }
+
+    fn theory_values(&self) -> Vec<f64> {
+        if self.against_alpha() {
+            (0..=45).map(|k| 0.5 + 0.01 * k as f64).collect()
+        } else {
+            (0..=45).map(|k| 1.0 + 0.2 * k as f64).collect()
+        }
+    }
+
+    fn sweep(&self, quick: bool) -> Sweep {
+        let (esmc, md) = if quick {
+            (
+                EsmcSettings {
+                    config: EsmcConfig {
+                        particles: 2000,
+                        replicas: 2,
+                        ..EsmcConfig::default()
+                    },
+                    run: RunSettings::collisions(80.0, 80.0, 8),
+                },
+                MdSettings {
+                    config: EdmdConfig {
+                        particles: 500,
+                        ..EdmdConfig::default()
+                    },
+                    run: RunSettings::collisions(100.0, 300.0, 10),
+                },
+            )
+        } else {
+            (
+                EsmcSettings {
+                    config: EsmcConfig {
+                        particles: 20_000,
+                        replicas: 4,
+                        ..EsmcConfig::default()
+                    },
+                    run: RunSettings::collisions(150.0, 300.0, 20),
+                },
+                MdSettings {
+                    config: EdmdConfig {
+                        particles: 1000,
+                        ..EdmdConfig::default()
+                    },
+                    run: RunSettings::collisions(200.0, 1500.0, 20),
+                },
+            )
+        };
+        Sweep::new(2006 + self.number as u64)
+            .points(self.sweep_values(quick).into_iter().map(|x| self.point(x)))
+            .method(MethodSpec::esmc(esmc))
+            .method(MethodSpec::md(md))
+    }
+
+    /// The theory line: Grad in the Boltzmann limit at the same packing (Figs. 1-5) or
+    /// Navier–Stokes (Fig. 6), as (x, Rheology).
+    fn theory(&self) -> Vec<(f64, Rheology)> {
+        self.theory_values()
+            .into_iter()
+            .filter_map(|x| {
+                let p = self.point(x);
+                let r = if self.dimension == 2 {
+                    let mix = p.mixture::<2>().ok()?;
+                    theory::dilute_grad::<2>(&mix.to_dilute()).ok()?.rheology()
+                } else {
+                    let mix = p.mixture::<3>().ok()?;
+                    theory::navier_stokes_usf::<3>(&mix).ok()?.rheology()
+                };
+                Some((x, r))
+            })
+            .collect()
+    }
+
+    fn theory_label(&self) -> &'static str {
+        if self.against_alpha() {
+            "Navier-Stokes"
+        } else {
+            "Boltzmann (Grad)"
+        }
+    }
+}
+
+type Pick = fn(&Rheology) -> Option<Estimate>;
+
+const QUANTITIES: [(&str, Pick); 4] = [
+    ("Pi", |r| r.reduced_pressure),
+    ("mu", |r| r.reduced_viscosity),
+    ("theta", |r| r.reduced_temperature),
+    ("T1/T2", |r| Some(r.temperature_ratio)),
+];
+
+fn make_figure(
+    spec: &Spec,
+    quick: bool,
+    out: &Path,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    let sweep = spec.sweep(quick);
+    let stem = if quick {
+        format!("fig{}-quick", spec.number)
+    } else {
+        format!("fig{}", spec.number)
+    };
+    let files = SweepFiles::in_dir(out, &stem);
+    let mut runner = sweep.runner().progress_bar(!quiet);
+    if let Some(t) = threads {
+        runner = runner.threads(t);
+    }
+    let summary = runner.run(&files)?;
+    let mut records = read_records(&files.jsonl)?;
+    records.sort_by(|a, b| spec.x_of(&a.point).total_cmp(&spec.x_of(&b.point)));
+    let theory = spec.theory();
+
+    let mut csv = format!("{},Pi,mu,theta,T1_T2\n", spec.x_label());
+    for (x, r) in &theory {
+        let _ = write!(csv, "{x}");
+        for (_, pick) in QUANTITIES {
+            let _ = write!(csv, ",{}", pick(r).map_or(f64::NAN, |e| e.mean));
+        }
+        csv.push('\n');
+    }
+    std::fs::write(out.join(format!("{stem}-theory.csv")), csv).map_err(|e| Error::Io {
+        path: stem.clone(),
+        message: e.to_string(),
+    })?;
+
+    let panels = QUANTITIES.map(|(name, pick)| {
+        let mut series = vec![Series {
+            label: spec.theory_label().to_string(),
+            marker: Marker::Line,
+            points: theory
+                .iter()
+                .filter_map(|(x, r)| pick(r).map(|e| (*x, e.mean, 0.0)))
+                .collect(),
+        }];
+        for (method, label, marker) in [
+            (Method::Esmc, "ESMC", Marker::Circle),
+            (Method::Md, "MD", Marker::Triangle),
+        ] {
+            series.push(Series {
+                label: label.to_string(),
+                marker,
+                points: records
+                    .iter()
+                    .filter(|r| r.method == method)
+                    .filter_map(|r| {
+                        let e = pick(r.rheology.as_ref()?)?;
+                        let se = if e.std_error.is_finite() {
+                            e.std_error
+                        } else {
+                            0.0
+                        };
+                        Some((spec.x_of(&r.point), e.mean, se))
+                    })
+                    .collect(),
+            });
+        }
+        Panel {
+            y_label: name.to_string(),
+            series,
+        }
+    });
+    let figure = Figure {
+        title: spec.title(),
+        x_label: spec.x_label().to_string(),
+        panels,
+    };
+    let svg = out.join(format!("{stem}.svg"));
+    figure.save(&svg)?;
+    let failed: Vec<String> = records
+        .iter()
+        .filter_map(|r| {
+            r.error
+                .as_ref()
+                .map(|e| format!("{} {}: {e}", r.label, r.key))
+        })
+        .collect();
+    println!(
+        "Fig. {}: {} ({} run, {} already done, {} failed) -> {}",
+        spec.number,
+        spec.title(),
+        summary.written,
+        summary.skipped,
+        failed.len(),
+        svg.display()
+    );
+    for f in failed {
+        println!("  failed: {f}");
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match parse(&args) {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("{message}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(&options.out) {
+        eprintln!("error: cannot create {}: {e}", options.out.display());
+        return ExitCode::FAILURE;
+    }
+    for &number in &options.figures {
+        let spec = Spec::of(number);
+        if let Err(e) = make_figure(
+            &spec,
+            options.quick,
+            &options.out,
+            options.threads,
+            options.quiet,
+        ) {
+            eprintln!("error in Fig. {number}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    ExitCode::SUCCESS
+}
