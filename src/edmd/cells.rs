@@ -10,6 +10,15 @@
 //! solver keeps q as an integer that changes only at scheduled shift events, at which the one
 //! column entering each window is predicted against.
 //!
+//! With sliding rows (sheared runs with enough columns) every row of cells moves along x at
+//! the flow velocity of its centre, so the flow no longer carries particles across cells.
+//! Row j sits at offset s_j(t) = (2j − n_y + 1) Δ(t)/2 with Δ(t) = a ℓ_y t, adjacent rows
+//! differ by Δ, and the image of row 0 above the top row is exactly row n_y (its offset is
+//! s_0 + δ with δ = aL_y t = n_y Δ). So every pair of adjacent rows, the sheared boundary
+//! included, is one four-column window with the same q = ⌊Δ/ℓ_x⌋ mod n_x, and one global
+//! shift event every ℓ_x/(|a| ℓ_y) advances all of them. Column indices are then relative to
+//! the row, and separations along x are folded per pair.
+//!
 //! Particles of a cell form a doubly linked list, so moves cost O(1) and nothing allocates.
 
 use crate::dim::{Dim, Dimension, VecD, Vector};
@@ -24,7 +33,7 @@ pub(crate) struct Slide {
     pub sheared: bool,
     /// The current offset δ(t) of the image box above.
     pub offset: f64,
-    /// The window index q.
+    /// The window index q (of the sheared boundary, or of every row pair with sliding rows).
     pub q: i64,
     /// Velocity a L_y of the image box above.
     pub velocity: f64,
@@ -45,6 +54,9 @@ where
     pub prev: Vec<u32>,
     pub cell_of: Vec<u32>,
     pub coords_of: Vec<[u32; D]>,
+    /// Rows of cells slide along x with the flow (sheared runs): every pair of adjacent rows
+    /// is seen through a four-column window.
+    pub sliding: bool,
 }
 
 impl<const D: usize> Grid<D>
@@ -83,6 +95,7 @@ where
             prev: vec![NIL; particles],
             cell_of: vec![0; particles],
             coords_of: vec![[0; D]; particles],
+            sliding: false,
         })
     }
 
@@ -171,17 +184,16 @@ where
         self.insert(p, cell);
     }
 
-    /// Calls `f(cell, image_shift, image_velocity_x)` for every neighbour cell of `c`
-    /// (itself included), each with the displacement of the image to use and the x-velocity
-    /// of that image relative to the original. With `layer = Some((axis, dir))` only the
-    /// cells newly adjacent after a crossing of `c`'s neighbour in direction `dir` along
-    /// `axis` into `c` are visited.
+    /// Calls `f(cell, image_shift, image_velocity_x)` for the neighbour cells of `c` (itself
+    /// included) selected by `visit`, each with the displacement of the image to use and the
+    /// x-velocity of that image relative to the original. With sliding rows the x-shift holds
+    /// only the Lees–Edwards offset: the caller folds separations along x.
     #[inline]
     pub fn neighbours<F: FnMut(usize, VecD<D>, f64)>(
         &self,
         c: [usize; D],
         slide: &Slide,
-        layer: Option<(usize, i64)>,
+        visit: Visit,
         mut f: F,
     ) {
         let nx = self.n[0] as i64;
@@ -190,48 +202,90 @@ where
         let cy = c[1] as i64;
         let (lx, ly) = (self.length[0], self.length[1]);
         let z_range = if D == 3 { -1i64..=1 } else { 0i64..=0 };
+        let q = slide.q;
         for dy in -1i64..=1 {
-            if let Some((1, dir)) = layer
-                && dy != dir
-            {
-                continue;
+            match visit {
+                Visit::Layer(1, dir) if dy != dir => continue,
+                Visit::ShiftColumn { .. } if dy != 1 => continue,
+                _ => {}
             }
             let mut row = cy + dy;
             let mut y_shift = 0.0;
             let mut x_offset = 0.0;
             let mut v_shift = 0.0;
-            let (mut j_lo, mut j_hi) = (cx - 1, cx + 1);
+            let mut wrapped = false;
             if row < 0 {
                 row += ny;
                 y_shift = -ly;
+                wrapped = true;
                 if slide.sheared {
                     x_offset = -slide.offset;
                     v_shift = -slide.velocity;
-                    j_lo = cx + slide.q - 1;
-                    j_hi = j_lo + 3;
                 }
             } else if row >= ny {
                 row -= ny;
                 y_shift = ly;
+                wrapped = true;
                 if slide.sheared {
                     x_offset = slide.offset;
                     v_shift = slide.velocity;
-                    j_lo = cx - slide.q - 2;
-                    j_hi = j_lo + 3;
                 }
             }
-            if let Some((0, dir)) = layer {
-                if dir > 0 {
-                    j_lo = j_hi;
-                } else {
-                    j_hi = j_lo;
+            let windowed = if self.sliding {
+                dy != 0
+            } else {
+                wrapped && slide.sheared
+            };
+            let (mut j_lo, mut j_hi) = if windowed {
+                let lo = if dy > 0 { cx - q - 2 } else { cx + q - 1 };
+                (lo, lo + 3)
+            } else {
+                (cx - 1, cx + 1)
+            };
+            match visit {
+                Visit::Layer(0, dir) => {
+                    if dir > 0 {
+                        j_lo = j_hi;
+                    } else {
+                        j_hi = j_lo;
+                    }
                 }
+                Visit::ShiftColumn { low_end } => {
+                    if low_end {
+                        j_hi = j_lo;
+                    } else {
+                        j_lo = j_hi;
+                    }
+                }
+                _ => {}
             }
             for j in j_lo..=j_hi {
+                if let Visit::RowChange { dir, old_col } = visit {
+                    // Skip the columns the old cell already saw in the same row.
+                    if dy == -dir {
+                        let d = (j - old_col).rem_euclid(nx);
+                        if d <= 1 || d == nx - 1 {
+                            continue;
+                        }
+                    } else if dy == 0 {
+                        let lo = if dir > 0 {
+                            old_col - q - 2
+                        } else {
+                            old_col + q - 1
+                        };
+                        if (j - lo).rem_euclid(nx) <= 3 {
+                            continue;
+                        }
+                    }
+                }
                 let col = j.rem_euclid(nx);
-                let x_shift = j.div_euclid(nx) as f64 * lx + x_offset;
+                let x_shift = if self.sliding {
+                    x_offset
+                } else {
+                    j.div_euclid(nx) as f64 * lx + x_offset
+                };
                 for dz in z_range.clone() {
-                    if let Some((2, dir)) = layer
+                    if let Visit::Layer(2, dir) = visit
                         && dz != dir
                     {
                         continue;
@@ -252,6 +306,33 @@ where
             }
         }
     }
+}
+
+/// Which part of a cell's neighbourhood [`Grid::neighbours`] visits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Visit {
+    /// Every neighbour cell.
+    All,
+    /// The cells newly adjacent after entering the cell by a crossing along `axis` in
+    /// direction `dir` (the far layer).
+    Layer(usize, i64),
+    /// The row above only, one column: the low end of its window (`true`) or the high end.
+    /// This is the column that enters the window at a shift event.
+    ShiftColumn { low_end: bool },
+    /// Sliding rows: the cells newly adjacent after entering the row from the row `−dir`
+    /// away, where the particle was in column `old_col`.
+    RowChange { dir: i64, old_col: i64 },
+}
+
+/// Folds a separation along x into [−L/2, L/2] (one period of images).
+#[inline(always)]
+pub(crate) fn fold(x: f64, length: f64, inv_length: f64) -> f64 {
+    let s = x * inv_length;
+    if s.abs() <= 0.5 {
+        return x;
+    }
+    let k = (s + if s >= 0.0 { 0.5 } else { -0.5 }) as i64;
+    x - k as f64 * length
 }
 
 #[cfg(test)]
@@ -276,15 +357,15 @@ mod tests {
             q: 2,
             velocity: 8.0,
         };
-        let count = |c: [usize; 3], layer| {
+        let count = |c: [usize; 3], visit| {
             let mut k = 0;
-            g.neighbours(c, &slide, layer, |_, _, _| k += 1);
+            g.neighbours(c, &slide, visit, |_, _, _| k += 1);
             k
         };
-        assert_eq!(count([4, 3, 2], None), 27);
+        assert_eq!(count([4, 3, 2], Visit::All), 27);
         // Top row: 9 ordinary cells in the two rows below and 4 × 3 image cells above.
-        assert_eq!(count([4, 7, 2], None), 18 + 12);
-        assert_eq!(count([4, 7, 2], Some((0, 1))), 3 + 3 + 3);
-        assert_eq!(count([4, 7, 2], Some((1, 1))), 12);
+        assert_eq!(count([4, 7, 2], Visit::All), 18 + 12);
+        assert_eq!(count([4, 7, 2], Visit::Layer(0, 1)), 3 + 3 + 3);
+        assert_eq!(count([4, 7, 2], Visit::Layer(1, 1)), 12);
     }
 }

@@ -10,7 +10,7 @@
 
 use rand::{Rng, RngExt};
 
-use super::cells::{Grid, NIL, Slide};
+use super::cells::{Grid, NIL, Slide, Visit};
 use crate::dim::{Dim, Dimension, VecD, Vector};
 
 /// N_i from the mole fractions by largest remainders, summing to `total`.
@@ -61,7 +61,7 @@ where
             let r = VecD::<D>::from_fn(|a| rng.random::<f64>() * length[a]);
             let cell = grid.locate(r);
             let mut free = true;
-            grid.neighbours(cell, &slide, None, |c, shift, _| {
+            grid.neighbours(cell, &slide, Visit::All, |c, shift, _| {
                 let mut j = grid.head[c];
                 while free && j != NIL {
                     let s = 0.5 * (diameters[k] + diameters[j as usize]);

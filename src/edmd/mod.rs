@@ -59,7 +59,7 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
-use cells::{Grid, NIL, Slide};
+use cells::{Grid, NIL, Slide, Visit, fold};
 use measure::{ProfileAccumulator, WindowAccumulator};
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
@@ -94,6 +94,10 @@ pub struct EdmdConfig {
     /// Elastic collisions per particle that melt a lattice start (default 20); random
     /// insertion starts are not melted.
     pub melt_collisions: f64,
+    /// Under shear, let the rows of cells slide with the flow (default true), so that the
+    /// flow does not carry particles across cells. Needs at least 7 cells along x; with fewer
+    /// the solver falls back to a fixed grid.
+    pub sliding_cells: bool,
 }
 
 impl Default for EdmdConfig {
@@ -107,6 +111,7 @@ impl Default for EdmdConfig {
             profile_bins: 16,
             temperature: 1.0,
             melt_collisions: 20.0,
+            sliding_cells: true,
         }
     }
 }
@@ -196,8 +201,12 @@ struct LeesEdwards {
     t_ref: f64,
     /// Window index q.
     q: i64,
-    /// Time between window shifts, ℓ_x/(|a| L_y); infinite without shear.
+    /// Time between window shifts: ℓ_x/(|a| L_y) with a fixed grid, ℓ_x/(|a| ℓ_y) with
+    /// sliding rows; infinite without shear.
     interval: f64,
+    /// Sliding rows: Δ(t_ref)/ℓ_x mod 2n_x, where Δ(t) = a ℓ_y t is the offset between
+    /// adjacent rows.
+    col: i64,
     shifts: u64,
     next: f64,
 }
@@ -230,8 +239,12 @@ where
     units: ReducedUnits,
     config: EdmdConfig,
     length: VecD<D>,
+    inv_length: VecD<D>,
     volume: f64,
     grid: Grid<D>,
+    /// Sliding rows: offset of row j at `le.t_ref` (mod L_x) and its velocity along x.
+    row_base: Vec<f64>,
+    row_velocity: Vec<f64>,
     state: Vec<State<D>>,
     species: Vec<u32>,
     stamps: Vec<u64>,
@@ -372,28 +385,47 @@ where
             min_cells[0] = 4;
         }
         let width = sigma_max * config.cell_size_factor * (1.0 + 1e-9);
-        let grid = Grid::<D>::new(length, width, n, min_cells).ok_or_else(|| {
+        let mut grid = Grid::<D>::new(length, width, n, min_cells).ok_or_else(|| {
             infeasible("the box holds fewer than 3 (4 along x under shear) cells per axis: use more particles or a smaller cell size factor")
         })?;
+        grid.sliding = S::SHEARED && config.sliding_cells && grid.n[0] >= 7;
         let rate = shear.shear_rate();
         let le_velocity = rate * length[1];
         let interval = if S::SHEARED && rate != 0.0 {
-            grid.width[0] / le_velocity.abs()
+            if grid.sliding {
+                grid.width[0] / (rate * grid.width[1]).abs()
+            } else {
+                grid.width[0] / le_velocity.abs()
+            }
         } else {
             f64::INFINITY
         };
         // δ starts at 0; for a < 0 it decreases from L_x, in window n_x − 1.
         let (base, q) = if S::SHEARED && rate < 0.0 {
-            (length[0], grid.n[0] as i64 - 1)
+            if grid.sliding {
+                (0.0, grid.n[0] as i64 - 1)
+            } else {
+                (length[0], grid.n[0] as i64 - 1)
+            }
         } else {
             (0.0, 0)
         };
+        let ny = grid.n[1];
+        let row_velocity: Vec<f64> = if grid.sliding {
+            (0..ny)
+                .map(|j| (2 * j as i64 - ny as i64 + 1) as f64 * 0.5 * rate * grid.width[1])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let row_base = vec![0.0; row_velocity.len()];
         let le = LeesEdwards {
             velocity: le_velocity,
             base,
             t_ref: 0.0,
             q,
             interval,
+            col: 0,
             shifts: 0,
             next: interval,
         };
@@ -457,8 +489,11 @@ where
             units: ReducedUnits::of(mixture),
             pairs,
             length,
+            inv_length: VecD::<D>::from_fn(|k| 1.0 / length[k]),
             volume,
             grid,
+            row_base,
+            row_velocity,
             state,
             species,
             stamps: vec![0; n],
@@ -482,7 +517,10 @@ where
             config,
         };
         for k in 0..n {
-            let c = md.grid.locate(md.state[k].r);
+            let mut c = md.grid.locate(md.state[k].r);
+            if md.grid.sliding {
+                c[0] = md.column_in_row(md.state[k].r[0], c[1], md.time);
+            }
             let idx = md.grid.index(c);
             md.grid.insert(k, idx);
         }
@@ -576,7 +614,7 @@ where
         } else {
             n * 2 * core::mem::size_of::<Event>() + n.next_power_of_two() * 24
         };
-        n * per_particle + self.grid.cells() * 4 + queue
+        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue
     }
     /// Lab-frame total momentum Σ m v.
     pub fn momentum(&self) -> VecD<D> {
@@ -730,6 +768,61 @@ where
         }
     }
 
+    /// Sliding rows: the x-offset of row `row` at time t (mod L_x).
+    #[inline]
+    fn row_offset(&self, row: usize, t: f64) -> f64 {
+        self.row_base[row] + self.row_velocity[row] * (t - self.le.t_ref)
+    }
+
+    /// Sliding rows: the column of lab abscissa x in row `row` at time t.
+    fn column_in_row(&self, x: f64, row: usize, t: f64) -> usize {
+        let xi = (x - self.row_offset(row, t)).rem_euclid(self.length[0]);
+        let c = xi * self.grid.inv_width[0];
+        if c <= 0.0 {
+            0
+        } else {
+            (c as usize).min(self.grid.n[0] - 1)
+        }
+    }
+
+    /// Sliding rows: the row offsets at `le.t_ref`, from the window column `le.col`.
+    fn update_rows(&mut self) {
+        let ny = self.grid.n[1] as i64;
+        let two_nx = 2 * self.grid.n[0] as i64;
+        let half = 0.5 * self.grid.width[0];
+        for j in 0..self.row_base.len() {
+            let m = 2 * j as i64 - ny + 1;
+            self.row_base[j] = (m * self.le.col).rem_euclid(two_nx) as f64 * half;
+        }
+    }
+
+    /// Checks that every particle lies in its cell (to round-off).
+    fn check_cells(&self) -> Result<()> {
+        for k in 0..self.state.len() {
+            let r = self.position_now(k);
+            let c = self.grid.coords_of(k);
+            for a in 0..D {
+                let w = self.grid.width[a];
+                let centre = (c[a] as f64 + 0.5) * w;
+                let x = if a == 0 && self.grid.sliding {
+                    r[0] - self.row_offset(c[1], self.time)
+                } else {
+                    r[a]
+                };
+                let d = fold(x - centre, self.length[a], self.inv_length[a]);
+                if d.abs() > 0.5 * w * (1.0 + 1e-9) + 1e-9 * self.length[a] {
+                    return Err(Error::Overlap {
+                        k,
+                        l: k,
+                        depth: d.abs() - 0.5 * w,
+                        time: self.time,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Minimum image of a separation r_k − r_l at time t, and the x-velocity of l's image.
     #[inline]
     fn minimum_image(&self, mut dr: VecD<D>, t: f64) -> (VecD<D>, f64) {
@@ -796,8 +889,28 @@ where
         let mut best = f64::INFINITY;
         let mut face = 0u32;
         for a in 0..D {
-            let v = s.v[a];
             let w = self.grid.width[a];
+            if a == 0 && self.grid.sliding {
+                // Relative to the row, from the cell centre, at the current time (the stored
+                // state may be far behind).
+                let v = s.v[0] - self.row_velocity[c[1]];
+                let lag = self.time - s.t;
+                let xi = s.r[0] + s.v[0] * lag - self.row_offset(c[1], self.time);
+                let d = fold(
+                    xi - (c[0] as f64 + 0.5) * w,
+                    self.length[0],
+                    self.inv_length[0],
+                );
+                if v > 0.0 {
+                    best = lag + (0.5 * w - d) / v;
+                    face = 1;
+                } else if v < 0.0 {
+                    best = lag + (-0.5 * w - d) / v;
+                    face = 0;
+                }
+                continue;
+            }
+            let v = s.v[a];
             if v > 0.0 {
                 let t = ((c[a] + 1) as f64 * w - s.r[a]) / v;
                 if t < best {
@@ -826,18 +939,11 @@ where
         self.queue.push_crossing(e);
     }
 
-    /// Predicts collisions of particle k with the particles of its neighbour cells (or only
-    /// of the newly adjacent layer, or of the row above only). A queue that keeps every
-    /// event receives each prediction; otherwise the earliest one before `horizon` is
-    /// returned and nothing is pushed.
+    /// Predicts collisions of particle k with the particles of the neighbour cells selected
+    /// by `visit`. A queue that keeps every event receives each prediction; otherwise the
+    /// earliest one before `horizon` is returned and nothing is pushed.
     #[inline]
-    fn scan(
-        &mut self,
-        k: usize,
-        layer: Option<(usize, i64)>,
-        image_row_only: bool,
-        mut horizon: f64,
-    ) -> Event {
+    fn scan(&mut self, k: usize, visit: Visit, mut horizon: f64) -> Event {
         let now = self.time;
         let sk = self.state[k];
         let rk = sk.r + sk.v * (now - sk.t);
@@ -848,6 +954,8 @@ where
         let coords = self.grid.coords_of(k);
         let slide = self.slide();
         let keep_all = self.queue.keeps_every_event();
+        let sliding = self.grid.sliding;
+        let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
         let mut best = Event::NONE;
         let mut overlaps = 0u64;
         let grid = &self.grid;
@@ -856,10 +964,7 @@ where
         let sigma2 = &self.sigma2;
         let stamps = &self.stamps;
         let queue = &mut self.queue;
-        grid.neighbours(coords, &slide, layer, |cell, shift, vshift| {
-            if image_row_only && shift[1] <= 0.0 {
-                return;
-            }
+        grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
             let mut l = grid.head[cell];
             while l != NIL {
                 let li = l as usize;
@@ -868,7 +973,10 @@ where
                     continue;
                 }
                 let sl = &state[li];
-                let dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
+                let mut dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
+                if sliding {
+                    dr[0] = fold(dr[0], lx, inv_lx);
+                }
                 let mut dv = vk - sl.v;
                 dv[0] -= vshift;
                 let b = dr.dot(dv);
@@ -908,9 +1016,9 @@ where
 
     /// Scans part of k's neighbourhood and keeps the earliest collision in the queue.
     #[inline]
-    fn scan_into_queue(&mut self, k: usize, layer: Option<(usize, i64)>, image_row_only: bool) {
+    fn scan_into_queue(&mut self, k: usize, visit: Visit) {
         let horizon = self.queue.horizon(k);
-        let best = self.scan(k, layer, image_row_only, horizon);
+        let best = self.scan(k, visit, horizon);
         if best.time < f64::INFINITY {
             self.queue.push_collision(best);
         }
@@ -922,9 +1030,9 @@ where
         let crossing = self.crossing_event(k);
         if self.queue.keeps_every_event() {
             self.queue.push_crossing(crossing);
-            self.scan(k, None, false, f64::INFINITY);
+            self.scan(k, Visit::All, f64::INFINITY);
         } else {
-            let best = self.scan(k, None, false, f64::INFINITY);
+            let best = self.scan(k, Visit::All, f64::INFINITY);
             self.queue.replace(k, best, crossing);
         }
     }
@@ -959,8 +1067,42 @@ where
         Ok(())
     }
 
+    /// Moves the sliding rows' windows by one column at the scheduled time.
+    fn shift_rows(&mut self) {
+        let nx = self.grid.n[0] as i64;
+        let ny = self.grid.n[1] as i64;
+        let width = self.grid.width[0];
+        let le = &mut self.le;
+        le.shifts += 1;
+        let up = le.velocity > 0.0;
+        // Row offsets are odd multiples of Δ/2, so the column count runs modulo 2 n_x.
+        if up {
+            le.col = (le.col + 1).rem_euclid(2 * nx);
+            le.q = le.col.rem_euclid(nx);
+        } else {
+            le.col = (le.col - 1).rem_euclid(2 * nx);
+            le.q = (le.col - 1).rem_euclid(nx);
+        }
+        // δ = n_y Δ, pinned to a multiple of ℓ_x at the event.
+        le.base = (ny * le.col).rem_euclid(nx) as f64 * width;
+        le.t_ref = le.shifts as f64 * le.interval;
+        le.next = (le.shifts + 1) as f64 * le.interval;
+        self.counts.shifts += 1;
+        self.update_rows();
+        // Every particle meets the column that entered the window of the row above; the new
+        // column of the row below holds the same pairs.
+        for k in 0..self.state.len() {
+            self.scan_into_queue(k, Visit::ShiftColumn { low_end: up });
+        }
+        self.purge_if_needed();
+    }
+
     /// Moves the Lees–Edwards window by one column at the scheduled time.
     fn shift_window(&mut self) {
+        if self.grid.sliding {
+            self.shift_rows();
+            return;
+        }
         let le = &mut self.le;
         le.shifts += 1;
         let t_event = le.shifts as f64 * le.interval;
@@ -1003,7 +1145,7 @@ where
                 while p != NIL {
                     let k = p as usize;
                     p = self.grid.next[k];
-                    self.scan_into_queue(k, Some((0, if up { -1 } else { 1 })), true);
+                    self.scan_into_queue(k, Visit::ShiftColumn { low_end: up });
                 }
             }
         }
@@ -1034,13 +1176,46 @@ where
             st.r[0] = if x >= lx { 0.0 } else { x };
             self.state[k] = st;
             c[1] = if positive { 0 } else { n - 1 };
-            c[0] = self.grid.locate(st.r)[0];
+            c[0] = if self.grid.sliding {
+                self.column_in_row(st.r[0], c[1], self.time)
+            } else {
+                self.grid.locate(st.r)[0]
+            };
             let cell = self.grid.index(c);
             self.grid.relocate(k, cell);
             self.stamps[k] += 1;
             self.predict_all(k);
             self.counts.boundary_crossings += 1;
             return EventKind::BoundaryCrossing { k };
+        }
+        if self.grid.sliding && axis < 2 {
+            let visit = if axis == 0 {
+                let nx = self.grid.n[0];
+                c[0] = if positive {
+                    (c[0] + 1) % nx
+                } else {
+                    (c[0] + nx - 1) % nx
+                };
+                let lx = self.length[0];
+                let x = &mut self.state[k].r[0];
+                if !(0.0..lx).contains(x) {
+                    *x = x.rem_euclid(lx);
+                }
+                Visit::Layer(0, dir)
+            } else {
+                let old_col = c[0] as i64;
+                c[1] = if positive { c[1] + 1 } else { c[1] - 1 };
+                let s = self.state[k];
+                let x = s.r[0] + s.v[0] * (self.time - s.t);
+                c[0] = self.column_in_row(x, c[1], self.time);
+                Visit::RowChange { dir, old_col }
+            };
+            let cell = self.grid.index(c);
+            self.grid.relocate(k, cell);
+            self.schedule_crossing(k);
+            self.scan_into_queue(k, visit);
+            self.counts.cell_crossings += 1;
+            return EventKind::CellCrossing { k };
         }
         if at_edge {
             let shift = self.length[axis];
@@ -1060,7 +1235,7 @@ where
         let cell = self.grid.index(c);
         self.grid.relocate(k, cell);
         self.schedule_crossing(k);
-        self.scan_into_queue(k, Some((axis, dir)), false);
+        self.scan_into_queue(k, Visit::Layer(axis, dir));
         self.counts.cell_crossings += 1;
         EventKind::CellCrossing { k }
     }
@@ -1219,7 +1394,7 @@ where
             if event.other_stamp != self.stamps[l] {
                 self.counts.stale += 1;
                 if !self.queue.keeps_every_event() {
-                    self.scan_into_queue(k, None, false);
+                    self.scan_into_queue(k, Visit::All);
                 }
                 continue;
             }
@@ -1407,6 +1582,7 @@ where
             }
             let _ = k;
         }
+        self.check_cells()?;
         let slide = self.slide();
         let s = self.pairs.species();
         for k in 0..self.state.len() {
@@ -1415,7 +1591,7 @@ where
             let row = self.species[k] as usize * s;
             let mut found: Option<Error> = None;
             self.grid
-                .neighbours(coords, &slide, None, |cell, shift, _| {
+                .neighbours(coords, &slide, Visit::All, |cell, shift, _| {
                     let mut l = self.grid.head[cell];
                     while l != NIL {
                         let li = l as usize;
@@ -1423,7 +1599,10 @@ where
                         if li <= k || found.is_some() {
                             continue;
                         }
-                        let dr = rk - self.position_now(li) - shift;
+                        let mut dr = rk - self.position_now(li) - shift;
+                        if self.grid.sliding {
+                            dr[0] = fold(dr[0], self.length[0], self.inv_length[0]);
+                        }
                         let sigma = self.sigma2[row + self.species[li] as usize].sqrt();
                         let depth = sigma - dr.length();
                         if depth > 1e-9 * sigma {
