@@ -259,49 +259,54 @@ where
                 }
                 _ => {}
             }
-            for j in j_lo..=j_hi {
-                if let Visit::RowChange { dir, old_col } = visit {
-                    // Skip the columns the old cell already saw in the same row.
-                    if dy == -dir {
-                        let d = (j - old_col).rem_euclid(nx);
-                        if d <= 1 || d == nx - 1 {
-                            continue;
-                        }
-                    } else if dy == 0 {
-                        let lo = if dir > 0 {
-                            old_col - q - 2
-                        } else {
-                            old_col + q - 1
-                        };
-                        if (j - lo).rem_euclid(nx) <= 3 {
-                            continue;
-                        }
-                    }
+            for dz in z_range.clone() {
+                if let Visit::Layer(2, dir) = visit
+                    && dz != dir
+                {
+                    continue;
                 }
-                let col = j.rem_euclid(nx);
-                let x_shift = if self.sliding {
-                    x_offset
+                // Cells of one (row, z) strip are contiguous along x.
+                let (strip, z_shift) = if D == 3 {
+                    let nz = self.n[D - 1] as i64;
+                    let z = c[D - 1] as i64 + dz;
+                    (
+                        nx * (row + ny * z.rem_euclid(nz)),
+                        z.div_euclid(nz) as f64 * self.length[D - 1],
+                    )
                 } else {
-                    j.div_euclid(nx) as f64 * lx + x_offset
+                    (nx * row, 0.0)
                 };
-                for dz in z_range.clone() {
-                    if let Visit::Layer(2, dir) = visit
-                        && dz != dir
-                    {
-                        continue;
+                for j in j_lo..=j_hi {
+                    if let Visit::RowChange { dir, old_col } = visit {
+                        // Skip the columns the old cell already saw in the same row.
+                        if dy == -dir {
+                            let d = (j - old_col).rem_euclid(nx);
+                            if d <= 1 || d == nx - 1 {
+                                continue;
+                            }
+                        } else if dy == 0 {
+                            let lo = if dir > 0 {
+                                old_col - q - 2
+                            } else {
+                                old_col + q - 1
+                            };
+                            if (j - lo).rem_euclid(nx) <= 3 {
+                                continue;
+                            }
+                        }
                     }
+                    let col = j.rem_euclid(nx);
                     let mut shift = VecD::<D>::ZERO;
-                    shift[0] = x_shift;
-                    shift[1] = y_shift;
-                    let cell = if D == 3 {
-                        let nz = self.n[D - 1] as i64;
-                        let z = c[D - 1] as i64 + dz;
-                        shift[D - 1] = z.div_euclid(nz) as f64 * self.length[D - 1];
-                        col + nx * (row + ny * z.rem_euclid(nz))
+                    shift[0] = if self.sliding {
+                        x_offset
                     } else {
-                        col + nx * row
+                        j.div_euclid(nx) as f64 * lx + x_offset
                     };
-                    f(cell as usize, shift, v_shift);
+                    shift[1] = y_shift;
+                    if D == 3 {
+                        shift[D - 1] = z_shift;
+                    }
+                    f((col + strip) as usize, shift, v_shift);
                 }
             }
         }
