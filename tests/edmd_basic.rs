@@ -274,3 +274,68 @@ fn inelastic_collapse_is_reported_and_the_guard_prevents_it() {
     assert!(md.event_counts().guarded > 0);
     md.check_state().unwrap();
 }
+
+fn grid_sequence<const D: usize>(sliding: bool, rate: f64, particles: usize) -> Vec<(usize, usize)>
+where
+    Dim<D>: Dimension,
+{
+    let mix = mixture::<D>(0.3, 0.9);
+    let config = EdmdConfig {
+        sliding_cells: sliding,
+        ..config(particles, QueueKind::SingleEvent)
+    };
+    let mut md = Edmd::<D>::new(&mix, UniformShear::new(rate).unwrap(), config).unwrap();
+    assert_eq!(md.sliding_cells(), sliding);
+    let mut seq = Vec::new();
+    while seq.len() < 3000 {
+        if let EventKind::Collision { k, l } = md.next_event().unwrap().kind {
+            seq.push((k.min(l), k.max(l)));
+        }
+    }
+    md.check_state().unwrap();
+    seq
+}
+
+#[test]
+fn sliding_and_fixed_cells_give_the_same_collision_sequence() {
+    for rate in [1.0, -0.7] {
+        let a = grid_sequence::<2>(true, rate, 400);
+        let b = grid_sequence::<2>(false, rate, 400);
+        let same = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+        assert!(same >= 1000, "2D sequences agree for {same} collisions only");
+        let a = grid_sequence::<3>(true, rate, 1500);
+        let b = grid_sequence::<3>(false, rate, 1500);
+        let same = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+        assert!(same >= 1000, "3D sequences agree for {same} collisions only");
+    }
+}
+
+#[test]
+fn sliding_rows_keep_particles_in_their_cells() {
+    fn run<const D: usize>(rate: f64, queue: QueueKind, particles: usize)
+    where
+        Dim<D>: Dimension,
+    {
+        let mix = mixture::<D>(0.3, 0.8);
+        let mut md = Edmd::<D>::new(
+            &mix,
+            UniformShear::new(rate).unwrap(),
+            config(particles, queue),
+        )
+        .unwrap();
+        assert!(md.sliding_cells());
+        for _ in 0..15 {
+            for _ in 0..4_000 {
+                md.next_event().unwrap();
+            }
+            // Also checks that every particle lies in its (sliding) cell.
+            md.check_state().unwrap();
+        }
+        assert_eq!(md.max_overlap_brute(1e-9), None);
+        assert!(md.event_counts().shifts > 5, "{:?}", md.event_counts());
+    }
+    run::<2>(2.0, QueueKind::SingleEvent, 400);
+    run::<2>(-1.5, QueueKind::BinaryHeap, 400);
+    run::<3>(2.0, QueueKind::BinaryHeap, 1500);
+    run::<3>(-1.5, QueueKind::SingleEvent, 1500);
+}

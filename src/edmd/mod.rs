@@ -596,6 +596,11 @@ where
     pub fn cells(&self) -> [usize; D] {
         self.grid.n
     }
+    /// True when the rows of cells slide with the flow ([`EdmdConfig::sliding_cells`] under
+    /// shear with at least 7 cells along x).
+    pub fn sliding_cells(&self) -> bool {
+        self.grid.sliding
+    }
     /// Events stored in the queue, stale ones included.
     pub fn queued_events(&self) -> usize {
         self.queue.len()
