@@ -1,7 +1,7 @@
-//! Collisions per second of the event-driven solver: elastic spheres at φ = 0.4 and sheared
-//! inelastic disks at φ = 0.2, α = 0.9, for N = 10³ and 10⁴ with both event queues.
-//! N = 10⁵ is added when `EDMD_BENCH_LARGE` is set:
-//! `EDMD_BENCH_LARGE=1 cargo bench --bench edmd -- 100000`.
+//! Collisions per second of the event-driven solver: elastic spheres at φ = 0.2 and 0.4,
+//! sheared inelastic disks and spheres at φ = 0.2, α = 0.9, for N = 10³ and 1.1·10⁴ (10⁴
+//! for disks) with both event queues. N = 1.1·10⁵ (10⁵ for disks) is added when
+//! `EDMD_BENCH_LARGE` is set: `EDMD_BENCH_LARGE=1 cargo bench -j 1 --bench edmd -- 0000`.
 
 use std::time::{Duration, Instant};
 
@@ -51,9 +51,9 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(5));
     let batch = 100_000u64;
     group.throughput(Throughput::Elements(batch));
-    let mut sizes = vec![1_000usize, 10_000];
+    let mut sizes = vec![1_000usize, 11_000];
     if std::env::var_os("EDMD_BENCH_LARGE").is_some() {
-        sizes.push(100_000);
+        sizes.push(110_000);
     }
     for n in sizes {
         for queue in [QueueKind::SingleEvent, QueueKind::BinaryHeap] {
@@ -63,16 +63,33 @@ fn bench(c: &mut Criterion) {
                 ..EdmdConfig::default()
             };
             let id = format!("{queue:?}/{n}");
-            let mix = mono::<3>(0.4, 1.0);
-            let mut md = Edmd::<3, _, _>::new(&mix, HomogeneousCooling, config.clone()).unwrap();
-            group.bench_function(BenchmarkId::new("elastic_3d_phi0.4", &id), |b| {
+            for phi in [0.2, 0.4] {
+                let mix = mono::<3>(phi, 1.0);
+                let mut md =
+                    Edmd::<3, _, _>::new(&mix, HomogeneousCooling, config.clone()).unwrap();
+                collisions(&mut md, 5 * n as u64, 1);
+                group.bench_function(BenchmarkId::new(format!("elastic_3d_phi{phi}"), &id), |b| {
+                    b.iter_custom(|iters| collisions(&mut md, batch, iters))
+                });
+            }
+            // 2D sizes of the earlier measurements: 10³ and 10⁴ (10⁵ when large).
+            let n2 = if n == 1_000 { n } else { n / 11 * 10 };
+            let mix = mono::<2>(0.2, 0.9);
+            let config2 = EdmdConfig {
+                particles: n2,
+                ..config.clone()
+            };
+            let mut md = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config2).unwrap();
+            // Reach the sheared steady state first.
+            collisions(&mut md, 50 * n2 as u64, 1);
+            let id2 = format!("{queue:?}/{n2}");
+            group.bench_function(BenchmarkId::new("sheared_2d_phi0.2_alpha0.9", &id2), |b| {
                 b.iter_custom(|iters| collisions(&mut md, batch, iters))
             });
-            let mix = mono::<2>(0.2, 0.9);
-            let mut md = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
-            // Reach the sheared steady state first.
+            let mix = mono::<3>(0.2, 0.9);
+            let mut md = Edmd::<3>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
             collisions(&mut md, 50 * n as u64, 1);
-            group.bench_function(BenchmarkId::new("sheared_2d_phi0.2_alpha0.9", &id), |b| {
+            group.bench_function(BenchmarkId::new("sheared_3d_phi0.2_alpha0.9", &id), |b| {
                 b.iter_custom(|iters| collisions(&mut md, batch, iters))
             });
         }

@@ -120,7 +120,7 @@ fn print_homogeneity(label: &str, h: &granular_rheology::edmd::Homogeneity) {
 fn dilute_binary_usf_agrees_with_esmc() {
     let mix = paper_mixture::<2>(0.05, 0.9, 4.0);
     let mc = esmc(&mix);
-    for n in [2_000usize, 8_000] {
+    for n in [500usize, 2_000, 8_000] {
         let (r, h) = md(&mix, n, 1000.0);
         let diffs = compare(&format!("2D phi=0.05 alpha=0.9 m1/m2=4 N={n}"), &r, &mc);
         print_homogeneity("MD", &h);
@@ -138,7 +138,7 @@ fn paper_2d_phi02_md_against_esmc() {
     for alpha in [0.9, 0.75] {
         let mix = paper_mixture::<2>(0.2, alpha, 4.0);
         let mc = esmc(&mix);
-        for n in [2_000usize, 8_000] {
+        for n in [1_000usize, 2_000, 8_000] {
             let (r, h) = md(&mix, n, 1000.0);
             compare(&format!("2D phi=0.2 alpha={alpha} m1/m2=4 N={n}"), &r, &mc);
             print_homogeneity("MD", &h);
@@ -151,7 +151,8 @@ fn paper_2d_phi02_md_against_esmc() {
 fn paper_3d_phi01_md_against_esmc() {
     let mix = paper_mixture::<3>(0.1, 0.7, 4.0);
     let mc = esmc(&mix);
-    for n in [2_000usize, 8_000] {
+    // N = 8000 is unstable: a dilute band forms and the temperature drifts up.
+    for n in [1_000usize, 2_000, 8_000] {
         let (r, h) = md(&mix, n, 1000.0);
         compare(&format!("3D phi=0.1 alpha=0.7 m1/m2=4 N={n}"), &r, &mc);
         print_homogeneity("MD", &h);
@@ -308,8 +309,12 @@ where
         md.box_lengths()[0]
     );
     for _ in 0..windows {
+        // T falls by exp(−(ζ/ν) c) over c collisions per particle: ζ/ν is measured over a short
+        // window, where the ratio of window averages is unbiased.
+        md.measure_window(RunLength::CollisionsPerParticle(18.0))
+            .unwrap();
         let w = md
-            .measure_window(RunLength::CollisionsPerParticle(20.0))
+            .measure_window(RunLength::CollisionsPerParticle(2.0))
             .unwrap();
         let tau = md.time() - start;
         let haff = t0 / (1.0 + 0.5 * zeta0 * t0.sqrt() * tau).powi(2);

@@ -259,6 +259,9 @@ where
                 }
                 _ => {}
             }
+            // Column and x-image of j_lo, then stepped without divisions.
+            let col_lo = j_lo.rem_euclid(nx);
+            let image_lo = j_lo.div_euclid(nx);
             for dz in z_range.clone() {
                 if let Visit::Layer(2, dir) = visit
                     && dz != dir
@@ -269,14 +272,26 @@ where
                 let (strip, z_shift) = if D == 3 {
                     let nz = self.n[D - 1] as i64;
                     let z = c[D - 1] as i64 + dz;
-                    (
-                        nx * (row + ny * z.rem_euclid(nz)),
-                        z.div_euclid(nz) as f64 * self.length[D - 1],
-                    )
+                    let (zc, zi) = if z < 0 {
+                        (z + nz, -1.0)
+                    } else if z >= nz {
+                        (z - nz, 1.0)
+                    } else {
+                        (z, 0.0)
+                    };
+                    (nx * (row + ny * zc), zi * self.length[D - 1])
                 } else {
                     (nx * row, 0.0)
                 };
+                let (mut col, mut image) = (col_lo, image_lo);
                 for j in j_lo..=j_hi {
+                    if j > j_lo {
+                        col += 1;
+                        if col == nx {
+                            col = 0;
+                            image += 1;
+                        }
+                    }
                     if let Visit::RowChange { dir, old_col } = visit {
                         // Skip the columns the old cell already saw in the same row.
                         if dy == -dir {
@@ -295,12 +310,11 @@ where
                             }
                         }
                     }
-                    let col = j.rem_euclid(nx);
                     let mut shift = VecD::<D>::ZERO;
                     shift[0] = if self.sliding {
                         x_offset
                     } else {
-                        j.div_euclid(nx) as f64 * lx + x_offset
+                        image as f64 * lx + x_offset
                     };
                     shift[1] = y_shift;
                     if D == 3 {
