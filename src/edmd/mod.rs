@@ -180,8 +180,10 @@ pub struct EventCounts {
     pub overlaps_resolved: u64,
 }
 
-/// Position, lab velocity and the time they refer to (the delayed state).
+/// Position, lab velocity and the time they refer to (the delayed state), with the species,
+/// so that a pair test reads one cache line per partner.
 #[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
 struct State<const D: usize>
 where
     Dim<D>: Dimension,
@@ -189,6 +191,7 @@ where
     r: VecD<D>,
     v: VecD<D>,
     t: f64,
+    species: u32,
 }
 
 /// Lees–Edwards bookkeeping: δ(t) = base + aL_y (t − t_ref) inside the current window.
@@ -473,10 +476,12 @@ where
         let state: Vec<State<D>> = positions
             .iter()
             .zip(&peculiar)
-            .map(|(&r, &v)| State {
+            .zip(&species)
+            .map(|((&r, &v), &species)| State {
                 r,
                 v: v + shear.flow_velocity(r - VecD::<D>::UNIT_Y * centre),
                 t: 0.0,
+                species,
             })
             .collect();
 
@@ -965,7 +970,6 @@ where
         let mut overlaps = 0u64;
         let grid = &self.grid;
         let state = &self.state;
-        let species = &self.species;
         let sigma2 = &self.sigma2;
         let stamps = &self.stamps;
         let queue = &mut self.queue;
@@ -988,7 +992,7 @@ where
                 if b >= 0.0 {
                     continue;
                 }
-                let c = dr.length_squared() - sigma2[row + species[li] as usize];
+                let c = dr.length_squared() - sigma2[row + sl.species as usize];
                 let dt = if c <= 0.0 {
                     overlaps += 1;
                     0.0
