@@ -342,3 +342,40 @@ fn haff_law_and_clustering_onset() {
     // A larger dilute system: the clustering instability sets in.
     haff::<2>(0.05, 0.9, 40_000, 25);
 }
+
+#[test]
+#[ignore = "long: shear banding in a large strongly inelastic 3D box"]
+fn shear_banding_in_a_large_3d_box() {
+    let mix = paper_mixture::<3>(0.1, 0.7, 4.0);
+    for sliding in [true, false] {
+        let config = EdmdConfig {
+            sliding_cells: sliding,
+            ..config(8_000, 7)
+        };
+        let mut md = Edmd::<3>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
+        println!("3D phi=0.1 alpha=0.7 m1/m2=4 N=8000 sliding={sliding}:");
+        for block in 1..=8 {
+            let r = md
+                .run(
+                    &RunPlan::steady_state().warm_up(0.0).measure(100.0).windows(5),
+                    &mut (),
+                )
+                .unwrap();
+            md.reset_homogeneity();
+            md.record_homogeneity();
+            let h = md.homogeneity();
+            let (lo, hi) = h
+                .density
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &d| (a.min(d), b.max(d)));
+            println!(
+                "  {:4} coll./particle: theta = {:.3}, energy balance = {}, density deviation = {:.2}, bin densities {lo:.3}–{hi:.3}",
+                100 * block,
+                r.rheology.reduced_temperature.unwrap().mean,
+                r.rheology.energy_balance.unwrap(),
+                h.density_deviation,
+            );
+        }
+        md.check_state().unwrap();
+    }
+}
