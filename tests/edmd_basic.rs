@@ -302,11 +302,17 @@ fn sliding_and_fixed_cells_give_the_same_collision_sequence() {
         let a = grid_sequence::<2>(true, rate, 400);
         let b = grid_sequence::<2>(false, rate, 400);
         let same = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
-        assert!(same >= 1000, "2D sequences agree for {same} collisions only");
+        assert!(
+            same >= 1000,
+            "2D sequences agree for {same} collisions only"
+        );
         let a = grid_sequence::<3>(true, rate, 1500);
         let b = grid_sequence::<3>(false, rate, 1500);
         let same = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
-        assert!(same >= 1000, "3D sequences agree for {same} collisions only");
+        assert!(
+            same >= 1000,
+            "3D sequences agree for {same} collisions only"
+        );
     }
 }
 

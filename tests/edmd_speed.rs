@@ -89,8 +89,12 @@ fn collisions_per_second() {
             &mut md,
             &format!("2D sheared phi=0.2 alpha=0.9 N={n} sliding={sliding}"),
         );
-        let mut md =
-            Edmd::<3>::new(&mono::<3>(0.2, 0.9), UniformShear::new(1.0).unwrap(), config).unwrap();
+        let mut md = Edmd::<3>::new(
+            &mono::<3>(0.2, 0.9),
+            UniformShear::new(1.0).unwrap(),
+            config,
+        )
+        .unwrap();
         collisions(&mut md, 50 * n as u64);
         report(
             &mut md,

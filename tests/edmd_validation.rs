@@ -5,7 +5,7 @@
 use granular_rheology::edmd::{Edmd, EdmdConfig};
 use granular_rheology::esmc::{Esmc, EsmcConfig};
 use granular_rheology::prelude::*;
-use granular_rheology::{EventKind, Estimate, RunLength, RunReport};
+use granular_rheology::{Estimate, EventKind, RunLength, RunReport};
 
 fn config(particles: usize, seed: u64) -> EdmdConfig {
     EdmdConfig {
@@ -58,7 +58,8 @@ fn md<const D: usize>(
 where
     Dim<D>: Dimension,
 {
-    let mut md = Edmd::<D>::new(mix, UniformShear::new(1.0).unwrap(), config(particles, 7)).unwrap();
+    let mut md =
+        Edmd::<D>::new(mix, UniformShear::new(1.0).unwrap(), config(particles, 7)).unwrap();
     let report = md
         .run(
             &RunPlan::steady_state()
@@ -357,7 +358,10 @@ fn shear_banding_in_a_large_3d_box() {
         for block in 1..=8 {
             let r = md
                 .run(
-                    &RunPlan::steady_state().warm_up(0.0).measure(100.0).windows(5),
+                    &RunPlan::steady_state()
+                        .warm_up(0.0)
+                        .measure(100.0)
+                        .windows(5),
                     &mut (),
                 )
                 .unwrap();
