@@ -73,7 +73,9 @@ fn collisions_per_second() {
         collisions(&mut md, 5 * n as u64);
         report(&mut md, &format!("3D elastic phi={phi} N={n}"));
     }
-    for sliding in [true, false] {
+    // The fixed grid is slow at large N (crossings per collision grow as L_y/ℓ_x).
+    let grids: &[bool] = if n <= 20_000 { &[true, false] } else { &[true] };
+    for &sliding in grids {
         let config = EdmdConfig {
             sliding_cells: sliding,
             ..config.clone()
