@@ -387,4 +387,31 @@ mod tests {
         assert_eq!(count([4, 7, 2], Visit::Layer(0, 1)), 3 + 3 + 3);
         assert_eq!(count([4, 7, 2], Visit::Layer(1, 1)), 12);
     }
+
+    #[test]
+    fn sliding_neighbourhood_sizes() {
+        let mut g = Grid::<3>::new(DVec3::new(10.0, 8.0, 6.0), 1.0, 1, [3, 3, 3]).unwrap();
+        g.sliding = true;
+        let slide = Slide {
+            sheared: true,
+            offset: 2.5,
+            q: 2,
+            velocity: 8.0,
+        };
+        let count = |c: [usize; 3], visit| {
+            let mut k = 0;
+            g.neighbours(c, &slide, visit, |_, _, _| k += 1);
+            k
+        };
+        // Every row pair is a four-column window: (3 + 4 + 4) columns × 3 layers.
+        assert_eq!(count([4, 3, 2], Visit::All), 33);
+        assert_eq!(count([4, 7, 2], Visit::All), 33);
+        assert_eq!(count([4, 3, 2], Visit::ShiftColumn { low_end: true }), 3);
+        // Entering row 3 from below out of column i = 7: the new column is i' = i − q − 1
+        // or i − q. The far row's window and one column of the row left are new.
+        for new_col in [4, 5] {
+            let visit = Visit::RowChange { dir: 1, old_col: 7 };
+            assert_eq!(count([new_col, 3, 2], visit), (4 + 1) * 3);
+        }
+    }
 }
