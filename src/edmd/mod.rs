@@ -13,7 +13,9 @@
 //! The algorithm follows the notes, Part B: delayed states (each particle stores its position,
 //! lab velocity and the time they refer to, and only particles taking part in an event are
 //! updated), cell lists whose top and bottom rows see the shifted rows of images (B.5,
-//! four-column windows with global shift events), cancellation-free collision prediction
+//! four-column windows with global shift events) or, under shear by default, rows of cells
+//! that slide with the flow so that it does not carry particles across cells (see
+//! [`EdmdConfig::sliding_cells`]), cancellation-free collision prediction
 //! with the overlap-and-approach rule of Bannerman et al. (B.2), and an event queue with
 //! per-particle collision counters behind [`EventQueue`] (B.6). The TC model of Luding &
 //! McNamara (restitution 1 when a partner collided less than t_c ago) guards against
