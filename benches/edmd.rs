@@ -1,7 +1,7 @@
 //! Collisions per second of the event-driven solver: elastic spheres at φ = 0.2 and 0.4,
 //! sheared inelastic disks and spheres at φ = 0.2, α = 0.9, for N = 10³ and 1.1·10⁴ (10⁴
 //! for disks) with both event queues. N = 1.1·10⁵ (10⁵ for disks) is added when
-//! `EDMD_BENCH_LARGE` is set: `EDMD_BENCH_LARGE=1 cargo bench -j 1 --bench edmd -- 0000`.
+//! `EDMD_BENCH_LARGE` is set: `EDMD_BENCH_LARGE=1 cargo bench -j 1 --bench edmd -- '/1[01]0000$'`.
 
 use std::time::{Duration, Instant};
 
