@@ -169,8 +169,21 @@ impl Figure {
                     }
                 });
         }
+        // Put the legend in the upper corner the data leave free: upper left when the
+        // first series rises, upper right when it falls.
+        let rising = panel.series.first().is_some_and(|s| {
+            let first = s.points.iter().find(|p| p.1.is_finite());
+            let last = s.points.iter().rev().find(|p| p.1.is_finite());
+            matches!((first, last), (Some(a), Some(b)) if (b.1 - a.1) * (b.0 - a.0) > 0.0)
+        });
+        let position = if rising {
+            SeriesLabelPosition::UpperLeft
+        } else {
+            SeriesLabelPosition::UpperRight
+        };
         chart
             .configure_series_labels()
+            .position(position)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font(("sans-serif", 12))

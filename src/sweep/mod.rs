@@ -479,6 +479,7 @@ impl MethodSpec {
                     profile_bins,
                     temperature,
                     melt_collisions,
+                    sliding_cells,
                 } = &s.config;
                 let queue = match queue {
                     QueueKind::BinaryHeap => "binary-heap",
@@ -487,7 +488,8 @@ impl MethodSpec {
                 format!(
                     "md particles={particles} queue={queue} collapse_guard={collapse_guard:?} \
                      cell_size_factor={cell_size_factor:?} profile_bins={profile_bins} \
-                     temperature={temperature:?} melt_collisions={melt_collisions:?} {}",
+                     temperature={temperature:?} melt_collisions={melt_collisions:?} \
+                     sliding_cells={sliding_cells} {}",
                     run(&s.run)
                 )
             }
