@@ -16,7 +16,8 @@
 //! Each figure is a sweep (`granular_rheology::sweep`): its points are appended to
 //! `OUT/figN.jsonl` and `OUT/figN.csv` as they finish, so an interrupted run resumes; the
 //! theory lines go to `OUT/figN-theory.csv` and the figure to `OUT/figN.svg`. The quick and
-//! default presets are different sweeps and keep separate files (`figN-quick.*`).
+//! default presets are different sweeps and keep separate files (`figN-quick.*`). With all six
+//! figures it prints the comparisons the paper quotes in its text, as a markdown table.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -355,6 +356,133 @@ fn make_figure(
     Ok(())
 }
 
+/// The relative difference (a − b)/b of two estimates with its standard error.
+fn relative(a: Estimate, b: Estimate) -> String {
+    let d = a.mean / b.mean - 1.0;
+    let e = ((a.std_error / b.mean).powi(2) + (a.mean * b.std_error / (b.mean * b.mean)).powi(2))
+        .sqrt();
+    format!("{:+.1} ± {:.1} %", 100.0 * d, 100.0 * e)
+}
+
+/// The comparisons the paper quotes in its text, from the finished sweeps (markdown), and
+/// where Π and μ are smallest along each mass-ratio sweep.
+fn quoted_points(out: &Path, quick: bool) -> Result<String> {
+    let stem = |n: usize| {
+        if quick {
+            format!("fig{n}-quick")
+        } else {
+            format!("fig{n}")
+        }
+    };
+    let load = |n: usize| read_records(&SweepFiles::in_dir(out, &stem(n)).jsonl);
+    let find =
+        |records: &[granular_rheology::sweep::SweepRecord], method: Method, x: f64, spec: &Spec| {
+            records
+                .iter()
+                .find(|r| r.method == method && (spec.x_of(&r.point) - x).abs() < 1e-9)
+                .and_then(|r| r.rheology.clone())
+        };
+    let mut text = String::from(
+        "| state | comparison | Π | μ | T1/T2 | θ | paper |\n|---|---|---|---|---|---|---|\n",
+    );
+    for (n, paper) in [(4, "5, 7, 7, 5 %"), (5, "9, 6, 11, 10 %")] {
+        let spec = Spec::of(n);
+        let records = load(n)?;
+        if let (Some(md), Some(esmc)) = (
+            find(&records, Method::Md, 4.0, &spec),
+            find(&records, Method::Esmc, 4.0, &spec),
+        ) {
+            let cells: Vec<String> = [0, 1, 3, 2]
+                .iter()
+                .filter_map(|&q| Some(relative(QUANTITIES[q].1(&md)?, QUANTITIES[q].1(&esmc)?)))
+                .collect();
+            let _ = writeln!(
+                text,
+                "| 2D, φ = {}, m1/m2 = 4, α = {} | (MD − ESMC)/ESMC | {} | {paper} |",
+                spec.phi,
+                spec.fixed,
+                cells.join(" | ")
+            );
+        }
+    }
+    let spec = Spec::of(6);
+    let records = load(6)?;
+    if let (Some(md), Some(esmc)) = (
+        find(&records, Method::Md, 0.7, &spec),
+        find(&records, Method::Esmc, 0.7, &spec),
+    ) {
+        let ns = theory::navier_stokes_usf::<3>(&spec.point(0.7).mixture::<3>()?)?.rheology();
+        let order = [0, 1, 3, 2];
+        let ns_cells: Vec<String> = order
+            .iter()
+            .filter_map(|&q| {
+                let (m, t) = (QUANTITIES[q].1(&md)?, QUANTITIES[q].1(&ns)?.mean);
+                Some(format!(
+                    "{:.1} ± {:.1} %",
+                    100.0 * (t - m.mean).abs() / t,
+                    100.0 * m.std_error / t
+                ))
+            })
+            .collect();
+        let _ = writeln!(
+            text,
+            "| 3D, φ = 0.1, m1/m2 = 4, α = 0.7 | abs(NS − MD)/NS | {} | 30, 43, 10, 32 % |",
+            ns_cells.join(" | ")
+        );
+        let cells: Vec<String> = order
+            .iter()
+            .filter_map(|&q| Some(relative(QUANTITIES[q].1(&esmc)?, QUANTITIES[q].1(&md)?)))
+            .collect();
+        let _ = writeln!(
+            text,
+            "| 3D, φ = 0.1, m1/m2 = 4, α = 0.7 | (ESMC − MD)/MD | {} | about 10 % |",
+            cells.join(" | ")
+        );
+    }
+    text.push_str(
+        "\nSmallest Π and μ along the mass-ratio sweeps (value at m1/m2 = 10 in brackets):\n\n",
+    );
+    text.push_str("| figure | route | Π smallest at | μ smallest at |\n|---|---|---|---|\n");
+    for n in 1..=5 {
+        let spec = Spec::of(n);
+        let records = load(n)?;
+        for (method, name) in [(Method::Esmc, "ESMC"), (Method::Md, "MD")] {
+            let mut series: Vec<(f64, f64, f64)> = records
+                .iter()
+                .filter(|r| r.method == method)
+                .filter_map(|r| {
+                    let rh = r.rheology.as_ref()?;
+                    Some((
+                        spec.x_of(&r.point),
+                        rh.reduced_pressure?.mean,
+                        rh.reduced_viscosity?.mean,
+                    ))
+                })
+                .collect();
+            series.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let Some(last) = series.last().copied() else {
+                continue;
+            };
+            let pi = series
+                .iter()
+                .copied()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            let mu = series
+                .iter()
+                .copied()
+                .min_by(|a, b| a.2.total_cmp(&b.2))
+                .unwrap();
+            let _ = writeln!(
+                text,
+                "| {n} | {name} | m1/m2 = {}: {:.4} ({:.4}) | m1/m2 = {}: {:.4} ({:.4}) |",
+                pi.0, pi.1, last.1, mu.0, mu.2, last.2
+            );
+        }
+    }
+    Ok(text)
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let options = match parse(&args) {
@@ -379,6 +507,12 @@ fn main() -> ExitCode {
         ) {
             eprintln!("error in Fig. {number}: {e}");
             return ExitCode::FAILURE;
+        }
+    }
+    if options.figures.len() == 6 {
+        match quoted_points(&options.out, options.quick) {
+            Ok(table) => println!("\n{table}"),
+            Err(e) => eprintln!("cannot compare at the quoted points: {e}"),
         }
     }
     ExitCode::SUCCESS

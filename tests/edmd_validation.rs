@@ -1,6 +1,6 @@
 //! Validation of the event-driven solver against ESMC and closed forms (all ignored: run with
 //! `cargo test --release -j 1 --test edmd_validation -- --ignored --nocapture --test-threads 1`).
-//! The numbers are recorded in docs/edmd-validation.md.
+//! The numbers are recorded in docs/validation.md ("Event-driven MD").
 
 use granular_rheology::edmd::{Edmd, EdmdConfig};
 use granular_rheology::esmc::{Esmc, EsmcConfig};
