@@ -628,6 +628,21 @@ where
         (out.v1.length_squared(), out.v2.length_squared())
     }
 
+    /// Candidates, collisions and majorant raises so far.
+    fn work_counters(&self) -> [u64; 3] {
+        [self.candidates, self.collisions, self.majorant_raises]
+    }
+
+    /// What was done since `start` (from [`Self::work_counters`]).
+    fn stats_since(&self, start: [u64; 3]) -> StepStats {
+        StepStats {
+            time: self.time,
+            candidates: self.candidates - start[0],
+            collisions: self.collisions - start[1],
+            majorant_raises: self.majorant_raises - start[2],
+        }
+    }
+
     /// Rates of the class majorant: the velocity part kernel · B_1 · Σ_pairs (c_k + c_ℓ)
     /// (N_j W_i + N_i W_j for i ≠ j, (N_i − 1) W_i for i = j, W_i = Σ_(k∈i) c_k) and the
     /// shift part kernel · M_ij · S_d |a| σ_ij/2.
@@ -691,9 +706,7 @@ where
         growth: f64,
         observer: &mut O,
     ) -> StepStats {
-        let start_candidates = self.candidates;
-        let start_collisions = self.collisions;
-        let start_raises = self.majorant_raises;
+        let start = self.work_counters();
         for i in 0..self.table.species() {
             let range = self.offsets[i]..self.offsets[i + 1];
             self.classes[i].rebuild(&self.velocities[range], growth);
@@ -775,12 +788,7 @@ where
         }
         self.synchronise(end);
         self.time = end;
-        StepStats {
-            time: self.time,
-            candidates: self.candidates - start_candidates,
-            collisions: self.collisions - start_collisions,
-            majorant_raises: self.majorant_raises - start_raises,
-        }
+        self.stats_since(start)
     }
 
     /// Draws a pair of type `ty` with probability ∝ c_k + c_ℓ; returns it with c_k + c_ℓ.
@@ -847,9 +855,7 @@ where
         growth: f64,
         observer: &mut O,
     ) -> StepStats {
-        let start_candidates = self.candidates;
-        let start_collisions = self.collisions;
-        let start_raises = self.majorant_raises;
+        let start = self.work_counters();
         loop {
             let tau: f64 = Exp1.sample(&mut self.rng);
             let next = self.time + tau / self.total_rate;
@@ -870,12 +876,7 @@ where
         let t_end = end;
         self.synchronise(t_end);
         self.time = t_end;
-        StepStats {
-            time: self.time,
-            candidates: self.candidates - start_candidates,
-            collisions: self.collisions - start_collisions,
-            majorant_raises: self.majorant_raises - start_raises,
-        }
+        self.stats_since(start)
     }
 
     /// Streams every particle over `tau` (stepped scheme), integrating the kinetic tensor.
@@ -909,9 +910,7 @@ where
         dt: f64,
         observer: &mut O,
     ) -> StepStats {
-        let start_candidates = self.candidates;
-        let start_collisions = self.collisions;
-        let start_raises = self.majorant_raises;
+        let start = self.work_counters();
         self.stream_all(0.5 * dt);
         self.time += 0.5 * dt;
         self.refresh_majorant(1.0);
@@ -935,12 +934,7 @@ where
         }
         self.stream_all(0.5 * dt);
         self.time += 0.5 * dt;
-        StepStats {
-            time: self.time,
-            candidates: self.candidates - start_candidates,
-            collisions: self.collisions - start_collisions,
-            majorant_raises: self.majorant_raises - start_raises,
-        }
+        self.stats_since(start)
     }
 
     /// Advances by one epoch (exact) or one step (stepped), but not beyond `limit`.
