@@ -669,3 +669,70 @@ fn results_do_not_depend_on_the_thread_count() {
     assert_eq!(one.windows, two.windows);
     assert_eq!(one.rheology, two.rheology);
 }
+
+/// Observers see every measured collision and one snapshot per window.
+#[test]
+fn observers_see_every_measured_collision() {
+    use granular_rheology::observe::{CollisionRecord, Snapshot};
+    #[derive(Default)]
+    struct Counter {
+        collisions: u64,
+        dissipated: f64,
+        samples: usize,
+        particles: usize,
+    }
+    impl Observer<2> for Counter {
+        fn collision(&mut self, record: &CollisionRecord<2>) {
+            assert!(record.normal_speed > 0.0 && record.impulse > 0.0);
+            self.collisions += 1;
+            self.dissipated += record.energy_loss;
+        }
+        fn sample(&mut self, snapshot: &Snapshot<'_, 2>) {
+            self.samples += 1;
+            self.particles = snapshot.velocities.len();
+        }
+        fn wants_collisions(&self) -> bool {
+            true
+        }
+    }
+    let mix = DiscreteMixture::<2>::binary()
+        .restitution(0.8)
+        .build()
+        .unwrap();
+    let mut esmc = Esmc::<2>::new(
+        &mix,
+        UniformShear::new(1.0).unwrap(),
+        EsmcConfig {
+            particles: 1000,
+            ..EsmcConfig::default()
+        },
+    )
+    .unwrap();
+    let plan = RunPlan::steady_state()
+        .warm_up(30.0)
+        .measure(20.0)
+        .windows(5);
+    let mut counter = Counter::default();
+    let report = esmc.run(&plan, &mut counter).unwrap();
+    assert_eq!(counter.samples, 5);
+    assert_eq!(counter.particles, 1000);
+    // Collisions per particle in the windows: each collision counts for two particles.
+    let measured: f64 = report
+        .windows
+        .iter()
+        .map(|w| w.collision_frequency * w.duration * 1000.0 / 2.0)
+        .sum();
+    assert!(
+        (measured - counter.collisions as f64).abs() < 0.5,
+        "{measured} vs {}",
+        counter.collisions
+    );
+    // The dissipated energy over the volume N/n and the time is the cooling power.
+    let volume = 1000.0 / mix.number_density();
+    let power: f64 = report
+        .windows
+        .iter()
+        .map(|w| w.cooling_power * w.duration * volume)
+        .sum();
+    assert!((power / counter.dissipated - 1.0).abs() < 1e-9);
+}

@@ -170,7 +170,10 @@ where
     reference_temperature: f64,
     rescale: bool,
     accumulators: Accumulators<D>,
+    /// Window sums are being accumulated (measurement, and the warm-up's balance checks).
     measuring: bool,
+    /// The measurement stage proper: observers are called.
+    observing: bool,
     candidates: u64,
     collisions: u64,
     majorant_raises: u64,
@@ -294,6 +297,7 @@ where
             rescale,
             accumulators: Accumulators::new(s, 0.0),
             measuring: false,
+            observing: false,
             candidates: 0,
             collisions: 0,
             majorant_raises: 0,
@@ -611,7 +615,7 @@ where
                 acc.collisional
                     .add_outer(pair.sigma * out.normal_impulse, n, n);
             }
-            if observer.wants_collisions() {
+            if self.observing && observer.wants_collisions() {
                 observer.collision(&CollisionRecord {
                     time: self.time,
                     k,
@@ -1391,6 +1395,7 @@ where
         let mut stopped = !finished;
         if finished {
             self.begin_window();
+            self.observing = true;
             let completed = self.run_stage(
                 plan.measure,
                 plan.windows,
@@ -1407,6 +1412,7 @@ where
             stopped = !completed;
         }
         self.measuring = false;
+        self.observing = false;
         if windows.is_empty() {
             return Err(Error::TooFewSamples {
                 what: "ESMC measurement windows",
