@@ -2,6 +2,8 @@
 //! sheared inelastic disks and spheres at φ = 0.2, α = 0.9, for N = 10³ and 1.1·10⁴ (10⁴
 //! for disks) with both event queues. N = 1.1·10⁵ (10⁵ for disks) is added when
 //! `EDMD_BENCH_LARGE` is set: `EDMD_BENCH_LARGE=1 cargo bench -j 1 --bench edmd -- '/1[01]0000$'`.
+//! The elastic runs use neighbour lists (the default without shear); `EDMD_BENCH_SKIN=cells`
+//! predicts from the cells instead, `EDMD_BENCH_SKIN=0.3` sets another skin.
 
 use std::time::{Duration, Instant};
 
@@ -51,6 +53,10 @@ fn bench(c: &mut Criterion) {
     group.measurement_time(Duration::from_secs(5));
     let batch = 100_000u64;
     group.throughput(Throughput::Elements(batch));
+    // EDMD_BENCH_SKIN=cells predicts elastic pairs from the cells, =0.3 sets the skin.
+    let skin = std::env::var("EDMD_BENCH_SKIN")
+        .ok()
+        .map(|s| s.parse::<f64>().ok());
     let mut sizes = vec![1_000usize, 11_000];
     if std::env::var_os("EDMD_BENCH_LARGE").is_some() {
         sizes.push(110_000);
@@ -67,6 +73,9 @@ fn bench(c: &mut Criterion) {
                 let mix = mono::<3>(phi, 1.0);
                 let mut md =
                     Edmd::<3, _, _>::new(&mix, HomogeneousCooling, config.clone()).unwrap();
+                if let Some(skin) = skin {
+                    md.set_neighbour_skin(skin).unwrap();
+                }
                 collisions(&mut md, 5 * n as u64, 1);
                 group.bench_function(BenchmarkId::new(format!("elastic_3d_phi{phi}"), &id), |b| {
                     b.iter_custom(|iters| collisions(&mut md, batch, iters))

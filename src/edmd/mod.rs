@@ -50,6 +50,7 @@
 mod cells;
 mod init;
 mod measure;
+mod nlist;
 mod queue;
 
 pub use measure::Homogeneity;
@@ -63,6 +64,7 @@ use rand_pcg::Pcg64;
 
 use cells::{Grid, NIL, Slide, Visit, fold};
 use measure::{ProfileAccumulator, WindowAccumulator};
+use nlist::NeighbourLists;
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
 use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
@@ -74,6 +76,16 @@ use crate::observe::{
 use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 use crate::shear::{ShearState, UniformShear};
 use crate::solver::{EventDrivenSolver, EventKind, EventRecord};
+
+/// Default neighbour-list skin, in units of the largest contact distance.
+const DEFAULT_SKIN: f64 = 0.6;
+
+/// Packing fractions from which neighbour lists are the default without shear (2D, 3D):
+/// below, list renewals cost more than the cell scans they save (measured at N ≈ 10⁴).
+const LIST_PACKING: [f64; 2] = [0.6, 0.3];
+
+/// Face code of a neighbour-list expiry event (an axis beyond any dimension).
+const EXPIRY_FACE: u32 = 2 * 8;
 
 /// Settings of [`Edmd`]. Every field has a documented default.
 #[derive(Debug, Clone, PartialEq)]
@@ -180,6 +192,8 @@ pub struct EventCounts {
     pub null_collisions: u64,
     /// Pairs found overlapping and approaching at prediction (collided at once).
     pub overlaps_resolved: u64,
+    /// Neighbour-list renewals (expiry events).
+    pub list_renewals: u64,
 }
 
 /// Position, lab velocity and the time they refer to (the delayed state), with the species,
@@ -247,6 +261,10 @@ where
     inv_length: VecD<D>,
     volume: f64,
     grid: Grid<D>,
+    /// Width of the ordinary cells (the largest contact distance times the size factor).
+    cell_width: f64,
+    /// Neighbour lists for pair prediction (unsheared boxes); `None` when cells are used.
+    lists: Option<NeighbourLists<D>>,
     /// Sliding rows: offset of row j at `le.t_ref` (mod L_x) and its velocity along x.
     row_base: Vec<f64>,
     row_velocity: Vec<f64>,
@@ -499,6 +517,8 @@ where
             inv_length: VecD::<D>::from_fn(|k| 1.0 / length[k]),
             volume,
             grid,
+            cell_width: width,
+            lists: None,
             row_base,
             row_velocity,
             state,
@@ -553,7 +573,83 @@ where
                 .for_each(|t| *t = f64::NEG_INFINITY);
             md.rebuild_queue();
         }
+        if !S::SHEARED && phi >= LIST_PACKING[(D == 3) as usize] {
+            // Falls back to cells when the box is too small for lists.
+            let _ = md.set_neighbour_skin(Some(DEFAULT_SKIN));
+        }
         Ok(md)
+    }
+
+    /// Uses Verlet neighbour lists with skin `skin` (in units of the largest contact
+    /// distance, 0 < skin < 1) for pair prediction, or cells when `None`. Lists are used
+    /// only without shear. The default is `Some(0.6)` without shear at packing fractions
+    /// φ ≥ 0.3 (3D) or φ ≥ 0.6 (2D), where they are faster, and `None` otherwise. The
+    /// collision sequence is the same either way (to round-off in near-ties).
+    ///
+    /// Errors: [`Error::OutOfRange`] for a skin outside (0, 1) or under shear,
+    /// [`Error::InfeasiblePacking`] when the box holds fewer than 3 list cells per axis (the
+    /// solver then keeps the cells it had).
+    pub fn set_neighbour_skin(&mut self, skin: Option<f64>) -> Result<()> {
+        self.sync_all();
+        let n = self.state.len();
+        let Some(skin) = skin else {
+            if self.lists.is_none() {
+                return Ok(());
+            }
+            self.wrap_all();
+            let grid = Grid::<D>::new(self.length, self.cell_width, n, [3; D])
+                .expect("the cells fitted at construction");
+            self.install_grid(grid);
+            self.lists = None;
+            self.rebuild_queue();
+            return Ok(());
+        };
+        if S::SHEARED {
+            return Err(Error::OutOfRange {
+                name: "neighbour_skin",
+                value: skin,
+                expected: "no neighbour lists under shear (cells are used)",
+            });
+        }
+        check(
+            "neighbour_skin",
+            skin,
+            skin > 0.0 && skin < 1.0,
+            "a skin in (0, 1) contact distances",
+        )?;
+        let sigma_max = self.cell_width / self.config.cell_size_factor / (1.0 + 1e-9);
+        let skin_abs = skin * sigma_max;
+        let width = (sigma_max + skin_abs) * (1.0 + 1e-9);
+        let Some(grid) = Grid::<D>::new(self.length, width, n, [3; D]) else {
+            return Err(Error::InfeasiblePacking {
+                particles: n,
+                packing_fraction: self.number_density(),
+                reason: "the box holds fewer than 3 neighbour-list cells per axis: use cells",
+            });
+        };
+        self.wrap_all();
+        self.install_grid(grid);
+        // Expected partners: the density times the ball of radius σ_max + skin, doubled.
+        let ball = Dim::<D>::VOLUME_FACTOR * (2.0 * (sigma_max + skin_abs)).powi(D as i32);
+        let capacity = (2.0 * self.number_density() * ball).ceil() as usize + 4;
+        let mut lists = NeighbourLists::<D>::new(n, skin_abs, capacity);
+        lists.reach = (sigma_max + skin_abs) * (1.0 + 1e-9);
+        for k in 0..n {
+            lists.centre[k] = self.state[k].r;
+        }
+        self.lists = Some(lists);
+        for k in 0..n {
+            self.build_list(k, true);
+        }
+        self.rebuild_queue();
+        Ok(())
+    }
+
+    /// The neighbour-list skin in units of the largest contact distance, `None` when cells
+    /// are used for pair prediction.
+    pub fn neighbour_skin(&self) -> Option<f64> {
+        let sigma_max = self.cell_width / self.config.cell_size_factor / (1.0 + 1e-9);
+        self.lists.as_ref().map(|l| l.skin / sigma_max)
     }
 
     // ---------------------------------------------------------------- public accessors
@@ -599,7 +695,7 @@ where
     pub fn collision_counts(&self) -> &[u64] {
         &self.pair_counts
     }
-    /// Cells per axis of the cell lists.
+    /// Cells per axis of the cell lists (of the list centres with neighbour lists).
     pub fn cells(&self) -> [usize; D] {
         self.grid.n
     }
@@ -626,7 +722,8 @@ where
         } else {
             n * 2 * core::mem::size_of::<Event>() + n.next_power_of_two() * 24
         };
-        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue
+        let lists = self.lists.as_ref().map_or(0, |l| l.memory_bytes());
+        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue + lists
     }
     /// Lab-frame total momentum Σ m v.
     pub fn momentum(&self) -> VecD<D> {
@@ -810,6 +907,26 @@ where
 
     /// Checks that every particle lies in its cell (to round-off).
     fn check_cells(&self) -> Result<()> {
+        if let Some(lists) = &self.lists {
+            for k in 0..self.state.len() {
+                let d = (self.position_now(k) - lists.centre[k]).length();
+                let c = lists.centre[k];
+                let in_box = (0..D).all(|a| (0.0..self.length[a]).contains(&c[a]));
+                let cell = self.grid.index(self.grid.locate(c));
+                if d > lists.half * (1.0 + 1e-9) + 1e-12 * self.length[0]
+                    || !in_box
+                    || cell != self.grid.cell_of[k] as usize
+                {
+                    return Err(Error::Overlap {
+                        k,
+                        l: k,
+                        depth: d - lists.half,
+                        time: self.time,
+                    });
+                }
+            }
+            return Ok(());
+        }
         for k in 0..self.state.len() {
             let r = self.position_now(k);
             let c = self.grid.coords_of(k);
@@ -884,6 +1001,90 @@ where
         self.snapshot.take();
     }
 
+    /// Folds every stored position into the box (unsheared boxes only).
+    fn wrap_all(&mut self) {
+        debug_assert!(!S::SHEARED);
+        for st in &mut self.state {
+            for a in 0..D {
+                let x = st.r[a].rem_euclid(self.length[a]);
+                st.r[a] = if x >= self.length[a] { 0.0 } else { x };
+            }
+        }
+    }
+
+    /// Replaces the cell grid and files every particle by its stored position.
+    fn install_grid(&mut self, grid: Grid<D>) {
+        self.grid = grid;
+        for k in 0..self.state.len() {
+            let idx = self.grid.index(self.grid.locate(self.state[k].r));
+            self.grid.insert(k, idx);
+        }
+    }
+
+    /// Adds to k's list (and symmetrically) every particle whose list centre lies within
+    /// σ_max + skin of k's (a superset of the pairs within σ_kl + skin); only partners l > k
+    /// when `initial`.
+    fn build_list(&mut self, k: usize, initial: bool) {
+        let Some(lists) = self.lists.as_mut() else {
+            return;
+        };
+        let ck = lists.centre[k];
+        let reach = lists.reach * lists.reach;
+        let coords = self.grid.coords_of(k);
+        let slide = Slide {
+            sheared: false,
+            offset: 0.0,
+            q: 0,
+            velocity: 0.0,
+        };
+        let grid = &self.grid;
+        // Centres lie in the box and in their cells, so the image shifts of the cells are
+        // exact.
+        grid.neighbours(coords, &slide, Visit::All, |cell, shift, _| {
+            let mut l = grid.head[cell];
+            let ck = ck - shift;
+            while l != NIL {
+                let li = l as usize;
+                l = grid.next[li];
+                if li == k || (initial && li < k) {
+                    continue;
+                }
+                if (ck - lists.centre[li]).length_squared() < reach {
+                    lists.push(k, li);
+                    lists.push(li, k);
+                }
+            }
+        });
+    }
+
+    /// Renews k's neighbour list around its current position (its expiry event).
+    fn renew_list(&mut self, k: usize) {
+        self.advance(k);
+        let mut r = self.state[k].r;
+        for a in 0..D {
+            let x = r[a].rem_euclid(self.length[a]);
+            r[a] = if x >= self.length[a] { 0.0 } else { x };
+        }
+        self.state[k].r = r;
+        let Some(lists) = self.lists.as_mut() else {
+            return;
+        };
+        for i in 0..lists.partners(k).len() {
+            let l = lists.partners(k)[i] as usize;
+            lists.remove(l, k);
+        }
+        lists.clear(k);
+        lists.centre[k] = r;
+        let idx = self.grid.index(self.grid.locate(r));
+        if idx != self.grid.cell_of[k] as usize {
+            self.grid.relocate(k, idx);
+        }
+        self.build_list(k, false);
+        // k's velocity is unchanged: the predictions of others that involve k stay valid.
+        self.predict_all(k);
+        self.counts.list_renewals += 1;
+    }
+
     fn rebuild_queue(&mut self) {
         self.queue.reset(self.state.len());
         for k in 0..self.state.len() {
@@ -897,6 +1098,23 @@ where
     #[inline]
     fn crossing_event(&self, k: usize) -> Event {
         let s = self.state[k];
+        if let Some(lists) = &self.lists {
+            // Leaves the ball of radius δ around its list centre: |d + v t|² = δ².
+            let d = s.r + s.v * (self.time - s.t) - lists.centre[k];
+            let a = s.v.length_squared();
+            if a == 0.0 {
+                return Event::NONE;
+            }
+            let b = d.dot(s.v);
+            let c = d.length_squared() - lists.half * lists.half;
+            let dt = if c >= 0.0 {
+                0.0
+            } else {
+                let q = (b * b - a * c).sqrt();
+                if b > 0.0 { -c / (b + q) } else { (q - b) / a }
+            };
+            return Event::crossing(self.time + dt, k, EXPIRY_FACE, self.stamps[k]);
+        }
         let c = self.grid.coords_of(k);
         let mut best = f64::INFINITY;
         let mut face = 0u32;
@@ -970,11 +1188,54 @@ where
         let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
         let mut best = Event::NONE;
         let mut overlaps = 0u64;
-        let grid = &self.grid;
         let state = &self.state;
         let sigma2 = &self.sigma2;
         let stamps = &self.stamps;
         let queue = &mut self.queue;
+        if let Some(lists) = &self.lists {
+            debug_assert_eq!(visit, Visit::All);
+            let (length, inv_length) = (self.length, self.inv_length);
+            for &l in lists.partners(k) {
+                let li = l as usize;
+                let sl = &state[li];
+                let mut dr = rk - (sl.r + sl.v * (now - sl.t));
+                for a in 0..D {
+                    dr[a] = fold(dr[a], length[a], inv_length[a]);
+                }
+                let dv = vk - sl.v;
+                let b = dr.dot(dv);
+                if b >= 0.0 {
+                    continue;
+                }
+                let c = dr.length_squared() - sigma2[row + sl.species as usize];
+                let dt = if c <= 0.0 {
+                    overlaps += 1;
+                    0.0
+                } else {
+                    if c >= -2.0 * b * (horizon - now) {
+                        continue;
+                    }
+                    let disc = b * b - dv.length_squared() * c;
+                    if disc < 0.0 {
+                        continue;
+                    }
+                    c / (disc.sqrt() - b)
+                };
+                let t = now + dt;
+                if t < horizon {
+                    let e = Event::collision(t, k, li, stamp, stamps[li]);
+                    if keep_all {
+                        queue.push_collision(e);
+                    } else {
+                        best = e;
+                        horizon = t;
+                    }
+                }
+            }
+            self.counts.overlaps_resolved += overlaps;
+            return best;
+        }
+        let grid = &self.grid;
         grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
             let mut l = grid.head[cell];
             while l != NIL {
@@ -1394,6 +1655,14 @@ where
             }
             self.time = event.time.max(self.time);
             if let Some((axis, positive)) = event.face() {
+                if axis >= D {
+                    self.renew_list(k);
+                    return Ok(Some(EventRecord {
+                        time: self.time,
+                        kind: EventKind::Bookkeeping,
+                        normal: VecD::<D>::ZERO,
+                    }));
+                }
                 let kind = self.cross(k, axis, positive);
                 return Ok(Some(EventRecord {
                     time: self.time,
@@ -1594,8 +1863,32 @@ where
             let _ = k;
         }
         self.check_cells()?;
-        let slide = self.slide();
         let s = self.pairs.species();
+        if let Some(lists) = &self.lists {
+            for k in 0..self.state.len() {
+                let rk = self.position_now(k);
+                let row = self.species[k] as usize * s;
+                for &l in lists.partners(k) {
+                    let li = l as usize;
+                    let mut dr = rk - self.position_now(li);
+                    for a in 0..D {
+                        dr[a] = fold(dr[a], self.length[a], self.inv_length[a]);
+                    }
+                    let sigma = self.sigma2[row + self.species[li] as usize].sqrt();
+                    let depth = sigma - dr.length();
+                    if depth > 1e-9 * sigma {
+                        return Err(Error::Overlap {
+                            k,
+                            l: li,
+                            depth,
+                            time: now,
+                        });
+                    }
+                }
+            }
+            return Ok(());
+        }
+        let slide = self.slide();
         for k in 0..self.state.len() {
             let rk = self.position_now(k);
             let coords = self.grid.coords_of(k);
