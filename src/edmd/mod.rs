@@ -634,6 +634,7 @@ where
         let capacity = (2.0 * self.number_density() * ball).ceil() as usize + 4;
         let mut lists = NeighbourLists::<D>::new(n, skin_abs, capacity);
         lists.reach = (sigma_max + skin_abs) * (1.0 + 1e-9);
+        lists.relative = skin;
         for k in 0..n {
             lists.centre[k] = self.state[k].r;
         }
@@ -648,8 +649,7 @@ where
     /// The neighbour-list skin in units of the largest contact distance, `None` when cells
     /// are used for pair prediction.
     pub fn neighbour_skin(&self) -> Option<f64> {
-        let sigma_max = self.cell_width / self.config.cell_size_factor / (1.0 + 1e-9);
-        self.lists.as_ref().map(|l| l.skin / sigma_max)
+        self.lists.as_ref().map(|l| l.relative)
     }
 
     // ---------------------------------------------------------------- public accessors

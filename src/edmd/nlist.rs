@@ -16,8 +16,8 @@ pub(crate) struct NeighbourLists<const D: usize>
 where
     Dim<D>: Dimension,
 {
-    /// The skin 2δ (absolute).
-    pub skin: f64,
+    /// The skin in units of the largest contact distance, as set.
+    pub relative: f64,
     /// The radius δ of the ball each particle stays in.
     pub half: f64,
     /// Distance between list centres within which pairs are listed: σ_max + skin, with a
@@ -38,7 +38,7 @@ where
     pub fn new(particles: usize, skin: f64, capacity: usize) -> Self {
         let cap = capacity.max(4);
         Self {
-            skin,
+            relative: 0.0,
             half: 0.5 * skin,
             reach: 0.0,
             centre: vec![VecD::<D>::ZERO; particles],
