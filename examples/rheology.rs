@@ -200,6 +200,38 @@ where
     b.build()
 }
 
+/// The warm-up, measurement and windows of the flags, with a progress line on stderr unless
+/// the output is JSON or `--quiet`.
+fn run_plan(o: &Options) -> RunPlan {
+    let plan = RunPlan::steady_state()
+        .warm_up(o.warmup)
+        .measure(o.collisions)
+        .windows(o.windows);
+    if o.quiet || o.json {
+        plan
+    } else {
+        plan.progress(|p| eprint!("\r{p}   "))
+    }
+}
+
+impl<const D: usize> Outcome<D>
+where
+    Dim<D>: Dimension,
+{
+    /// A simulation's report as the output, ending the progress line.
+    fn from_report(o: &Options, report: RunReport<D>) -> Self {
+        if !(o.quiet || o.json) {
+            eprintln!();
+        }
+        Self {
+            rheology: report.rheology,
+            pressure: report.reduced_pressure_tensor,
+            counters: Some(report.counters),
+            stopped: report.stopped,
+        }
+    }
+}
+
 fn run_esmc<const D: usize, S: ShearState<D> + Send + Sync>(
     o: &Options,
     mix: &DiscreteMixture<D>,
@@ -225,25 +257,10 @@ where
         seed: o.seed,
         ..EsmcConfig::default()
     };
-    let quiet = o.quiet || o.json;
-    let mut plan = RunPlan::steady_state()
-        .warm_up(o.warmup)
-        .measure(o.collisions)
-        .windows(o.windows);
-    if !quiet {
-        plan = plan.progress(|p| eprint!("\r{p}   "));
-    }
+    let plan = run_plan(o);
     let report =
         Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?;
-    if !quiet {
-        eprintln!();
-    }
-    Ok(Outcome {
-        rheology: report.rheology,
-        pressure: report.reduced_pressure_tensor,
-        counters: Some(report.counters),
-        stopped: report.stopped,
-    })
+    Ok(Outcome::from_report(o, report))
 }
 
 fn run_md<const D: usize, S: ShearState<D>>(
@@ -261,24 +278,9 @@ where
         ..EdmdConfig::default()
     };
     let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
-    let quiet = o.quiet || o.json;
-    let mut plan = RunPlan::steady_state()
-        .warm_up(o.warmup)
-        .measure(o.collisions)
-        .windows(o.windows);
-    if !quiet {
-        plan = plan.progress(|p| eprint!("\r{p}   "));
-    }
+    let plan = run_plan(o);
     let report = md.run(&plan, &mut ())?;
-    if !quiet {
-        eprintln!();
-    }
-    Ok(Outcome {
-        rheology: report.rheology,
-        pressure: report.reduced_pressure_tensor,
-        counters: Some(report.counters),
-        stopped: report.stopped,
-    })
+    Ok(Outcome::from_report(o, report))
 }
 
 /// Kinetic theory: Grad's dilute solution or the Navier–Stokes Enskog solution under shear;

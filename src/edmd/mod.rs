@@ -87,6 +87,30 @@ const LIST_PACKING: [f64; 2] = [0.6, 0.3];
 /// Face code of a neighbour-list expiry event (an axis beyond any dimension).
 const EXPIRY_FACE: u32 = 2 * 8;
 
+/// Time until an approaching pair at separation `dr` with relative velocity `dv` reaches the
+/// squared contact distance `sigma_sq`, if that is within `window`; the flag marks a pair that
+/// already overlaps while approaching (time 0, resolved at once instead of being pushed apart).
+#[inline(always)]
+fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> Option<(f64, bool)> {
+    let b = dr.dot(dv);
+    if b >= 0.0 {
+        return None;
+    }
+    let c = dr.length_squared() - sigma_sq;
+    if c <= 0.0 {
+        return Some((0.0, true));
+    }
+    // The root is at least c/(−2b): skip pairs that cannot beat the window.
+    if c >= -2.0 * b * window {
+        return None;
+    }
+    let disc = b * b - dv.length_squared() * c;
+    if disc < 0.0 {
+        return None;
+    }
+    Some((c / (disc.sqrt() - b), false))
+}
+
 /// Settings of [`Edmd`]. Every field has a documented default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdmdConfig {
@@ -1203,24 +1227,11 @@ where
                     dr[a] = fold(dr[a], length[a], inv_length[a]);
                 }
                 let dv = vk - sl.v;
-                let b = dr.dot(dv);
-                if b >= 0.0 {
+                let sigma_sq = sigma2[row + sl.species as usize];
+                let Some((dt, overlapping)) = contact_time(dr, dv, sigma_sq, horizon - now) else {
                     continue;
-                }
-                let c = dr.length_squared() - sigma2[row + sl.species as usize];
-                let dt = if c <= 0.0 {
-                    overlaps += 1;
-                    0.0
-                } else {
-                    if c >= -2.0 * b * (horizon - now) {
-                        continue;
-                    }
-                    let disc = b * b - dv.length_squared() * c;
-                    if disc < 0.0 {
-                        continue;
-                    }
-                    c / (disc.sqrt() - b)
                 };
+                overlaps += u64::from(overlapping);
                 let t = now + dt;
                 if t < horizon {
                     let e = Event::collision(t, k, li, stamp, stamps[li]);
@@ -1251,25 +1262,11 @@ where
                 }
                 let mut dv = vk - sl.v;
                 dv[0] -= vshift;
-                let b = dr.dot(dv);
-                if b >= 0.0 {
+                let sigma_sq = sigma2[row + sl.species as usize];
+                let Some((dt, overlapping)) = contact_time(dr, dv, sigma_sq, horizon - now) else {
                     continue;
-                }
-                let c = dr.length_squared() - sigma2[row + sl.species as usize];
-                let dt = if c <= 0.0 {
-                    overlaps += 1;
-                    0.0
-                } else {
-                    // The root is at least c/(−2b): skip pairs that cannot beat the horizon.
-                    if c >= -2.0 * b * (horizon - now) {
-                        continue;
-                    }
-                    let disc = b * b - dv.length_squared() * c;
-                    if disc < 0.0 {
-                        continue;
-                    }
-                    c / (disc.sqrt() - b)
                 };
+                overlaps += u64::from(overlapping);
                 let t = now + dt;
                 if t < horizon {
                     let e = Event::collision(t, k, li, stamp, stamps[li]);
