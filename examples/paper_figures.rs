@@ -16,7 +16,12 @@
 //! Each figure is a sweep (`granular_rheology::sweep`): its points are appended to
 //! `OUT/figN.jsonl` and `OUT/figN.csv` as they finish, so an interrupted run resumes; the
 //! theory lines go to `OUT/figN-theory.csv` and the figure to `OUT/figN.svg`. The quick and
-//! default presets are different sweeps and keep separate files (`figN-quick.*`). With all six
+//! default presets are different sweeps and keep separate files (`figN-quick.*`).
+//!
+//! On a cluster, run `--shard K/N` as the K-th job of an array (e.g. SLURM
+//! `--array=0-7` with `--shard $SLURM_ARRAY_TASK_ID/8`, or
+//! `parallel paper_figures --shard {}/8 ::: $(seq 0 7)`): each job writes only its shard files;
+//! a final run without `--shard` merges them, runs whatever is missing and draws the figures. With all six
 //! figures it prints the comparisons the paper quotes in its text, as a markdown table.
 
 use std::fmt::Write as _;
@@ -27,7 +32,7 @@ use granular_rheology::plot::{Figure, Marker, Panel, Series};
 use granular_rheology::prelude::*;
 use granular_rheology::sweep::{
     EsmcSettings, MdSettings, Method, MethodSpec, RunSettings, StatePoint, Sweep, SweepFiles,
-    read_records,
+    merge, read_records,
 };
 use granular_rheology::theory;
 
@@ -37,6 +42,7 @@ struct Options {
     figures: Vec<usize>,
     threads: Option<usize>,
     quiet: bool,
+    shard: Option<(usize, usize)>,
 }
 
 const USAGE: &str =
@@ -49,6 +55,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         figures: (1..=6).collect(),
         threads: None,
         quiet: false,
+        shard: None,
     };
     let mut it = args.iter();
     while let Some(flag) = it.next() {
@@ -56,6 +63,16 @@ fn parse(args: &[String]) -> Result<Options, String> {
         match flag.as_str() {
             "--quick" => o.quick = true,
             "--quiet" => o.quiet = true,
+            "--shard" => {
+                let text = value()?;
+                let parsed = text
+                    .split_once('/')
+                    .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)));
+                match parsed {
+                    Some((k, n)) if n > 0 && k < n => o.shard = Some((k, n)),
+                    _ => return Err(format!("--shard: '{text}' is not K/N with 0 <= K < N")),
+                }
+            }
             "--out" => o.out = PathBuf::from(value()?),
             "--threads" => {
                 let text = value()?;
@@ -260,6 +277,7 @@ fn make_figure(
     out: &Path,
     threads: Option<usize>,
     quiet: bool,
+    shard: Option<(usize, usize)>,
 ) -> Result<()> {
     let sweep = spec.sweep(quick);
     let stem = if quick {
@@ -271,6 +289,34 @@ fn make_figure(
     let mut runner = sweep.runner().progress_bar(!quiet);
     if let Some(t) = threads {
         runner = runner.threads(t);
+    }
+    if let Some((k, n)) = shard {
+        // A job of an array: run this shard into its own files; plotting waits for the merge.
+        let summary = runner
+            .shard(k, n)
+            .run(&SweepFiles::shard(out, &stem, k, n))?;
+        println!("Fig. {} shard {k}/{n}: {summary}", spec.number);
+        return Ok(());
+    }
+    // Shard files left by a job array are merged in first (the merge refuses other sweeps).
+    let shards: Vec<PathBuf> = std::fs::read_dir(out)
+        .map_err(|e| Error::Io {
+            path: out.display().to_string(),
+            message: e.to_string(),
+        })?
+        .filter_map(|entry| entry.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(&format!("{stem}-shard-")) && n.ends_with(".jsonl"))
+        })
+        .collect();
+    if !shards.is_empty() {
+        let mut inputs = shards.clone();
+        if files.jsonl.exists() {
+            inputs.push(files.jsonl.clone());
+        }
+        merge(&inputs, &files)?;
     }
     let summary = runner.run(&files)?;
     let mut records = read_records(&files.jsonl)?;
@@ -504,12 +550,13 @@ fn main() -> ExitCode {
             &options.out,
             options.threads,
             options.quiet,
+            options.shard,
         ) {
             eprintln!("error in Fig. {number}: {e}");
             return ExitCode::FAILURE;
         }
     }
-    if options.figures.len() == 6 {
+    if options.figures.len() == 6 && options.shard.is_none() {
         match quoted_points(&options.out, options.quick) {
             Ok(table) => println!("\n{table}"),
             Err(e) => eprintln!("cannot compare at the quoted points: {e}"),
