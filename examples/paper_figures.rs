@@ -32,7 +32,7 @@ use granular_rheology::plot::{Figure, Marker, Panel, Series};
 use granular_rheology::prelude::*;
 use granular_rheology::sweep::{
     EsmcSettings, MdSettings, Method, MethodSpec, RunSettings, StatePoint, Sweep, SweepFiles,
-    merge, read_records,
+    merge, parse_shard, read_records,
 };
 use granular_rheology::theory;
 
@@ -64,14 +64,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--quick" => o.quick = true,
             "--quiet" => o.quiet = true,
             "--shard" => {
-                let text = value()?;
-                let parsed = text
-                    .split_once('/')
-                    .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)));
-                match parsed {
-                    Some((k, n)) if n > 0 && k < n => o.shard = Some((k, n)),
-                    _ => return Err(format!("--shard: '{text}' is not K/N with 0 <= K < N")),
-                }
+                o.shard = Some(parse_shard(value()?).map_err(|e| format!("--shard: {e}"))?);
             }
             "--out" => o.out = PathBuf::from(value()?),
             "--threads" => {

@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use granular_rheology::sweep::{
-    EsmcSettings, MethodSpec, StatePoint, Sweep, SweepFiles, merge, read_records,
+    EsmcSettings, MethodSpec, StatePoint, Sweep, SweepFiles, merge, parse_shard, read_records,
 };
 
 /// The demo sweep: Fig. 1's mass ratios by Grad's theory and a quick ESMC.
@@ -63,14 +63,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
         match flag.as_str() {
             "--out" => o.out = PathBuf::from(value()?),
             "--shard" => {
-                let text = value()?;
-                let parsed = text
-                    .split_once('/')
-                    .and_then(|(k, n)| Some((k.parse().ok()?, n.parse().ok()?)));
-                match parsed {
-                    Some((k, n)) if n > 0 && k < n => o.shard = Some((k, n)),
-                    _ => return Err(format!("--shard: '{text}' is not K/N with 0 <= K < N")),
-                }
+                o.shard = Some(parse_shard(value()?).map_err(|e| format!("--shard: {e}"))?);
             }
             "--threads" => {
                 let text = value()?;

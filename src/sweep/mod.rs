@@ -884,6 +884,19 @@ impl core::fmt::Display for SweepSummary {
 /// A callback for each record as it is written.
 pub type RecordCallback = Arc<dyn Fn(&SweepRecord) + Send + Sync>;
 
+/// Reads a shard `K/N` as given on a command line (`0 <= K < N`), for drivers of job arrays.
+pub fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let parsed = text
+        .split_once('/')
+        .and_then(|(k, n)| Some((k.trim().parse().ok()?, n.trim().parse().ok()?)));
+    match parsed {
+        Some((k, n)) if n > 0 && k < n => Ok((k, n)),
+        _ => Err(Error::InvalidSweep {
+            reason: format!("shard '{text}' is not K/N with 0 <= K < N"),
+        }),
+    }
+}
+
 /// Runs a [`Sweep`] (or one shard of it) into [`SweepFiles`].
 #[derive(Clone)]
 pub struct SweepRunner<'a> {

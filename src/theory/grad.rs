@@ -23,7 +23,7 @@ use super::{Params, cooling::maxwellian_rates, k_d, log_ratio_root, numerics::so
 use crate::dim::{Dim, Dimension, Tensor};
 use crate::error::{Error, Result};
 use crate::mixture::Mixture;
-use crate::observe::{Estimate, ReducedUnits, Rheology};
+use crate::observe::{ReducedUnits, Rheology};
 
 /// The steady USF state of a dilute mixture in Grad's approximation, at the temperature unit
 /// T = 1.
@@ -82,42 +82,24 @@ where
     /// The state as a [`Rheology`], every field exact; kurtosis is not computed (`None`),
     /// and p/(nT) = 1 in the Boltzmann limit.
     pub fn rheology(&self) -> Rheology {
-        let n = self.number_density;
-        let a = self.shear_rate;
-        let d = D as f64;
-        let m1 = self.units.mass;
-        let s1 = self.units.diameter;
-        let rho1 = self.units.material_density;
         let p_star = self.pressure();
-        let p_red = p_star.trace() / d;
-        let p = n * p_red;
-        let pxy = n * p_star.get(0, 1);
-        let s = self.temperature_fractions.len();
-        let frequency = n * s1.powi(D as i32 - 1) * (1.0 / m1).sqrt();
-        Rheology {
-            shear_rate: a,
-            reduced_viscosity: Some(Estimate::exact(pxy.abs() / (rho1 * s1 * s1 * a * a))),
-            reduced_temperature: Some(Estimate::exact(1.0 / (m1 * s1 * s1 * a * a))),
-            reduced_pressure: Some(Estimate::exact(p / (rho1 * s1 * s1 * a * a))),
-            reduced_shear_rate: Estimate::exact(a / frequency),
-            temperature_ratio: Estimate::exact(self.temperature_ratio),
-            temperature_fractions: self
-                .temperature_fractions
-                .iter()
-                .map(|&g| Estimate::exact(g))
-                .collect(),
-            compressibility: Estimate::exact(p_red),
-            reduced_cooling_rate: Estimate::exact(self.cooling_rate / frequency),
-            first_normal_stress_difference: Estimate::exact(
+        let p_red = p_star.trace() / D as f64;
+        super::SteadyShear {
+            dimension: D,
+            number_density: self.number_density,
+            shear_rate: self.shear_rate,
+            units: &self.units,
+            temperature_ratio: self.temperature_ratio,
+            temperature_fractions: &self.temperature_fractions,
+            cooling_rate: self.cooling_rate,
+            compressibility: p_red,
+            shear_stress: self.number_density * p_star.get(0, 1),
+            normal_stress_differences: (
                 (p_star.get(0, 0) - p_star.get(1, 1)) / p_red,
+                (D == 3).then(|| (p_star.get(1, 1) - p_star.get(D - 1, D - 1)) / p_red),
             ),
-            second_normal_stress_difference: (D == 3)
-                .then(|| Estimate::exact((p_star.get(1, 1) - p_star.get(D - 1, D - 1)) / p_red)),
-            kurtosis: vec![None; s],
-            energy_balance: Some(Estimate::exact(
-                -a * pxy / (0.5 * d * n * self.cooling_rate),
-            )),
         }
+        .rheology()
     }
 }
 

@@ -77,6 +77,62 @@ where
     Dim::<D>::SOLID_ANGLE / (2.0 * core::f64::consts::PI.sqrt())
 }
 
+/// A steady shear state at the temperature unit T = 1, in the quantities both the Grad and
+/// the Navier–Stokes solutions produce.
+pub(crate) struct SteadyShear<'a> {
+    pub dimension: usize,
+    pub number_density: f64,
+    pub shear_rate: f64,
+    pub units: &'a crate::observe::ReducedUnits,
+    pub temperature_ratio: f64,
+    pub temperature_fractions: &'a [f64],
+    pub cooling_rate: f64,
+    /// p/(nT).
+    pub compressibility: f64,
+    /// P_xy.
+    pub shear_stress: f64,
+    /// (P_xx − P_yy)/p and, in 3D, (P_yy − P_zz)/p.
+    pub normal_stress_differences: (f64, Option<f64>),
+}
+
+impl SteadyShear<'_> {
+    /// The state as a [`crate::Rheology`] with zero errors, through the same reduced units
+    /// (paper Eqs. (13)-(15)) the simulations use.
+    pub fn rheology(&self) -> crate::Rheology {
+        use crate::observe::Estimate;
+        let n = self.number_density;
+        let a = self.shear_rate;
+        let m1 = self.units.mass;
+        let s1 = self.units.diameter;
+        let rho1 = self.units.material_density;
+        let p = self.compressibility * n;
+        let frequency = n * s1.powi(self.dimension as i32 - 1) * (1.0 / m1).sqrt();
+        crate::Rheology {
+            shear_rate: a,
+            reduced_viscosity: Some(Estimate::exact(
+                self.shear_stress.abs() / (rho1 * s1 * s1 * a * a),
+            )),
+            reduced_temperature: Some(Estimate::exact(1.0 / (m1 * s1 * s1 * a * a))),
+            reduced_pressure: Some(Estimate::exact(p / (rho1 * s1 * s1 * a * a))),
+            reduced_shear_rate: Estimate::exact(a / frequency),
+            temperature_ratio: Estimate::exact(self.temperature_ratio),
+            temperature_fractions: self
+                .temperature_fractions
+                .iter()
+                .map(|&g| Estimate::exact(g))
+                .collect(),
+            compressibility: Estimate::exact(self.compressibility),
+            reduced_cooling_rate: Estimate::exact(self.cooling_rate / frequency),
+            first_normal_stress_difference: Estimate::exact(self.normal_stress_differences.0),
+            second_normal_stress_difference: self.normal_stress_differences.1.map(Estimate::exact),
+            kurtosis: vec![None; self.temperature_fractions.len()],
+            energy_balance: Some(Estimate::exact(
+                -a * self.shear_stress / (0.5 * self.dimension as f64 * n * self.cooling_rate),
+            )),
+        }
+    }
+}
+
 /// A validated copy of the mixture parameters the formulas use.
 #[derive(Debug, Clone)]
 pub(crate) struct Params {

@@ -27,7 +27,7 @@ use super::{
 use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result};
 use crate::mixture::Mixture;
-use crate::observe::{Estimate, ReducedUnits, Rheology};
+use crate::observe::{ReducedUnits, Rheology};
 
 /// The reference state of the Chapman–Enskog expansion, which sets the cooling term of the
 /// viscosity equations Σ_j (τ_ij − c ζ δ_ij) η_j^k = b_i.
@@ -90,36 +90,19 @@ impl NavierStokesSolution {
     /// The state as a [`Rheology`]: P = p I − η a (x̂ŷ + ŷx̂), so both normal stress
     /// differences vanish; kurtosis not computed.
     pub fn rheology(&self) -> Rheology {
-        let n = self.number_density;
-        let a = self.shear_rate;
-        let d = self.dimension as f64;
-        let m1 = self.units.mass;
-        let s1 = self.units.diameter;
-        let rho1 = self.units.material_density;
-        let p = self.compressibility * n;
-        let pxy = -self.viscosity * a;
-        let frequency = n * s1.powi(self.dimension as i32 - 1) * (1.0 / m1).sqrt();
-        Rheology {
-            shear_rate: a,
-            reduced_viscosity: Some(Estimate::exact(pxy.abs() / (rho1 * s1 * s1 * a * a))),
-            reduced_temperature: Some(Estimate::exact(1.0 / (m1 * s1 * s1 * a * a))),
-            reduced_pressure: Some(Estimate::exact(p / (rho1 * s1 * s1 * a * a))),
-            reduced_shear_rate: Estimate::exact(a / frequency),
-            temperature_ratio: Estimate::exact(self.temperature_ratio),
-            temperature_fractions: self
-                .temperature_fractions
-                .iter()
-                .map(|&g| Estimate::exact(g))
-                .collect(),
-            compressibility: Estimate::exact(self.compressibility),
-            reduced_cooling_rate: Estimate::exact(self.cooling_rate / frequency),
-            first_normal_stress_difference: Estimate::exact(0.0),
-            second_normal_stress_difference: (self.dimension == 3).then(|| Estimate::exact(0.0)),
-            kurtosis: vec![None; self.temperature_fractions.len()],
-            energy_balance: Some(Estimate::exact(
-                -a * pxy / (0.5 * d * n * self.cooling_rate),
-            )),
+        super::SteadyShear {
+            dimension: self.dimension,
+            number_density: self.number_density,
+            shear_rate: self.shear_rate,
+            units: &self.units,
+            temperature_ratio: self.temperature_ratio,
+            temperature_fractions: &self.temperature_fractions,
+            cooling_rate: self.cooling_rate,
+            compressibility: self.compressibility,
+            shear_stress: -self.viscosity * self.shear_rate,
+            normal_stress_differences: (0.0, (self.dimension == 3).then_some(0.0)),
         }
+        .rheology()
     }
 }
 
