@@ -12,10 +12,14 @@
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
 //! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
 //! `--scheme exact|stepped` [exact] · `--majorant classes|maximum` [classes] · `--dt F` [0.05, mean free times, stepped scheme] ·
-//! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet`.
+//! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet` ·
+//! `--preset quick|standard|publication` [standard's lengths; see `granular_rheology::Preset`] ·
+//! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC].
 //!
 //! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
-//! `--replicas`, `--scheme`, `--majorant`, `--dt` and `--epoch` to ESMC only.
+//! `--replicas`, `--scheme`, `--majorant`, `--dt`, `--epoch` and `--observe` to ESMC only.
+//! A `--preset` sets particles, replicas, warm-up, measurement and windows for the chosen
+//! method; flags given explicitly override it, wherever they stand.
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
@@ -54,6 +58,7 @@ struct Options {
     seed: u64,
     json: bool,
     quiet: bool,
+    observe_all: bool,
 }
 
 impl Default for Options {
@@ -84,6 +89,7 @@ impl Default for Options {
             seed: 2006,
             json: false,
             quiet: false,
+            observe_all: true,
         }
     }
 }
@@ -91,10 +97,38 @@ impl Default for Options {
 const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
-[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet]";
+[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
+[--preset quick|standard|publication] [--observe all|rheology]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
+    // A preset only sets defaults: apply it first, then let every explicit flag win.
+    let flag_value = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1))
+    };
+    if let Some(name) = flag_value("--preset") {
+        let preset = Preset::from_name(name).ok_or_else(|| {
+            format!("--preset: '{name}' is not a preset; expected quick, standard or publication")
+        })?;
+        let md = flag_value("--method").is_some_and(|m| m == "md");
+        let (particles, replicas, plan) = if md {
+            (preset.md_config().particles, 1, preset.md_plan())
+        } else {
+            let c = preset.esmc_config();
+            (c.particles, c.replicas, preset.esmc_plan())
+        };
+        let length = |l: RunLength| match l {
+            RunLength::CollisionsPerParticle(c) => c,
+            RunLength::Time(_) => unreachable!("presets are in collisions per particle"),
+        };
+        o.particles = particles;
+        o.replicas = replicas;
+        o.warmup = length(plan.warm_up);
+        o.collisions = length(plan.measure);
+        o.windows = plan.windows;
+    }
     let mut it = args.iter();
     fn value<'a>(
         flag: &str,
@@ -131,6 +165,20 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--epoch" => o.epoch = number(flag, value(flag, &mut it)?)?,
             "--tc" => o.tc = Some(number(flag, value(flag, &mut it)?)?),
             "--seed" => o.seed = number(flag, value(flag, &mut it)?)?,
+            "--preset" => {
+                value(flag, &mut it)?;
+            }
+            "--observe" => {
+                o.observe_all = match value(flag, &mut it)?.as_str() {
+                    "all" => true,
+                    "rheology" => false,
+                    other => {
+                        return Err(format!(
+                            "--observe: '{other}' is not a choice; expected all or rheology"
+                        ));
+                    }
+                }
+            }
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
             "--help" | "-h" => {
@@ -255,6 +303,11 @@ where
             Majorant::SpeedClasses
         },
         seed: o.seed,
+        observables: if o.observe_all {
+            Observables::ALL
+        } else {
+            Observables::RHEOLOGY_ONLY
+        },
         ..EsmcConfig::default()
     };
     let plan = run_plan(o);

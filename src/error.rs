@@ -92,8 +92,13 @@ pub enum Error {
 
     /// The run has no steady state (for example elastic particles under shear heat forever).
     ///
-    /// Fix: use restitution < 1 under shear, or measure the transient with zero warm-up.
-    #[error("no steady state by t = {time}: temperature drifts by {rate:e} per unit time")]
+    /// Fix: use restitution < 1 under shear, or measure the transient with zero warm-up. With
+    /// weak dissipation (α near 1) the steady state is reached slowly: lengthen the warm-up,
+    /// or start near the steady temperature (`EdmdConfig::temperature`).
+    #[error(
+        "no steady state by t = {time}: temperature drifts by {rate:e} per unit time \
+         (restitution 1 has none; near 1, lengthen the warm-up or start nearer the steady temperature)"
+    )]
     NotSteady {
         /// Time reached.
         time: f64,

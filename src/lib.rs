@@ -57,6 +57,7 @@ pub mod mixture;
 pub mod observe;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod preset;
 pub mod run;
 pub mod shear;
 pub mod solver;
@@ -69,7 +70,7 @@ pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
 pub use edmd::{Edmd, EdmdConfig};
 pub use error::{Error, Result};
-pub use esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
+pub use esmc::{Esmc, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 pub use mixture::{
     BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,
     PairTable,
@@ -78,6 +79,7 @@ pub use observe::{
     BlockAverager, CollisionRecord, Estimate, Observer, PressureTensor, ReducedUnits, Rheology,
     Snapshot, WindowSample,
 };
+pub use preset::Preset;
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 pub use shear::{HomogeneousCooling, ShearState, UniformShear};
 pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStats};
@@ -92,9 +94,10 @@ pub mod prelude {
     pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
     pub use crate::edmd::{Edmd, EdmdConfig};
     pub use crate::error::{Error, Result};
-    pub use crate::esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
+    pub use crate::esmc::{Esmc, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
     pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
     pub use crate::observe::{Estimate, Observer, PressureTensor, Rheology, WindowSample};
+    pub use crate::preset::Preset;
     pub use crate::run::{RunLength, RunPlan, RunReport, StopFlag};
     pub use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
     pub use crate::solver::{EsmcSolver, EventDrivenSolver};

@@ -53,11 +53,15 @@ pub struct Figure {
     pub panels: [Panel; 4],
 }
 
-const COLORS: [RGBColor; 4] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
     RGBColor(200, 30, 30),
     RGBColor(20, 90, 200),
     RGBColor(20, 140, 60),
+    RGBColor(230, 140, 0),
+    RGBColor(130, 50, 170),
+    RGBColor(0, 150, 160),
+    RGBColor(130, 130, 130),
 ];
 
 fn plot_error(what: &str, e: impl core::fmt::Display) -> Error {

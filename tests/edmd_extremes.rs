@@ -79,16 +79,173 @@ fn dense_packings_run() {
     assert_sane("2D phi = 0.6", &sheared(&mix, 500, 1.0).unwrap());
 }
 
+/// α = 0.2 without the TC guard collapses within a few collisions per particle, sheared or
+/// cooling, in 2D and 3D: the run must end with `InelasticCollapse` (and its hint), not stall
+/// or report empty windows. With the guard the same runs finish and pass the energy balance.
 #[test]
-fn strong_dissipation_without_guard_reports_collapse_or_runs() {
+fn strong_dissipation_reports_collapse_and_the_guard_runs_it() {
+    fn check<const D: usize>(phi: f64, mass_ratio: f64)
+    where
+        Dim<D>: Dimension,
+    {
+        let mix = DiscreteMixture::<D>::binary()
+            .mass_ratio(mass_ratio)
+            .restitution(0.2)
+            .packing_fraction(phi)
+            .build()
+            .unwrap();
+        let label = format!("{D}D, phi = {phi}, m1/m2 = {mass_ratio}");
+        let plan = RunPlan::steady_state()
+            .warm_up(60.0)
+            .measure(60.0)
+            .windows(6);
+        let config = EdmdConfig {
+            particles: 500,
+            ..EdmdConfig::default()
+        };
+        let sheared = Edmd::<D>::new(&mix, UniformShear::new(1.0).unwrap(), config.clone())
+            .unwrap()
+            .run(&plan, &mut ());
+        let cooling = Edmd::<D, SmoothInelastic, HomogeneousCooling>::new(
+            &mix,
+            HomogeneousCooling,
+            config.clone(),
+        )
+        .unwrap()
+        .run(&plan, &mut ());
+        for (what, result) in [("sheared", sheared.err()), ("cooling", cooling.err())] {
+            let e = result.unwrap_or_else(|| panic!("{label} {what}: no collapse reported"));
+            assert!(
+                matches!(e, Error::InelasticCollapse { .. }),
+                "{label} {what}: {e}"
+            );
+            assert!(e.to_string().contains("collapse guard"), "{e}");
+        }
+        // A contact duration far below the mean free time (here 1/3 to 1 in these units).
+        let guarded = EdmdConfig {
+            collapse_guard: Some(1e-4),
+            ..config
+        };
+        let r = Edmd::<D>::new(&mix, UniformShear::new(1.0).unwrap(), guarded)
+            .unwrap()
+            .run(&plan, &mut ())
+            .unwrap();
+        assert_sane(&format!("{label} guarded"), &r.rheology);
+    }
+    check::<2>(0.05, 1.0);
+    check::<2>(0.3, 4.0);
+    check::<3>(0.2, 4.0);
+}
+
+/// Moderate dissipation runs to a steady state without the guard. Weak dissipation heats
+/// for hundreds of collisions per particle from T = 1: a short warm-up must report
+/// `NotSteady` rather than a transient, and a start at the Navier–Stokes temperature passes.
+#[test]
+fn moderate_and_weak_dissipation() {
+    let mix = |alpha: f64| {
+        DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .restitution(alpha)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap()
+    };
+    assert_sane("alpha = 0.5", &sheared(&mix(0.5), 500, 1.0).unwrap());
+    let weak = mix(0.99);
+    let e = sheared(&weak, 500, 1.0).expect_err("a transient from T = 1");
+    assert!(matches!(e, Error::NotSteady { .. }), "{e}");
+    let theta = granular_rheology::theory::navier_stokes_usf::<2>(&weak)
+        .unwrap()
+        .rheology()
+        .reduced_temperature
+        .unwrap()
+        .mean;
+    let config = EdmdConfig {
+        particles: 500,
+        // T = θ m1 σ1² a² with m1 = σ1 = a = 1.
+        temperature: theta,
+        ..EdmdConfig::default()
+    };
+    let plan = RunPlan::steady_state()
+        .warm_up(60.0)
+        .measure(200.0)
+        .windows(10);
+    let r = Edmd::<2>::new(&weak, UniformShear::new(1.0).unwrap(), config)
+        .unwrap()
+        .run(&plan, &mut ())
+        .unwrap();
+    assert_sane("alpha = 0.99 from the NS temperature", &r.rheology);
+}
+
+/// Small spheres among large ones, and species of one or two particles in 2000.
+#[test]
+fn small_size_ratio_and_single_particle_species() {
     let mix = DiscreteMixture::<2>::binary()
-        .restitution(0.2)
-        .packing_fraction(0.3)
+        .size_ratio(0.2)
+        .restitution(0.9)
+        .packing_fraction(0.2)
         .build()
         .unwrap();
-    match sheared(&mix, 500, 1.0) {
-        Ok(r) => assert_sane("alpha = 0.2", &r),
-        Err(e) => assert!(matches!(e, Error::InelasticCollapse { .. }), "{e}"),
+    assert_sane("s1/s2 = 1/5", &sheared(&mix, 600, 1.0).unwrap());
+    for x1 in [0.001, 0.999] {
+        let mix = DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .mole_fraction(x1)
+            .restitution(0.9)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap();
+        let r = sheared(&mix, 2000, 1.0).unwrap();
+        assert_sane(&format!("x1 = {x1}"), &r);
+        // One or two tracer particles: T1/T2 is finite, with a wide error bar.
+        assert!(r.temperature_ratio.std_error.is_finite());
+    }
+}
+
+/// The reduced rheology of MD does not depend on the shear rate over nine decades, when the
+/// start temperature scales with a² (the dynamics is then the same up to units).
+#[test]
+fn reduced_md_results_do_not_depend_on_the_shear_rate() {
+    let mix = DiscreteMixture::<2>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let run = |rate: f64| {
+        let config = EdmdConfig {
+            particles: 1000,
+            temperature: 5.0 * rate * rate,
+            ..EdmdConfig::default()
+        };
+        let plan = RunPlan::steady_state()
+            .warm_up(60.0)
+            .measure(200.0)
+            .windows(10);
+        Edmd::<2>::new(&mix, UniformShear::new(rate).unwrap(), config)
+            .unwrap()
+            .run(&plan, &mut ())
+            .unwrap()
+            .rheology
+    };
+    let reference = run(1.0);
+    for rate in [1e-6, 1e3] {
+        let r = run(rate);
+        assert_sane(&format!("a = {rate}"), &r);
+        for (name, a, b) in [
+            (
+                "theta",
+                r.reduced_temperature.unwrap(),
+                reference.reduced_temperature.unwrap(),
+            ),
+            (
+                "mu",
+                r.reduced_viscosity.unwrap(),
+                reference.reduced_viscosity.unwrap(),
+            ),
+        ] {
+            assert!(a.agrees_with(&b, 5.0), "a = {rate}: {name} {a} vs {b}");
+        }
     }
 }
 

@@ -111,6 +111,10 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> Option<(
     Some((c / (disc.sqrt() - b), false))
 }
 
+/// Largest tolerated steady-state energy imbalance |heating/cooling − 1| of a sheared
+/// measurement, beyond three standard errors, before [`Error::NotSteady`].
+const STEADY_TOLERANCE: f64 = 0.05;
+
 /// Settings of [`Edmd`]. Every field has a documented default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdmdConfig {
@@ -1318,8 +1322,12 @@ where
     }
 
     fn watchdog(&mut self) -> Result<()> {
+        // About ten events per particle: normal dynamics advances the clock by several mean
+        // free times over such a window, while a collapsing cluster advances it by far less
+        // than the threshold below, so the check stays free of false alarms and still fires
+        // well before a short run could end on a stalled clock.
         let n = self.state.len() as u64;
-        let window = 100 * n + 10_000;
+        let window = 10 * n + 1_000;
         if self.counts.processed - self.watch_events >= window {
             let elapsed = self.time - self.watch_time;
             let temperature = self.temperature().max(f64::MIN_POSITIVE);
@@ -1988,6 +1996,15 @@ where
                     return Err(e);
                 }
             };
+            if !interrupted && self.time <= self.window.start {
+                // The window's collisions all happened at one instant: the clock has
+                // stalled in an inelastic collapse that the watchdog's window did not span.
+                self.measuring = false;
+                return Err(Error::InelasticCollapse {
+                    events: self.counts.processed - events_start,
+                    window: 0.0,
+                });
+            }
             if self.time > self.window.start {
                 windows.push(self.finish_window());
                 self.record_homogeneity();
@@ -2004,6 +2021,26 @@ where
         self.measuring = false;
         let measure_seconds = wall.elapsed().as_secs_f64();
         let rheology = Rheology::from_samples(&self.units, &windows)?;
+        if sheared && plan.require_steady && !stopped && windows.len() >= 2 {
+            // The heating −a P_xy must balance the cooling (Eq. (2)) within 5 % and three
+            // standard errors, or the measurement holds a transient (a warm-up too short for
+            // weak dissipation, or a start far from the steady temperature).
+            if let Some(balance) = rheology.energy_balance
+                && (balance.mean - 1.0).abs() > STEADY_TOLERANCE + 3.0 * balance.std_error
+            {
+                let (first, last) = (&windows[0], &windows[windows.len() - 1]);
+                let span = 0.5 * (first.duration + last.duration)
+                    + windows[1..windows.len() - 1]
+                        .iter()
+                        .map(|w| w.duration)
+                        .sum::<f64>();
+                return Err(Error::NotSteady {
+                    time: self.time,
+                    rate: (last.temperature() / first.temperature()).ln()
+                        / span.max(f64::MIN_POSITIVE),
+                });
+            }
+        }
         let refs: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
         let mean = WindowSample::weighted_average(&refs);
         let nt = mean.number_density * mean.temperature();

@@ -42,6 +42,43 @@ pub enum TemperatureControl {
     Rescale,
 }
 
+/// Which measurements an [`super::Esmc`] run pays for. Quantities switched off are not
+/// accumulated; the rheology reports them as missing (`None`) or, for the kinetic tensor,
+/// from a cheaper estimator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Observables {
+    /// Exact time integrals of the kinetic tensor over every free flight (default true).
+    /// When false, the kinetic tensor and the partial temperatures are sampled from the
+    /// population at the start of every epoch or step, weighted by its length: unbiased in
+    /// a steady or rescaled state and a little noisier, and it saves four flight integrals
+    /// per accepted collision. In a freely cooling run (no rescaling) the samples lag the
+    /// decaying temperature by half an epoch, a relative bias of about ζ h / 2.
+    pub exact_kinetic_integrals: bool,
+    /// Second and fourth speed moments of every species at every epoch start, for the
+    /// cumulant a_2 (default true).
+    pub velocity_moments: bool,
+}
+
+impl Default for Observables {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl Observables {
+    /// Everything the rheology reports, with exact kinetic integrals.
+    pub const ALL: Self = Self {
+        exact_kinetic_integrals: true,
+        velocity_moments: true,
+    };
+    /// The cheapest set that still gives μ, θ, Π, T_1/T_2, p/(nT) and ζ: sampled kinetic
+    /// tensor, no velocity moments (a_2 is then missing).
+    pub const RHEOLOGY_ONLY: Self = Self {
+        exact_kinetic_integrals: false,
+        velocity_moments: false,
+    };
+}
+
 /// Parameters of an [`super::Esmc`] run. Costs and errors of each choice are tabulated in
 /// `docs/performance.md` and `docs/validation.md`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,6 +108,8 @@ pub struct EsmcConfig {
     pub steady_tolerance: f64,
     /// Seed of the random streams; replica r uses stream r.
     pub seed: u64,
+    /// Which measurements are accumulated.
+    pub observables: Observables,
 }
 
 impl Default for EsmcConfig {
@@ -85,6 +124,7 @@ impl Default for EsmcConfig {
             initial_temperature: None,
             steady_tolerance: 0.05,
             seed: 2006,
+            observables: Observables::ALL,
         }
     }
 }

@@ -27,7 +27,7 @@ mod config;
 
 use classes::SpeedClasses;
 
-pub use config::{EsmcConfig, Majorant, Scheme, TemperatureControl};
+pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 
 use std::time::Instant;
 
@@ -455,6 +455,10 @@ where
         if !self.measuring || h <= 0.0 {
             return;
         }
+        if !self.config.observables.exact_kinetic_integrals {
+            self.sample_kinetic(h);
+            return;
+        }
         let a = self.shear.shear_rate();
         for i in 0..self.table.species() {
             let m = self.table.masses()[i];
@@ -470,6 +474,18 @@ where
         }
     }
 
+    /// The sampled kinetic estimator: the population's m V⊗V now, weighted by the `h` it
+    /// stands for (all particles synchronised).
+    fn sample_kinetic(&mut self, h: f64) {
+        for i in 0..self.table.species() {
+            let mut acc = Tensor::ZERO;
+            for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                acc.add_outer(1.0, *v, *v);
+            }
+            self.accumulators.kinetic[i] += acc.scaled(self.table.masses()[i] * h);
+        }
+    }
+
     /// Rescales to the reference temperature (constant-T formulation), at a sync point.
     fn rescale_temperature(&mut self) {
         let t = self.temperature();
@@ -482,7 +498,7 @@ where
     }
 
     fn record_moments(&mut self) {
-        if !self.measuring {
+        if !self.measuring || !self.config.observables.velocity_moments {
             return;
         }
         for i in 0..self.table.species() {
@@ -588,7 +604,7 @@ where
         self.velocities[l] = out.v2;
         self.stamps[k] = self.time;
         self.stamps[l] = self.time;
-        if self.measuring && rest > 0.0 {
+        if self.measuring && rest > 0.0 && self.config.observables.exact_kinetic_integrals {
             let a = self.shear.shear_rate();
             let mut jump_k = Tensor::ZERO;
             let mut jump_l = Tensor::ZERO;
@@ -885,12 +901,16 @@ where
 
     /// Streams every particle over `tau` (stepped scheme), integrating the kinetic tensor.
     fn stream_all(&mut self, tau: f64) {
+        if self.measuring && !self.config.observables.exact_kinetic_integrals {
+            self.sample_kinetic(tau);
+        }
+        let integrate = self.measuring && self.config.observables.exact_kinetic_integrals;
         for i in 0..self.table.species() {
             let m = self.table.masses()[i];
             let a = self.shear.shear_rate();
             for k in self.offsets[i]..self.offsets[i + 1] {
                 let v = self.velocities[k];
-                if self.measuring {
+                if integrate {
                     if S::SHEARED {
                         add_flight::<D, true>(&mut self.accumulators.kinetic[i], m, v, tau, a);
                     } else {

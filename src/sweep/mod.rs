@@ -112,7 +112,7 @@ use crate::collision::SmoothInelastic;
 use crate::dim::{Dim, Dimension};
 use crate::edmd::{Edmd, EdmdConfig, QueueKind};
 use crate::error::{Error, Result};
-use crate::esmc::{Esmc, EsmcConfig, Majorant, Scheme, TemperatureControl};
+use crate::esmc::{Esmc, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 use crate::mixture::DiscreteMixture;
 use crate::observe::Rheology;
 use crate::run::{RunCounters, RunLength, RunPlan, StopFlag};
@@ -314,6 +314,38 @@ impl EsmcSettings {
     }
 }
 
+impl EsmcSettings {
+    /// The settings of a [`crate::Preset`]: its configuration and run length.
+    pub fn preset(preset: crate::Preset) -> Self {
+        let plan = preset.esmc_plan();
+        Self {
+            config: preset.esmc_config(),
+            run: RunSettings {
+                warm_up: plan.warm_up,
+                measure: plan.measure,
+                windows: plan.windows,
+                require_steady: plan.require_steady,
+            },
+        }
+    }
+}
+
+impl MdSettings {
+    /// The settings of a [`crate::Preset`]: its configuration and run length.
+    pub fn preset(preset: crate::Preset) -> Self {
+        let plan = preset.md_plan();
+        Self {
+            config: preset.md_config(),
+            run: RunSettings {
+                warm_up: plan.warm_up,
+                measure: plan.measure,
+                windows: plan.windows,
+                require_steady: plan.require_steady,
+            },
+        }
+    }
+}
+
 /// Event-driven MD settings of a sweep. The config's `seed` is replaced by each point's seed.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct MdSettings {
@@ -448,6 +480,7 @@ impl MethodSpec {
                     initial_temperature,
                     steady_tolerance,
                     seed: _,
+                    observables,
                 } = s.config;
                 let scheme = match scheme {
                     Scheme::Exact => "exact".to_string(),
@@ -465,7 +498,17 @@ impl MethodSpec {
                 format!(
                     "esmc particles={particles} replicas={replicas} scheme={scheme} epoch={epoch:?} \
                      majorant={majorant} temperature_control={control} initial_temperature={initial_temperature:?} \
-                     steady_tolerance={steady_tolerance:?} {}",
+                     steady_tolerance={steady_tolerance:?}{} {}",
+                    // Absent when everything is observed, so fingerprints of sweeps made
+                    // before the setting existed stay valid.
+                    if observables == Observables::ALL {
+                        String::new()
+                    } else {
+                        format!(
+                            " exact_kinetic_integrals={} velocity_moments={}",
+                            observables.exact_kinetic_integrals, observables.velocity_moments
+                        )
+                    },
                     run(&s.run)
                 )
             }

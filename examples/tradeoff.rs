@@ -1,0 +1,1309 @@
+//! What each speed-against-accuracy knob buys: regenerates `docs/speed-accuracy.md` and its
+//! figures.
+//!
+//! ```text
+//! cargo run --release --example tradeoff                # the published page (about 25 min on 2 cores)
+//! cargo run --release --example tradeoff -- --quick     # a smoke run into target/tradeoff-quick
+//! cargo run --release --example tradeoff -- --out DIR --seeds 3 --fresh
+//! ```
+//!
+//! Everything is measured at the reference paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4,
+//! x1 = 1/2, σ1 = σ2, a = 1). Each case runs `--seeds` times [2] with different seeds; its
+//! cost is the process CPU time of the run (all threads together, so core-seconds, which
+//! depend little on the machine's load or the thread count) and its error, per quantity, the
+//! root mean square over the seeds of the relative deviation from a reference:
+//!
+//! - ESMC: one long exact-scheme run with many particles and replicas;
+//! - MD: the 1/N extrapolation x(N) = x∞ + b/N of the particle-number scan, since MD at
+//!   finite N is biased by its finite size.
+//!
+//! Every finished run is appended to `OUT/speed-accuracy/runs.csv`; a later call reuses the
+//! rows whose case and seed match (an interrupted run resumes; `--fresh` starts over). The
+//! page is `OUT/speed-accuracy.md`, the figures `OUT/speed-accuracy/*.svg`.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use granular_rheology::plot::{Figure, Marker, Panel, Series};
+use granular_rheology::prelude::*;
+
+/// The four reduced quantities of the paper's figures, in this order.
+const QUANTITIES: [&str; 4] = ["mu", "theta", "Pi", "T1/T2"];
+
+struct Options {
+    quick: bool,
+    out: PathBuf,
+    seeds: u64,
+    fresh: bool,
+    quiet: bool,
+}
+
+const USAGE: &str = "usage: tradeoff [--quick] [--out DIR] [--seeds K] [--fresh] [--quiet]";
+
+fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        quick: false,
+        out: PathBuf::from("docs"),
+        seeds: 2,
+        fresh: false,
+        quiet: false,
+    };
+    let mut out_given = false;
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--quick" => o.quick = true,
+            "--fresh" => o.fresh = true,
+            "--quiet" => o.quiet = true,
+            "--out" => {
+                o.out = PathBuf::from(it.next().ok_or("--out needs a directory")?);
+                out_given = true;
+            }
+            "--seeds" => {
+                let text = it.next().ok_or("--seeds needs a value")?;
+                o.seeds = text
+                    .parse()
+                    .ok()
+                    .filter(|&k| k >= 1)
+                    .ok_or(format!("--seeds: '{text}' is not a count >= 1"))?;
+            }
+            "--help" | "-h" => {
+                println!("{USAGE}");
+                std::process::exit(0);
+            }
+            other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
+        }
+    }
+    if o.quick && !out_given {
+        o.out = PathBuf::from("target/tradeoff-quick");
+    }
+    Ok(o)
+}
+
+/// CPU seconds used by this process so far, all threads together.
+fn cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut t = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `t` is a valid, writable timespec; the call only writes into it.
+        if unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) } == 0 {
+            return t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64;
+        }
+    }
+    // Elsewhere wall time stands in: exact on an idle machine only.
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
+/// One finished run.
+#[derive(Debug, Clone, Copy)]
+struct Run {
+    cpu: f64,
+    wall: f64,
+    collisions: u64,
+    mean: [f64; 4],
+    stderr: [f64; 4],
+    /// MD only: the clustering index and the density deviation of the y-profile (NaN for
+    /// ESMC, which is homogeneous by construction).
+    clustering: f64,
+    density_deviation: f64,
+}
+
+impl Run {
+    fn of(r: &Rheology, cpu: f64, wall: f64, collisions: u64) -> Self {
+        let all = [
+            r.reduced_viscosity,
+            r.reduced_temperature,
+            r.reduced_pressure,
+            Some(r.temperature_ratio),
+        ];
+        let mut run = Run {
+            cpu,
+            wall,
+            collisions,
+            mean: [f64::NAN; 4],
+            stderr: [f64::NAN; 4],
+            clustering: f64::NAN,
+            density_deviation: f64::NAN,
+        };
+        for (q, e) in all.into_iter().enumerate() {
+            if let Some(e) = e {
+                run.mean[q] = e.mean;
+                run.stderr[q] = e.std_error;
+            }
+        }
+        run
+    }
+
+    fn csv(&self, key: &str, seed: u64) -> String {
+        let mut line = format!(
+            "{key},{seed},{:.6},{:.6},{}",
+            self.cpu, self.wall, self.collisions
+        );
+        for q in 0..4 {
+            write!(line, ",{:e},{:e}", self.mean[q], self.stderr[q]).unwrap();
+        }
+        write!(line, ",{:e},{:e}", self.clustering, self.density_deviation).unwrap();
+        line
+    }
+
+    fn from_csv(line: &str) -> Option<(String, u64, Run)> {
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 15 {
+            return None;
+        }
+        let num = |i: usize| f[i].parse::<f64>().ok();
+        let mut run = Run {
+            cpu: num(2)?,
+            wall: num(3)?,
+            collisions: f[4].parse().ok()?,
+            mean: [0.0; 4],
+            stderr: [0.0; 4],
+            clustering: num(13)?,
+            density_deviation: num(14)?,
+        };
+        for q in 0..4 {
+            run.mean[q] = num(5 + 2 * q)?;
+            run.stderr[q] = num(6 + 2 * q)?;
+        }
+        Some((f[0].to_string(), f[1].parse().ok()?, run))
+    }
+}
+
+/// A solver set-up, described by a unique key.
+#[derive(Clone)]
+enum Setup {
+    Esmc {
+        config: EsmcConfig,
+        plan: RunPlan,
+        boltzmann: bool,
+    },
+    Md {
+        config: EdmdConfig,
+        plan: RunPlan,
+    },
+}
+
+fn collisions_of(length: RunLength) -> f64 {
+    match length {
+        RunLength::CollisionsPerParticle(c) => c,
+        RunLength::Time(t) => t,
+    }
+}
+
+impl Setup {
+    fn esmc(particles: usize, replicas: usize, warm_up: f64, measure: f64, windows: usize) -> Self {
+        Setup::Esmc {
+            config: EsmcConfig {
+                particles,
+                replicas,
+                ..EsmcConfig::default()
+            },
+            plan: RunPlan::steady_state()
+                .warm_up(warm_up)
+                .measure(measure)
+                .windows(windows),
+            boltzmann: false,
+        }
+    }
+
+    fn md(particles: usize, warm_up: f64, measure: f64, windows: usize) -> Self {
+        Setup::Md {
+            config: EdmdConfig {
+                particles,
+                ..EdmdConfig::default()
+            },
+            plan: RunPlan::steady_state()
+                .warm_up(warm_up)
+                .measure(measure)
+                .windows(windows),
+        }
+    }
+
+    fn from_preset(preset: Preset, md: bool) -> Self {
+        if md {
+            let (config, plan) = preset.md();
+            Setup::Md { config, plan }
+        } else {
+            let (config, plan) = preset.esmc();
+            Setup::Esmc {
+                config,
+                plan,
+                boltzmann: false,
+            }
+        }
+    }
+
+    fn with_esmc(mut self, change: impl FnOnce(&mut EsmcConfig)) -> Self {
+        if let Setup::Esmc { config, .. } = &mut self {
+            change(config);
+        }
+        self
+    }
+
+    fn boltzmann(mut self) -> Self {
+        if let Setup::Esmc { boltzmann, .. } = &mut self {
+            *boltzmann = true;
+        }
+        self
+    }
+
+    /// A key naming every setting that changes the result or the cost.
+    fn key(&self) -> String {
+        match self {
+            Setup::Esmc {
+                config,
+                plan,
+                boltzmann,
+            } => {
+                let scheme = match config.scheme {
+                    Scheme::Exact => "exact".to_string(),
+                    Scheme::Stepped { dt } => format!("stepped{dt}"),
+                };
+                let majorant = match config.majorant {
+                    Majorant::SpeedClasses => "classes",
+                    Majorant::SpeciesMaximum => "maximum",
+                };
+                let observed = if config.observables == Observables::ALL {
+                    "all"
+                } else {
+                    "rheology"
+                };
+                format!(
+                    "esmc N{} R{} W{} M{} B{} {scheme} {majorant} {observed}{}",
+                    config.particles,
+                    config.replicas,
+                    collisions_of(plan.warm_up),
+                    collisions_of(plan.measure),
+                    plan.windows,
+                    if *boltzmann { " boltzmann" } else { "" }
+                )
+            }
+            Setup::Md { config, plan } => format!(
+                "md N{} W{} M{} B{}",
+                config.particles,
+                collisions_of(plan.warm_up),
+                collisions_of(plan.measure),
+                plan.windows
+            ),
+        }
+    }
+
+    fn run(&self, mix: &DiscreteMixture<2>, seed: u64) -> Result<Run> {
+        let shear = UniformShear::new(1.0)?;
+        let (cpu, wall) = (cpu_seconds(), Instant::now());
+        let report = match self {
+            Setup::Esmc {
+                config,
+                plan,
+                boltzmann,
+            } => {
+                let config = EsmcConfig { seed, ..*config };
+                if *boltzmann {
+                    let dilute = mix.to_dilute();
+                    Esmc::<2>::run_replicas(&dilute, shear, SmoothInelastic, config, plan)?
+                } else {
+                    Esmc::<2>::run_replicas(mix, shear, SmoothInelastic, config, plan)?
+                }
+            }
+            Setup::Md { config, plan } => {
+                let config = EdmdConfig {
+                    seed,
+                    ..config.clone()
+                };
+                let mut md = Edmd::<2>::new(mix, shear, config)?;
+                let report = md.run(plan, &mut ())?;
+                let h = md.homogeneity();
+                let mut run = Run::of(
+                    &report.rheology,
+                    cpu_seconds() - cpu,
+                    wall.elapsed().as_secs_f64(),
+                    report.counters.collisions,
+                );
+                run.clustering = h.clustering_index;
+                run.density_deviation = h.density_deviation;
+                return Ok(run);
+            }
+        };
+        Ok(Run::of(
+            &report.rheology,
+            cpu_seconds() - cpu,
+            wall.elapsed().as_secs_f64(),
+            report.counters.collisions,
+        ))
+    }
+}
+
+/// Runs and remembers: results by case key and seed, backed by the CSV file.
+struct Store {
+    mix: DiscreteMixture<2>,
+    done: HashMap<(String, u64), Run>,
+    file: std::fs::File,
+    quiet: bool,
+}
+
+impl Store {
+    fn open(path: &Path, fresh: bool, quiet: bool) -> std::io::Result<Self> {
+        let mut done = HashMap::new();
+        if fresh {
+            let _ = std::fs::remove_file(path);
+        } else if let Ok(text) = std::fs::read_to_string(path) {
+            for (key, seed, run) in text.lines().filter_map(Run::from_csv) {
+                done.insert((key, seed), run);
+            }
+        }
+        let new = !path.exists();
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)?;
+        if new {
+            writeln!(
+                file,
+                "case,seed,cpu_seconds,wall_seconds,collisions,mu,mu_err,theta,theta_err,pi,pi_err,t1_t2,t1_t2_err,clustering_index,density_deviation"
+            )?;
+        }
+        let mix = DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .size_ratio(1.0)
+            .mole_fraction(0.5)
+            .restitution(0.9)
+            .packing_fraction(0.2)
+            .build()
+            .expect("the paper's state is valid");
+        Ok(Self {
+            mix,
+            done,
+            file,
+            quiet,
+        })
+    }
+
+    fn get(&mut self, setup: &Setup, seed: u64) -> Result<Run> {
+        let key = setup.key();
+        if let Some(run) = self.done.get(&(key.clone(), seed)) {
+            return Ok(*run);
+        }
+        if !self.quiet {
+            eprint!("{key} seed {seed} ... ");
+        }
+        let run = setup.run(&self.mix, seed)?;
+        if !self.quiet {
+            eprintln!("{:.2} CPU s", run.cpu);
+        }
+        writeln!(self.file, "{}", run.csv(&key, seed)).map_err(|e| Error::Io {
+            path: "runs.csv".into(),
+            message: e.to_string(),
+        })?;
+        self.done.insert((key, seed), run);
+        Ok(run)
+    }
+
+    /// The runs of `setup` for seeds 1..=k.
+    fn runs(&mut self, setup: &Setup, seeds: u64) -> Result<Vec<Run>> {
+        (1..=seeds).map(|s| self.get(setup, s)).collect()
+    }
+}
+
+/// A case as reported: its runs and their error against a reference.
+struct Case {
+    group: &'static str,
+    label: String,
+    runs: Vec<Run>,
+}
+
+impl Case {
+    fn cpu(&self) -> f64 {
+        median(self.runs.iter().map(|r| r.cpu).collect())
+    }
+    fn collisions(&self) -> f64 {
+        self.runs.iter().map(|r| r.collisions as f64).sum::<f64>() / self.runs.len() as f64
+    }
+    /// RMS relative deviation from the reference per quantity, over the seeds: the raw
+    /// measured error, noisy with few seeds.
+    fn deviation(&self, reference: &Reference) -> [f64; 4] {
+        std::array::from_fn(|q| {
+            let k = self.runs.len() as f64;
+            let r = reference.mean[q];
+            (self
+                .runs
+                .iter()
+                .map(|run| ((run.mean[q] - r) / r).powi(2))
+                .sum::<f64>()
+                / k)
+                .sqrt()
+        })
+    }
+    /// Mean relative deviation from the reference and its standard error (the runs' own
+    /// error bars and the reference's).
+    fn bias(&self, reference: &Reference) -> [(f64, f64); 4] {
+        std::array::from_fn(|q| {
+            let k = self.runs.len() as f64;
+            let r = reference.mean[q];
+            let mean = self.runs.iter().map(|run| run.mean[q]).sum::<f64>() / k;
+            let var = self
+                .runs
+                .iter()
+                .map(|run| run.stderr[q].powi(2))
+                .sum::<f64>()
+                / (k * k)
+                + reference.stderr[q].powi(2);
+            ((mean - r) / r, var.sqrt() / r)
+        })
+    }
+    /// The runs' own relative standard errors, root mean square over the seeds.
+    fn reported(&self, reference: &Reference) -> [f64; 4] {
+        std::array::from_fn(|q| {
+            let k = self.runs.len() as f64;
+            (self
+                .runs
+                .iter()
+                .map(|run| run.stderr[q].powi(2))
+                .sum::<f64>()
+                / k)
+                .sqrt()
+                / reference.mean[q]
+        })
+    }
+    /// Expected relative error of one run, √(s² + β²): s its own standard error and β² the
+    /// squared bias less its sampling noise (zero when the bias is not significant). Far
+    /// steadier with few seeds than [`Case::deviation`], which checks it.
+    fn error(&self, reference: &Reference) -> [f64; 4] {
+        let s = self.reported(reference);
+        let b = self.bias(reference);
+        std::array::from_fn(|q| {
+            let excess = (b[q].0 * b[q].0 - b[q].1 * b[q].1).max(0.0);
+            (s[q] * s[q] + excess).sqrt()
+        })
+    }
+}
+
+/// What errors are measured against: values and their standard errors.
+#[derive(Debug, Clone, Copy)]
+struct Reference {
+    mean: [f64; 4],
+    stderr: [f64; 4],
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Mean square of the four relative errors: one number to rank cases by.
+fn overall(e: &[f64; 4]) -> f64 {
+    e.iter().map(|x| x * x).sum::<f64>() / 4.0
+}
+
+fn pct(x: f64) -> String {
+    if !x.is_finite() {
+        "—".into()
+    } else if x.abs() >= 0.1 {
+        format!("{:.2}", 100.0 * x)
+    } else {
+        format!("{:.3}", 100.0 * x)
+    }
+}
+
+/// The error-against-cost figure of a list of cases, one series per group.
+fn error_figure(title: &str, cases: &[&Case], reference: &Reference) -> Figure {
+    let mut groups: Vec<&'static str> = Vec::new();
+    for c in cases {
+        if !groups.contains(&c.group) {
+            groups.push(c.group);
+        }
+    }
+    let markers = [Marker::Circle, Marker::Triangle, Marker::Square];
+    let panels = std::array::from_fn(|q| Panel {
+        y_label: format!("log10 relative error of {}", QUANTITIES[q]),
+        series: groups
+            .iter()
+            .enumerate()
+            .map(|(g, group)| {
+                let mut points: Vec<(f64, f64, f64)> = cases
+                    .iter()
+                    .filter(|c| c.group == *group)
+                    .map(|c| (c.cpu().log10(), c.error(reference)[q].log10(), 0.0))
+                    .collect();
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                Series {
+                    label: group.to_string(),
+                    marker: markers[g % markers.len()],
+                    points,
+                }
+            })
+            .collect(),
+    });
+    Figure {
+        title: title.into(),
+        x_label: "log10 CPU seconds".into(),
+        panels,
+    }
+}
+
+/// Weighted least squares y = a + b u: (a, σ_a, b, σ_b, χ²/dof).
+fn linear_fit(points: &[(f64, f64, f64)]) -> (f64, f64, f64, f64, f64) {
+    let (mut s, mut su, mut suu, mut sy, mut suy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(u, y, e) in points {
+        let w = 1.0 / (e * e);
+        s += w;
+        su += w * u;
+        suu += w * u * u;
+        sy += w * y;
+        suy += w * u * y;
+    }
+    let delta = s * suu - su * su;
+    let a = (suu * sy - su * suy) / delta;
+    let b = (s * suy - su * sy) / delta;
+    let chi2: f64 = points
+        .iter()
+        .map(|&(u, y, e)| ((y - a - b * u) / e).powi(2))
+        .sum();
+    let dof = (points.len() as f64 - 2.0).max(1.0);
+    (a, (suu / delta).sqrt(), b, (s / delta).sqrt(), chi2 / dof)
+}
+
+/// The plan of measurements, scaled down by `--quick`.
+struct Plan {
+    reference: Setup,
+    baseline: Setup,
+    particles: Vec<usize>,
+    replicas: Vec<usize>,
+    lengths: Vec<f64>,
+    steps: Vec<f64>,
+    presets: Vec<Preset>,
+    md_particles: Vec<usize>,
+    md_lengths: Vec<f64>,
+    md_baseline: (usize, f64, f64, usize),
+    throughput: (usize, usize, f64, f64, usize, u64),
+}
+
+impl Plan {
+    fn new(quick: bool) -> Self {
+        if quick {
+            Plan {
+                reference: Setup::esmc(5_000, 4, 50.0, 1000.0, 20),
+                baseline: Setup::esmc(2_000, 4, 50.0, 200.0, 20),
+                particles: vec![500, 2_000, 5_000],
+                replicas: vec![1, 2, 4],
+                lengths: vec![50.0, 100.0, 200.0],
+                steps: vec![0.5, 0.1],
+                presets: vec![Preset::Quick],
+                md_particles: vec![250, 500, 1_000],
+                md_lengths: vec![100.0, 200.0],
+                md_baseline: (500, 50.0, 200.0, 10),
+                throughput: (5_000, 2, 10.0, 50.0, 5, 1),
+            }
+        } else {
+            Plan {
+                reference: Setup::esmc(50_000, 16, 200.0, 3000.0, 50),
+                baseline: Setup::from_preset(Preset::Standard, false),
+                particles: vec![500, 2_000, 5_000, 20_000, 100_000],
+                replicas: vec![1, 2, 4, 8, 16],
+                lengths: vec![50.0, 100.0, 200.0, 400.0, 1600.0],
+                steps: vec![0.5, 0.2, 0.1, 0.05, 0.02],
+                presets: Preset::ALL.to_vec(),
+                md_particles: vec![250, 500, 1_000, 2_000, 4_000, 8_000],
+                md_lengths: vec![100.0, 200.0, 500.0, 1000.0, 2000.0],
+                md_baseline: (2_000, 100.0, 500.0, 20),
+                throughput: (20_000, 2, 20.0, 100.0, 10, 3),
+            }
+        }
+    }
+}
+
+fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
+    let (n0, r0, w0, m0, b0) = match &plan.baseline {
+        Setup::Esmc { config, plan, .. } => (
+            config.particles,
+            config.replicas,
+            collisions_of(plan.warm_up),
+            collisions_of(plan.measure),
+            plan.windows,
+        ),
+        Setup::Md { .. } => unreachable!("the ESMC baseline is an ESMC set-up"),
+    };
+    let mut cases = Vec::new();
+    let mut add = |store: &mut Store, group, label: String, setup: Setup| -> Result<()> {
+        let runs = store.runs(&setup, seeds)?;
+        cases.push(Case { group, label, runs });
+        Ok(())
+    };
+    for &n in &plan.particles {
+        add(
+            store,
+            "particles",
+            format!("N = {n}"),
+            Setup::esmc(n, r0, w0, m0, b0),
+        )?;
+    }
+    for &r in &plan.replicas {
+        add(
+            store,
+            "replicas",
+            format!("R = {r}"),
+            Setup::esmc(n0, r, w0, m0, b0),
+        )?;
+    }
+    for &c in &plan.lengths {
+        add(
+            store,
+            "run length",
+            format!("{c} collisions/particle"),
+            Setup::esmc(n0, r0, w0, c, b0),
+        )?;
+    }
+    for &dt in &plan.steps {
+        add(
+            store,
+            "stepped scheme",
+            format!("dt = {dt}"),
+            plan.baseline
+                .clone()
+                .with_esmc(|c| c.scheme = Scheme::Stepped { dt }),
+        )?;
+    }
+    add(
+        store,
+        "majorant",
+        "species maximum".into(),
+        plan.baseline
+            .clone()
+            .with_esmc(|c| c.majorant = Majorant::SpeciesMaximum),
+    )?;
+    add(
+        store,
+        "observables",
+        "rheology only".into(),
+        plan.baseline
+            .clone()
+            .with_esmc(|c| c.observables = Observables::RHEOLOGY_ONLY),
+    )?;
+    add(
+        store,
+        "Boltzmann",
+        "Boltzmann limit".into(),
+        plan.baseline.clone().boltzmann(),
+    )?;
+    for &p in &plan.presets {
+        add(
+            store,
+            "presets",
+            format!("{p}"),
+            Setup::from_preset(p, false),
+        )?;
+    }
+    Ok(cases)
+}
+
+fn md_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
+    let (n0, w0, m0, b0) = plan.md_baseline;
+    let mut cases = Vec::new();
+    for &n in &plan.md_particles {
+        let runs = store.runs(&Setup::md(n, w0, m0, b0), seeds)?;
+        cases.push(Case {
+            group: "particles",
+            label: format!("N = {n}"),
+            runs,
+        });
+    }
+    for &c in &plan.md_lengths {
+        let runs = store.runs(&Setup::md(n0, w0, c, b0), seeds)?;
+        cases.push(Case {
+            group: "run length",
+            label: format!("{c} collisions/particle"),
+            runs,
+        });
+    }
+    for &p in &plan.presets {
+        let runs = store.runs(&Setup::from_preset(p, true), seeds)?;
+        cases.push(Case {
+            group: "presets",
+            label: format!("{p}"),
+            runs,
+        });
+    }
+    Ok(cases)
+}
+
+/// Collisions per CPU-second of one scene, the median of `repeats` runs.
+fn throughput<const D: usize, S: ShearState<D> + Send + Sync>(
+    mix: &DiscreteMixture<D>,
+    shear: S,
+    md: bool,
+    config: (usize, usize, f64, f64, usize, u64),
+    observables: Observables,
+) -> Result<f64>
+where
+    Dim<D>: Dimension,
+{
+    let (particles, replicas, warm_up, measure, windows, repeats) = config;
+    let plan = RunPlan::steady_state()
+        .warm_up(warm_up)
+        .measure(measure)
+        .windows(windows)
+        .require_steady(false);
+    let mut rates = Vec::new();
+    for seed in 1..=repeats {
+        let cpu = cpu_seconds();
+        let collisions = if md {
+            let config = EdmdConfig {
+                particles: particles / 10,
+                seed,
+                ..EdmdConfig::default()
+            };
+            Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?
+                .run(&plan, &mut ())?
+                .counters
+                .collisions
+        } else {
+            let config = EsmcConfig {
+                particles,
+                replicas,
+                seed,
+                observables,
+                ..EsmcConfig::default()
+            };
+            Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
+                .counters
+                .collisions
+        };
+        rates.push(collisions as f64 / (cpu_seconds() - cpu));
+    }
+    Ok(median(rates))
+}
+
+fn pay_for_what_you_model(plan: &Plan, page: &mut String) -> Result<()> {
+    let binary = |boltzmann: bool| {
+        let b = DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .restitution(0.9)
+            .packing_fraction(0.2);
+        if boltzmann { b.boltzmann() } else { b }.build()
+    };
+    let one = |boltzmann: bool| {
+        let b = DiscreteMixture::<2>::builder()
+            .species(1.0, 1.0, 1.0)
+            .restitution(0.9)
+            .packing_fraction(0.2);
+        if boltzmann { b.boltzmann() } else { b }.build()
+    };
+    let shear = UniformShear::new(1.0)?;
+    let t = plan.throughput;
+    let all = Observables::ALL;
+    let esmc_rows: Vec<(&str, f64)> = vec![
+        (
+            "full model: 2 species, Enskog, shear, all observables",
+            throughput(&binary(false)?, shear, false, t, all)?,
+        ),
+        (
+            "zero shear (homogeneous cooling, rescaled)",
+            throughput(&binary(false)?, HomogeneousCooling, false, t, all)?,
+        ),
+        (
+            "Boltzmann limit",
+            throughput(&binary(true)?, shear, false, t, all)?,
+        ),
+        (
+            "one species",
+            throughput(&one(false)?, shear, false, t, all)?,
+        ),
+        (
+            "no velocity moments (a2 unobserved)",
+            throughput(
+                &binary(false)?,
+                shear,
+                false,
+                t,
+                Observables {
+                    velocity_moments: false,
+                    ..all
+                },
+            )?,
+        ),
+        (
+            "rheology only (sampled kinetic tensor, no a2)",
+            throughput(&binary(false)?, shear, false, t, Observables::RHEOLOGY_ONLY)?,
+        ),
+        (
+            "all four: one species, Boltzmann, zero shear, rheology only",
+            throughput(
+                &one(true)?,
+                HomogeneousCooling,
+                false,
+                t,
+                Observables::RHEOLOGY_ONLY,
+            )?,
+        ),
+    ];
+    let md_rows: Vec<(&str, f64)> = vec![
+        (
+            "full model: 2 species, shear",
+            throughput(&binary(false)?, shear, true, t, all)?,
+        ),
+        (
+            "zero shear (homogeneous cooling)",
+            throughput(&binary(false)?, HomogeneousCooling, true, t, all)?,
+        ),
+        (
+            "one species, shear",
+            throughput(&one(false)?, shear, true, t, all)?,
+        ),
+    ];
+    let (n, r, w, m, _, repeats) = t;
+    writeln!(
+        page,
+        "## A scene pays only for what it models\n\n\
+         Collisions per CPU-second (warm-up and measurement together, median of {repeats} \
+         runs) of the same 2D state with one ingredient removed at a time. ESMC: N = {n}, {r} \
+         replicas, {w} + {m} collisions per particle; MD: N = {}, same lengths. The one-species \
+         scene has m = σ = 1 at the same φ and α.\n",
+        n / 10
+    )
+    .unwrap();
+    for (name, rows) in [("ESMC", &esmc_rows), ("Event-driven MD", &md_rows)] {
+        writeln!(
+            page,
+            "| {name} scene | collisions per CPU-second | relative to the full model |\n|---|---|---|"
+        )
+        .unwrap();
+        let full = rows[0].1;
+        for (label, rate) in rows {
+            writeln!(page, "| {label} | {rate:.3e} | ×{:.2} |", rate / full).unwrap();
+        }
+        page.push('\n');
+    }
+    Ok(())
+}
+
+fn write_case_table(page: &mut String, cases: &[&Case], reference: &Reference, baseline: f64) {
+    writeln!(
+        page,
+        "| knob | setting | CPU s | collisions | error μ % | error θ % | error Π % | error T1/T2 % | \
+         RMS deviation μ, T1/T2 % | bias μ % | bias T1/T2 % | accuracy per second |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|"
+    )
+    .unwrap();
+    for c in cases {
+        let e = c.error(reference);
+        let d = c.deviation(reference);
+        let b = c.bias(reference);
+        let efficiency = 1.0 / (overall(&e) * c.cpu());
+        writeln!(
+            page,
+            "| {} | {} | {:.3} | {:.3e} | {} | {} | {} | {} | {}, {} | {} ± {} | {} ± {} | ×{:.2} |",
+            c.group,
+            c.label,
+            c.cpu(),
+            c.collisions(),
+            pct(e[0]),
+            pct(e[1]),
+            pct(e[2]),
+            pct(e[3]),
+            pct(d[0]),
+            pct(d[3]),
+            pct(b[0].0),
+            pct(b[0].1),
+            pct(b[3].0),
+            pct(b[3].1),
+            efficiency / baseline
+        )
+        .unwrap();
+    }
+    page.push('\n');
+}
+
+fn run(o: &Options) -> Result<()> {
+    let dir = o.out.join("speed-accuracy");
+    let io = |e: std::io::Error| Error::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    let mut store = Store::open(&dir.join("runs.csv"), o.fresh, o.quiet).map_err(io)?;
+    let plan = Plan::new(o.quick);
+    let started = Instant::now();
+
+    // ESMC against its long reference.
+    let reference = store.get(&plan.reference, 1000)?;
+    let esmc_ref = Reference {
+        mean: reference.mean,
+        stderr: reference.stderr,
+    };
+    let esmc = esmc_cases(&mut store, &plan, o.seeds)?;
+    let baseline_key = plan.baseline.key();
+    let esmc_baseline = {
+        let c = Case {
+            group: "",
+            label: String::new(),
+            runs: store.runs(&plan.baseline, o.seeds)?,
+        };
+        1.0 / (overall(&c.error(&esmc_ref)) * c.cpu())
+    };
+
+    // MD against its 1/N extrapolation.
+    // MD is cheap and its block errors are shorter-ranged: twice the seeds.
+    let md_seeds = 2 * o.seeds;
+    let md = md_cases(&mut store, &plan, md_seeds)?;
+    let scan: Vec<&Case> = md.iter().filter(|c| c.group == "particles").collect();
+    let fits: Vec<(f64, f64, f64, f64, f64)> = (0..4)
+        .map(|q| {
+            let points: Vec<(f64, f64, f64)> = scan
+                .iter()
+                .zip(&plan.md_particles)
+                .map(|(c, &n)| {
+                    let k = c.runs.len() as f64;
+                    let mean = c.runs.iter().map(|r| r.mean[q]).sum::<f64>() / k;
+                    let var = c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>() / (k * k);
+                    (1.0 / n as f64, mean, var.sqrt())
+                })
+                .collect();
+            linear_fit(&points)
+        })
+        .collect();
+    let md_reference = Reference {
+        mean: std::array::from_fn(|q| fits[q].0),
+        stderr: std::array::from_fn(|q| fits[q].1),
+    };
+    let md_baseline_setup = {
+        let (n, w, m, b) = plan.md_baseline;
+        Setup::md(n, w, m, b)
+    };
+    let md_baseline = {
+        let runs = store.runs(&md_baseline_setup, md_seeds)?;
+        let c = Case {
+            group: "",
+            label: String::new(),
+            runs,
+        };
+        1.0 / (overall(&c.error(&md_reference)) * c.cpu())
+    };
+
+    // Figures.
+    let esmc_refs: Vec<&Case> = esmc.iter().collect();
+    error_figure(
+        "ESMC: error against cost (2D, phi = 0.2, alpha = 0.9, m1/m2 = 4)",
+        &esmc_refs,
+        &esmc_ref,
+    )
+    .save(&dir.join("esmc.svg"))?;
+    let md_refs: Vec<&Case> = md.iter().collect();
+    error_figure(
+        "Event-driven MD: error against cost (2D, phi = 0.2, alpha = 0.9, m1/m2 = 4)",
+        &md_refs,
+        &md_reference,
+    )
+    .save(&dir.join("md.svg"))?;
+    let finite_size = Figure {
+        title: "Event-driven MD: finite-size effect and 1/N extrapolation".into(),
+        x_label: "1/N".into(),
+        panels: std::array::from_fn(|q| {
+            let (a, _, b, _, _) = fits[q];
+            let points: Vec<(f64, f64, f64)> = scan
+                .iter()
+                .zip(&plan.md_particles)
+                .map(|(c, &n)| {
+                    let k = c.runs.len() as f64;
+                    let mean = c.runs.iter().map(|r| r.mean[q]).sum::<f64>() / k;
+                    let var = c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>() / (k * k);
+                    (1.0 / n as f64, mean, var.sqrt())
+                })
+                .collect();
+            let u_max = points.iter().map(|p| p.0).fold(0.0, f64::max);
+            Panel {
+                y_label: QUANTITIES[q].into(),
+                series: vec![
+                    Series {
+                        label: "MD".into(),
+                        marker: Marker::Triangle,
+                        points,
+                    },
+                    Series {
+                        label: "fit x + b/N".into(),
+                        marker: Marker::Line,
+                        points: vec![(0.0, a, 0.0), (u_max, a + b * u_max, 0.0)],
+                    },
+                    Series {
+                        label: "ESMC reference".into(),
+                        marker: Marker::Square,
+                        points: vec![(0.0, reference.mean[q], reference.stderr[q])],
+                    },
+                ],
+            }
+        }),
+    };
+    finite_size.save(&dir.join("md-finite-size.svg"))?;
+
+    // The page.
+    let mut page = String::new();
+    let command = if o.quick {
+        "cargo run --release --example tradeoff -- --quick"
+    } else {
+        "cargo run --release --example tradeoff"
+    };
+    writeln!(
+        page,
+        "# Speed against accuracy\n\n\
+         Generated by `{command}` (seeds per case: {} for ESMC, twice that for MD; {:.0} s of wall time for the runs not \
+         reused from `speed-accuracy/runs.csv`). Every number below is measured at the \
+         reference paper's 2D state: hard disks, φ = 0.2, α = 0.9, m1/m2 = 4, x1 = 1/2, \
+         σ1 = σ2, a = 1.\n\n\
+         **Cost** is the process CPU time of a run (all threads; core-seconds), the median over \
+         the seeds. **Error** is, per quantity, the expected relative error of one run, \
+         √(s² + β²): s is the run's own standard error (root mean square over the seeds) and \
+         β² the squared mean deviation from a reference less its sampling variance, counted \
+         only where positive, so a bias enters once it is resolved. The measured root mean \
+         square deviation over the seeds is listed beside it as a check: with few seeds it \
+         scatters by a factor of about two around the error. The ESMC reference is one long \
+         run (`{}`); its own relative standard errors are {} % (μ), {} % (θ), {} % (Π) and \
+         {} % (T1/T2), and biases below about twice these are not resolved. The MD reference \
+         is the 1/N extrapolation below. \"Accuracy per second\" is 1/(mean square error × \
+         cost), the mean over the four quantities, relative to the standard preset (higher is \
+         better); for a purely statistical error it does not depend on the run length.\n",
+        o.seeds,
+        started.elapsed().as_secs_f64(),
+        plan.reference.key(),
+        pct(reference.stderr[0] / reference.mean[0]),
+        pct(reference.stderr[1] / reference.mean[1]),
+        pct(reference.stderr[2] / reference.mean[2]),
+        pct(reference.stderr[3] / reference.mean[3]),
+    )
+    .unwrap();
+
+    writeln!(page, "## Presets\n").unwrap();
+    writeln!(
+        page,
+        "`granular_rheology::Preset` (also `--preset` of the `rheology` example). Errors against \
+         the references as above.\n\n\
+         | solver | preset | settings | CPU s | error μ % | error θ % | error Π % | error T1/T2 % |\n\
+         |---|---|---|---|---|---|---|---|"
+    )
+    .unwrap();
+    for (solver, cases, r, md) in [
+        ("ESMC", &esmc, &esmc_ref, false),
+        ("MD", &md, &md_reference, true),
+    ] {
+        for c in cases.iter().filter(|c| c.group == "presets") {
+            let preset = Preset::from_name(&c.label).expect("preset label");
+            let e = c.error(r);
+            writeln!(
+                page,
+                "| {solver} | {} | `{}` | {:.3} | {} | {} | {} | {} |",
+                c.label,
+                Setup::from_preset(preset, md).key(),
+                c.cpu(),
+                pct(e[0]),
+                pct(e[1]),
+                pct(e[2]),
+                pct(e[3])
+            )
+            .unwrap();
+        }
+    }
+    page.push('\n');
+
+    writeln!(
+        page,
+        "## ESMC\n\n\
+         One knob at a time away from the standard preset (`{}`). ![ESMC error against cost](speed-accuracy/esmc.svg)\n\n\
+         Reference values: μ = {:.5} ± {:.1e}, θ = {:.4} ± {:.1e}, Π = {:.4} ± {:.1e}, \
+         T1/T2 = {:.5} ± {:.1e}.\n",
+        baseline_key,
+        reference.mean[0],
+        reference.stderr[0],
+        reference.mean[1],
+        reference.stderr[1],
+        reference.mean[2],
+        reference.stderr[2],
+        reference.mean[3],
+        reference.stderr[3],
+    )
+    .unwrap();
+    write_case_table(&mut page, &esmc_refs, &esmc_ref, esmc_baseline);
+
+    writeln!(
+        page,
+        "## Event-driven MD\n\n\
+         ### Finite-size effect\n\n\
+         Weighted fit x(N) = x∞ + b/N to the particle scan ({} + {} collisions per particle). \
+         The last columns give the finite-size shift b/N relative to x∞ at the smallest and \
+         largest N. The ESMC column is the Enskog reference: the difference is the Enskog \
+         equation's own error at this density, which no MD N removes (the paper finds 5–7 %).\n\n\
+         ![MD finite size](speed-accuracy/md-finite-size.svg)\n\n\
+         | quantity | x∞ | b | χ²/dof | b/N at N = {} % | b/N at N = {} % | ESMC | (MD x∞ − ESMC)/ESMC % |\n\
+         |---|---|---|---|---|---|---|---|",
+        plan.md_baseline.1,
+        plan.md_baseline.2,
+        plan.md_particles[0],
+        plan.md_particles[plan.md_particles.len() - 1],
+    )
+    .unwrap();
+    let (n_min, n_max) = (
+        plan.md_particles[0] as f64,
+        plan.md_particles[plan.md_particles.len() - 1] as f64,
+    );
+    for q in 0..4 {
+        let (a, sa, b, sb, chi) = fits[q];
+        writeln!(
+            page,
+            "| {} | {:.5} ± {:.1e} | {:.3} ± {:.1e} | {:.2} | {} | {} | {:.5} | {} |",
+            QUANTITIES[q],
+            a,
+            sa,
+            b,
+            sb,
+            chi,
+            pct(b / (n_min * a)),
+            pct(b / (n_max * a)),
+            reference.mean[q],
+            pct((a - reference.mean[q]) / reference.mean[q]),
+        )
+        .unwrap();
+    }
+    writeln!(
+        page,
+        "\nPer N (mean over the seeds; the clustering index is the variance over mean of the \
+         particle counts in coarse cells, about 1 or below in a homogeneous fluid; the density \
+         deviation is that of the y-profile over its binomial value):\n\n\
+         | N | μ | θ | Π | T1/T2 | clustering index | density deviation |\n\
+         |---|---|---|---|---|---|---|"
+    )
+    .unwrap();
+    for (c, n) in scan.iter().zip(&plan.md_particles) {
+        let k = c.runs.len() as f64;
+        let mean = |f: &dyn Fn(&Run) -> f64| c.runs.iter().map(f).sum::<f64>() / k;
+        write!(page, "| {n} |").unwrap();
+        for q in 0..4 {
+            let err = (c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>()).sqrt() / k;
+            write!(page, " {:.4} ± {:.1e} |", mean(&|r| r.mean[q]), err).unwrap();
+        }
+        writeln!(
+            page,
+            " {:.2} | {:.2} |",
+            mean(&|r| r.clustering),
+            mean(&|r| r.density_deviation)
+        )
+        .unwrap();
+    }
+    page.push('\n');
+    writeln!(
+        page,
+        "\n### Error against cost\n\n\
+         Error against x∞. ![MD error against cost](speed-accuracy/md.svg)\n"
+    )
+    .unwrap();
+    write_case_table(&mut page, &md_refs, &md_reference, md_baseline);
+
+    pay_for_what_you_model(&plan, &mut page)?;
+    page.push_str(&advice(
+        &esmc,
+        &esmc_ref,
+        esmc_baseline,
+        &md,
+        &md_reference,
+        md_baseline,
+    ));
+
+    let path = o.out.join("speed-accuracy.md");
+    std::fs::write(&path, page).map_err(|e| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    if !o.quiet {
+        eprintln!(
+            "wrote {} and {} in {:.0} s",
+            path.display(),
+            dir.display(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+/// The closing advice, computed from the measured accuracy per second of each knob.
+fn advice(
+    esmc: &[Case],
+    reference: &Reference,
+    esmc_baseline: f64,
+    md: &[Case],
+    md_reference: &Reference,
+    md_baseline: f64,
+) -> String {
+    let mut text = String::from(
+        "## What to turn first\n\n\
+         Best accuracy per second of each knob (relative to the standard preset), as measured \
+         above:\n\n",
+    );
+    for (solver, cases, r, base) in [
+        ("ESMC", esmc, reference, esmc_baseline),
+        ("MD", md, md_reference, md_baseline),
+    ] {
+        let mut groups: Vec<&str> = Vec::new();
+        for c in cases {
+            if !groups.contains(&c.group) {
+                groups.push(c.group);
+            }
+        }
+        let mut best: Vec<(f64, &str, &str)> = groups
+            .iter()
+            .map(|g| {
+                cases
+                    .iter()
+                    .filter(|c| c.group == *g)
+                    .map(|c| {
+                        (
+                            1.0 / (overall(&c.error(r)) * c.cpu()) / base,
+                            c.group,
+                            c.label.as_str(),
+                        )
+                    })
+                    .max_by(|a, b| a.0.total_cmp(&b.0))
+                    .expect("a group has cases")
+            })
+            .collect();
+        best.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let list: Vec<String> = best
+            .iter()
+            .map(|(e, g, l)| format!("{g} ({l}: ×{e:.2})"))
+            .collect();
+        writeln!(text, "- {solver}: {}.", list.join(", ")).unwrap();
+    }
+    text.push_str(
+        "\nThe accuracy per second of a purely statistical error does not change with the \
+         length of a run, so values within a factor of about two of 1 say that a knob only \
+         moves along the same line; a knob that ends far below 1 adds a bias (a time step, a \
+         finite size, the Boltzmann limit) or a fixed cost (a warm-up that is long against \
+         the measurement, per-replica start-up).\n",
+    );
+    text
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match parse(&args) {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("{message}");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&options) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tradeoff: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
