@@ -416,6 +416,8 @@ impl Store {
 struct Case {
     group: &'static str,
     label: String,
+    /// The knob's setting as a number (N, R, collisions, dt), NaN where it has none.
+    value: f64,
     runs: Vec<Run>,
 }
 
@@ -618,7 +620,7 @@ impl Plan {
                 md_particles: vec![250, 500, 1_000, 2_000, 4_000, 8_000],
                 md_lengths: vec![100.0, 200.0, 500.0, 1000.0, 2000.0],
                 md_baseline: (2_000, 100.0, 500.0, 20),
-                throughput: (20_000, 2, 20.0, 100.0, 10, 3),
+                throughput: (20_000, 2, 20.0, 100.0, 10, 5),
             }
         }
     }
@@ -636,9 +638,14 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         Setup::Md { .. } => unreachable!("the ESMC baseline is an ESMC set-up"),
     };
     let mut cases = Vec::new();
-    let mut add = |store: &mut Store, group, label: String, setup: Setup| -> Result<()> {
+    let mut add = |store: &mut Store, group, label: String, value, setup: Setup| -> Result<()> {
         let runs = store.runs(&setup, seeds)?;
-        cases.push(Case { group, label, runs });
+        cases.push(Case {
+            group,
+            label,
+            value,
+            runs,
+        });
         Ok(())
     };
     for &n in &plan.particles {
@@ -646,6 +653,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
             store,
             "particles",
             format!("N = {n}"),
+            n as f64,
             Setup::esmc(n, r0, w0, m0, b0),
         )?;
     }
@@ -654,6 +662,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
             store,
             "replicas",
             format!("R = {r}"),
+            r as f64,
             Setup::esmc(n0, r, w0, m0, b0),
         )?;
     }
@@ -662,6 +671,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
             store,
             "run length",
             format!("{c} collisions/particle"),
+            c,
             Setup::esmc(n0, r0, w0, c, b0),
         )?;
     }
@@ -670,6 +680,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
             store,
             "stepped scheme",
             format!("dt = {dt}"),
+            dt,
             plan.baseline
                 .clone()
                 .with_esmc(|c| c.scheme = Scheme::Stepped { dt }),
@@ -679,6 +690,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         store,
         "majorant",
         "species maximum".into(),
+        f64::NAN,
         plan.baseline
             .clone()
             .with_esmc(|c| c.majorant = Majorant::SpeciesMaximum),
@@ -687,6 +699,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         store,
         "observables",
         "rheology only".into(),
+        f64::NAN,
         plan.baseline
             .clone()
             .with_esmc(|c| c.observables = Observables::RHEOLOGY_ONLY),
@@ -695,6 +708,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         store,
         "Boltzmann",
         "Boltzmann limit".into(),
+        f64::NAN,
         plan.baseline.clone().boltzmann(),
     )?;
     for &p in &plan.presets {
@@ -702,6 +716,7 @@ fn esmc_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
             store,
             "presets",
             format!("{p}"),
+            f64::NAN,
             Setup::from_preset(p, false),
         )?;
     }
@@ -716,6 +731,7 @@ fn md_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         cases.push(Case {
             group: "particles",
             label: format!("N = {n}"),
+            value: n as f64,
             runs,
         });
     }
@@ -724,6 +740,7 @@ fn md_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         cases.push(Case {
             group: "run length",
             label: format!("{c} collisions/particle"),
+            value: c,
             runs,
         });
     }
@@ -732,60 +749,62 @@ fn md_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
         cases.push(Case {
             group: "presets",
             label: format!("{p}"),
+            value: f64::NAN,
             runs,
         });
     }
     Ok(cases)
 }
 
-/// Collisions per CPU-second of one scene, the median of `repeats` runs.
+/// Collisions per CPU-second of one run of a scene (the MD start-up is not counted).
 fn throughput<const D: usize, S: ShearState<D> + Send + Sync>(
     mix: &DiscreteMixture<D>,
     shear: S,
     md: bool,
     config: (usize, usize, f64, f64, usize, u64),
     observables: Observables,
+    seed: u64,
 ) -> Result<f64>
 where
     Dim<D>: Dimension,
 {
-    let (particles, replicas, warm_up, measure, windows, repeats) = config;
+    let (particles, replicas, warm_up, measure, windows, _) = config;
     let plan = RunPlan::steady_state()
         .warm_up(warm_up)
         .measure(measure)
         .windows(windows)
         .require_steady(false);
-    let mut rates = Vec::new();
-    for seed in 1..=repeats {
+    if md {
+        let config = EdmdConfig {
+            particles: particles / 10,
+            seed,
+            ..EdmdConfig::default()
+        };
+        let mut solver = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
         let cpu = cpu_seconds();
-        let collisions = if md {
-            let config = EdmdConfig {
-                particles: particles / 10,
-                seed,
-                ..EdmdConfig::default()
-            };
-            Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?
-                .run(&plan, &mut ())?
-                .counters
-                .collisions
-        } else {
-            let config = EsmcConfig {
-                particles,
-                replicas,
-                seed,
-                observables,
-                ..EsmcConfig::default()
-            };
+        let collisions = solver.run(&plan, &mut ())?.counters.collisions;
+        Ok(collisions as f64 / (cpu_seconds() - cpu))
+    } else {
+        let config = EsmcConfig {
+            particles,
+            replicas,
+            seed,
+            observables,
+            ..EsmcConfig::default()
+        };
+        let cpu = cpu_seconds();
+        let collisions =
             Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
                 .counters
-                .collisions
-        };
-        rates.push(collisions as f64 / (cpu_seconds() - cpu));
+                .collisions;
+        Ok(collisions as f64 / (cpu_seconds() - cpu))
     }
-    Ok(median(rates))
 }
 
-fn pay_for_what_you_model(plan: &Plan, page: &mut String) -> Result<()> {
+/// A scene of the pay-for-what-you-model table: a label and one timed run per seed.
+type Scene<'a> = (&'static str, Box<dyn Fn(u64) -> Result<f64> + 'a>);
+
+fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result<()> {
     let binary = |boltzmann: bool| {
         let b = DiscreteMixture::<2>::binary()
             .mass_ratio(4.0)
@@ -800,88 +819,90 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String) -> Result<()> {
             .packing_fraction(0.2);
         if boltzmann { b.boltzmann() } else { b }.build()
     };
+    let (enskog, dilute, single, single_dilute) = (binary(false)?, binary(true)?, one(false)?, one(true)?);
     let shear = UniformShear::new(1.0)?;
     let t = plan.throughput;
     let all = Observables::ALL;
-    let esmc_rows: Vec<(&str, f64)> = vec![
+    let no_moments = Observables {
+        velocity_moments: false,
+        ..all
+    };
+    let only = Observables::RHEOLOGY_ONLY;
+    let esmc: Vec<Scene> = vec![
         (
             "full model: 2 species, Enskog, shear, all observables",
-            throughput(&binary(false)?, shear, false, t, all)?,
+            Box::new(|s| throughput(&enskog, shear, false, t, all, s)),
         ),
         (
             "zero shear (homogeneous cooling, rescaled)",
-            throughput(&binary(false)?, HomogeneousCooling, false, t, all)?,
+            Box::new(|s| throughput(&enskog, HomogeneousCooling, false, t, all, s)),
         ),
         (
             "Boltzmann limit",
-            throughput(&binary(true)?, shear, false, t, all)?,
+            Box::new(|s| throughput(&dilute, shear, false, t, all, s)),
         ),
         (
             "one species",
-            throughput(&one(false)?, shear, false, t, all)?,
+            Box::new(|s| throughput(&single, shear, false, t, all, s)),
         ),
         (
             "no velocity moments (a2 unobserved)",
-            throughput(
-                &binary(false)?,
-                shear,
-                false,
-                t,
-                Observables {
-                    velocity_moments: false,
-                    ..all
-                },
-            )?,
+            Box::new(|s| throughput(&enskog, shear, false, t, no_moments, s)),
         ),
         (
             "rheology only (sampled kinetic tensor, no a2)",
-            throughput(&binary(false)?, shear, false, t, Observables::RHEOLOGY_ONLY)?,
+            Box::new(|s| throughput(&enskog, shear, false, t, only, s)),
         ),
         (
             "all four: one species, Boltzmann, zero shear, rheology only",
-            throughput(
-                &one(true)?,
-                HomogeneousCooling,
-                false,
-                t,
-                Observables::RHEOLOGY_ONLY,
-            )?,
+            Box::new(|s| throughput(&single_dilute, HomogeneousCooling, false, t, only, s)),
         ),
     ];
-    let md_rows: Vec<(&str, f64)> = vec![
+    let md: Vec<Scene> = vec![
         (
             "full model: 2 species, shear",
-            throughput(&binary(false)?, shear, true, t, all)?,
+            Box::new(|s| throughput(&enskog, shear, true, t, all, s)),
         ),
         (
             "zero shear (homogeneous cooling)",
-            throughput(&binary(false)?, HomogeneousCooling, true, t, all)?,
+            Box::new(|s| throughput(&enskog, HomogeneousCooling, true, t, all, s)),
         ),
         (
             "one species, shear",
-            throughput(&one(false)?, shear, true, t, all)?,
+            Box::new(|s| throughput(&single, shear, true, t, all, s)),
         ),
     ];
     let (n, r, w, m, _, repeats) = t;
     writeln!(
         page,
         "## A scene pays only for what it models\n\n\
-         Collisions per CPU-second (warm-up and measurement together, median of {repeats} \
-         runs) of the same 2D state with one ingredient removed at a time. ESMC: N = {n}, {r} \
-         replicas, {w} + {m} collisions per particle; MD: N = {}, same lengths. The one-species \
-         scene has m = σ = 1 at the same φ and α.\n",
+         Collisions per CPU-second (warm-up and measurement together; the median of {repeats} \
+         rounds that run every scene once in turn, so a change of the machine's load hits all \
+         alike) of the same 2D state with one ingredient removed at a time. ESMC: N = {n}, {r} \
+         replicas, {w} + {m} collisions per particle; MD: N = {}, same lengths, its start-up \
+         not counted. The one-species scene has m = σ = 1 at the same φ and α.\n",
         n / 10
     )
     .unwrap();
-    for (name, rows) in [("ESMC", &esmc_rows), ("Event-driven MD", &md_rows)] {
+    for (name, scenes) in [("ESMC", &esmc), ("Event-driven MD", &md)] {
+        let mut rates = vec![Vec::new(); scenes.len()];
+        for seed in 1..=repeats {
+            for (k, (label, scene)) in scenes.iter().enumerate() {
+                let rate = scene(seed)?;
+                if !quiet {
+                    eprintln!("{name}: {label}: {rate:.3e} collisions per CPU-second");
+                }
+                rates[k].push(rate);
+            }
+        }
         writeln!(
             page,
             "| {name} scene | collisions per CPU-second | relative to the full model |\n|---|---|---|"
         )
         .unwrap();
-        let full = rows[0].1;
-        for (label, rate) in rows {
-            writeln!(page, "| {label} | {rate:.3e} | ×{:.2} |", rate / full).unwrap();
+        let medians: Vec<f64> = rates.into_iter().map(median).collect();
+        for ((label, _), rate) in scenes.iter().zip(&medians) {
+            writeln!(page, "| {label} | {rate:.3e} | ×{:.2} |", rate / medians[0]).unwrap();
         }
         page.push('\n');
     }
@@ -948,6 +969,7 @@ fn run(o: &Options) -> Result<()> {
         let c = Case {
             group: "",
             label: String::new(),
+            value: f64::NAN,
             runs: store.runs(&plan.baseline, o.seeds)?,
         };
         1.0 / (overall(&c.error(&esmc_ref)) * c.cpu())
@@ -986,6 +1008,7 @@ fn run(o: &Options) -> Result<()> {
         let c = Case {
             group: "",
             label: String::new(),
+            value: f64::NAN,
             runs,
         };
         1.0 / (overall(&c.error(&md_reference)) * c.cpu())
@@ -1206,7 +1229,7 @@ fn run(o: &Options) -> Result<()> {
     .unwrap();
     write_case_table(&mut page, &md_refs, &md_reference, md_baseline);
 
-    pay_for_what_you_model(&plan, &mut page)?;
+    pay_for_what_you_model(&plan, &mut page, o.quiet)?;
     page.push_str(&advice(
         &esmc,
         &esmc_ref,
@@ -1232,7 +1255,13 @@ fn run(o: &Options) -> Result<()> {
     Ok(())
 }
 
-/// The closing advice, computed from the measured accuracy per second of each knob.
+/// The largest of the four errors of a case.
+fn worst(c: &Case, r: &Reference) -> f64 {
+    c.error(r).into_iter().fold(0.0, f64::max)
+}
+
+/// The closing advice. Every claim in it is computed from the measurements above, so it
+/// stays true when the page is regenerated.
 fn advice(
     esmc: &[Case],
     reference: &Reference,
@@ -1243,8 +1272,26 @@ fn advice(
 ) -> String {
     let mut text = String::from(
         "## What to turn first\n\n\
-         Best accuracy per second of each knob (relative to the standard preset), as measured \
-         above:\n\n",
+         Cheapest measured set-up whose largest error (of μ, θ, Π and T1/T2) is below a \
+         target; MD errors are against its own 1/N extrapolation, so they include the finite \
+         size but not the Enskog–MD difference.\n\n\
+         | target | ESMC set-up | CPU s | MD set-up | CPU s |\n|---|---|---|---|---|\n",
+    );
+    let cheapest = |cases: &[Case], r: &Reference, target: f64| {
+        cases
+            .iter()
+            .filter(|c| worst(c, r) < target)
+            .min_by(|a, b| a.cpu().total_cmp(&b.cpu()))
+            .map(|c| (format!("{}: {}", c.group, c.label), format!("{:.3}", c.cpu())))
+            .unwrap_or(("none measured".into(), "—".into()))
+    };
+    for target in [0.03, 0.01, 0.003, 0.001, 0.0003] {
+        let (e, ec) = cheapest(esmc, reference, target);
+        let (m, mc) = cheapest(md, md_reference, target);
+        writeln!(text, "| {} % | {e} | {ec} | {m} | {mc} |", 100.0 * target).unwrap();
+    }
+    text.push_str(
+        "\nBest accuracy per second of each knob, relative to the standard preset:\n\n",
     );
     for (solver, cases, r, base) in [
         ("ESMC", esmc, reference, esmc_baseline),
@@ -1281,13 +1328,88 @@ fn advice(
         writeln!(text, "- {solver}: {}.", list.join(", ")).unwrap();
     }
     text.push_str(
-        "\nThe accuracy per second of a purely statistical error does not change with the \
-         length of a run, so values within a factor of about two of 1 say that a knob only \
-         moves along the same line; a knob that ends far below 1 adds a bias (a time step, a \
-         finite size, the Boltzmann limit) or a fixed cost (a warm-up that is long against \
-         the measurement, per-replica start-up).\n",
+        "\nParticles, replicas and run length only change how much is sampled: their accuracy \
+         per second would be equal if the error were purely statistical, so their spread \
+         (within a factor of about two here) is the noise of error bars from few seeds and \
+         the fixed cost of each run's warm-up. What is not noise:\n\n",
     );
+    // The stepped scheme's first-order bias in T1/T2, fitted through the origin.
+    let stepped: Vec<&Case> = esmc.iter().filter(|c| c.group == "stepped scheme").collect();
+    if !stepped.is_empty() {
+        let (mut num, mut den) = (0.0, 0.0);
+        for c in &stepped {
+            num += c.bias(reference)[3].0 * c.value;
+            den += c.value * c.value;
+        }
+        let slope = num / den;
+        let exact = esmc.iter().find(|c| c.group == "presets" && c.label == "standard");
+        let finest = stepped
+            .iter()
+            .min_by(|a, b| a.value.total_cmp(&b.value))
+            .expect("non-empty");
+        let cost_ratio = exact.map(|e| finest.cpu() / e.cpu()).unwrap_or(f64::NAN);
+        writeln!(
+            text,
+            "- The stepped scheme biases T1/T2 by about {:.1} % × dt (dt in mean free times, a \
+             least-squares slope through the origin over dt = {}), and at dt = {} it costs \
+             ×{:.1} the exact scheme for the same collisions. The exact scheme has no time \
+             step: keep it.",
+            100.0 * slope,
+            stepped
+                .iter()
+                .map(|c| format!("{}", c.value))
+                .collect::<Vec<_>>()
+                .join(", "),
+            finest.value,
+            cost_ratio
+        )
+        .unwrap();
+    }
+    if let Some(b) = esmc.iter().find(|c| c.group == "Boltzmann") {
+        let d = b.bias(reference);
+        writeln!(
+            text,
+            "- The Boltzmann limit is a different model at φ = 0.2: μ {} %, θ {} %, Π {} %, \
+             T1/T2 {} % off the Enskog values, for ×{:.2} the cost. Use it only where \
+             φ → 0 is meant.",
+            pct(d[0].0),
+            pct(d[1].0),
+            pct(d[2].0),
+            pct(d[3].0),
+            b.cpu() / esmc_baseline_cost(esmc)
+        )
+        .unwrap();
+    }
+    let scan: Vec<&Case> = md.iter().filter(|c| c.group == "particles").collect();
+    if let (Some(small), Some(large)) = (scan.first(), scan.last()) {
+        let mean_clustering = |c: &Case| {
+            c.runs.iter().map(|r| r.clustering).sum::<f64>() / c.runs.len() as f64
+        };
+        let d = small.bias(md_reference);
+        writeln!(
+            text,
+            "- MD at {} lies {} % (μ) and {} % (T1/T2) below the extrapolation; the clustering \
+             index grows from {:.2} there to {:.2} at {}, so the largest boxes begin to lose \
+             homogeneity and a 1/N extrapolation mixes the finite size with that onset. Take \
+             MD N from the middle of the scan and read the clustering index of every run.",
+            small.label,
+            pct(-d[0].0),
+            pct(-d[3].0),
+            mean_clustering(small),
+            mean_clustering(large),
+            large.label,
+        )
+        .unwrap();
+    }
     text
+}
+
+/// CPU seconds of the standard ESMC preset.
+fn esmc_baseline_cost(esmc: &[Case]) -> f64 {
+    esmc.iter()
+        .find(|c| c.group == "presets" && c.label == "standard")
+        .map(|c| c.cpu())
+        .unwrap_or(f64::NAN)
 }
 
 fn main() -> ExitCode {

@@ -23,15 +23,17 @@ use crate::edmd::EdmdConfig;
 use crate::esmc::EsmcConfig;
 use crate::run::RunPlan;
 
-/// A level of effort, from a look in a second to numbers for a paper.
+/// A level of effort, from a first look to numbers for a paper. The errors quoted are the
+/// largest of μ, θ, Π and T1/T2 measured at the paper's 2D state (`docs/speed-accuracy.md`);
+/// the costs are CPU-seconds there and grow with N and the run length elsewhere.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Preset {
-    /// A first look: error bars of a few per cent, well under a second per state point.
+    /// A first look: about 1 % (ESMC) and 3–5 % (MD) in a tenth of a CPU-second.
     Quick,
-    /// The defaults: errors well under one per cent in seconds per state point.
+    /// The defaults: 0.1–0.2 % (ESMC) in about 5 CPU-seconds, 1–1.5 % (MD) in one.
     Standard,
-    /// Errors of about 0.1 % (ESMC) and finite-size effects below the error bars (MD), in
-    /// minutes per state point.
+    /// 0.03 % (ESMC) in about two CPU-minutes; 0.2–0.3 % (MD, finite size included) in
+    /// about 15 CPU-seconds.
     Publication,
 }
 

@@ -116,6 +116,21 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> Option<(
 const STEADY_TOLERANCE: f64 = 0.05;
 
 /// Settings of [`Edmd`]. Every field has a documented default.
+///
+/// [`crate::Preset`] picks three measured points (`Preset::md` returns the configuration with
+/// its [`crate::RunPlan`]). At the paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4, sheared,
+/// `cargo run --release --example tradeoff`), errors relative to the 1/N extrapolation of
+/// MD itself (the finite size included; the Enskog–MD difference of 8–9 % is not an error
+/// of MD):
+///
+/// | preset | N | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
+/// |---|---|---|---|---|---|
+/// | `Quick` | 500 | 100 + 200 | 0.09 | 3.3 % | 3.3 % |
+/// | `Standard` | 2000 | 100 + 500 | 0.74 | 1.1 % | 1.3 % |
+/// | `Publication` | 8000 | 200 + 2000 | 13 | 0.3 % | 0.2 % |
+///
+/// Boxes of several thousand disks start to lose homogeneity at this state (clustering index
+/// above 1 at N = 8000): read [`Edmd::homogeneity`] of every run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdmdConfig {
     /// Number of particles N (default 1000); N_i follow the mole fractions.

@@ -80,7 +80,17 @@ impl Observables {
 }
 
 /// Parameters of an [`super::Esmc`] run. Costs and errors of each choice are tabulated in
-/// `docs/performance.md` and `docs/validation.md`.
+/// `docs/speed-accuracy.md`, `docs/performance.md` and `docs/validation.md`.
+///
+/// [`crate::Preset`] picks three measured points (`Preset::esmc` returns the configuration
+/// with its [`crate::RunPlan`]). At the paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4,
+/// `cargo run --release --example tradeoff`), errors relative to a long reference run:
+///
+/// | preset | N × replicas | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
+/// |---|---|---|---|---|---|
+/// | `Quick` | 2000 × 2 | 50 + 200 | 0.16 | 1.0 % | 0.4 % |
+/// | `Standard` (the default) | 20 000 × 4 | 100 + 400 | 4.9 | 0.16 % | 0.07 % |
+/// | `Publication` | 50 000 × 8 | 200 + 1500 | 117 | 0.03 % | 0.02 % |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EsmcConfig {
     /// Simulated particles N per replica (all species). The finite-N bias is O(1/N).
