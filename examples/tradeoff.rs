@@ -793,10 +793,15 @@ where
             ..EsmcConfig::default()
         };
         let cpu = cpu_seconds();
-        let collisions =
-            Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
-                .counters
-                .collisions;
+        let collisions = Esmc::<D, SmoothInelastic, S>::run_replicas(
+            mix,
+            shear,
+            SmoothInelastic,
+            config,
+            &plan,
+        )?
+        .counters
+        .collisions;
         Ok(collisions as f64 / (cpu_seconds() - cpu))
     }
 }
@@ -819,7 +824,8 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
             .packing_fraction(0.2);
         if boltzmann { b.boltzmann() } else { b }.build()
     };
-    let (enskog, dilute, single, single_dilute) = (binary(false)?, binary(true)?, one(false)?, one(true)?);
+    let (enskog, dilute, single, single_dilute) =
+        (binary(false)?, binary(true)?, one(false)?, one(true)?);
     let shear = UniformShear::new(1.0)?;
     let t = plan.throughput;
     let all = Observables::ALL;
@@ -1282,7 +1288,12 @@ fn advice(
             .iter()
             .filter(|c| worst(c, r) < target)
             .min_by(|a, b| a.cpu().total_cmp(&b.cpu()))
-            .map(|c| (format!("{}: {}", c.group, c.label), format!("{:.3}", c.cpu())))
+            .map(|c| {
+                (
+                    format!("{}: {}", c.group, c.label),
+                    format!("{:.3}", c.cpu()),
+                )
+            })
             .unwrap_or(("none measured".into(), "—".into()))
     };
     for target in [0.03, 0.01, 0.003, 0.001, 0.0003] {
@@ -1290,9 +1301,7 @@ fn advice(
         let (m, mc) = cheapest(md, md_reference, target);
         writeln!(text, "| {} % | {e} | {ec} | {m} | {mc} |", 100.0 * target).unwrap();
     }
-    text.push_str(
-        "\nBest accuracy per second of each knob, relative to the standard preset:\n\n",
-    );
+    text.push_str("\nBest accuracy per second of each knob, relative to the standard preset:\n\n");
     for (solver, cases, r, base) in [
         ("ESMC", esmc, reference, esmc_baseline),
         ("MD", md, md_reference, md_baseline),
@@ -1334,7 +1343,10 @@ fn advice(
          the fixed cost of each run's warm-up. What is not noise:\n\n",
     );
     // The stepped scheme's first-order bias in T1/T2, fitted through the origin.
-    let stepped: Vec<&Case> = esmc.iter().filter(|c| c.group == "stepped scheme").collect();
+    let stepped: Vec<&Case> = esmc
+        .iter()
+        .filter(|c| c.group == "stepped scheme")
+        .collect();
     if !stepped.is_empty() {
         let (mut num, mut den) = (0.0, 0.0);
         for c in &stepped {
@@ -1342,7 +1354,9 @@ fn advice(
             den += c.value * c.value;
         }
         let slope = num / den;
-        let exact = esmc.iter().find(|c| c.group == "presets" && c.label == "standard");
+        let exact = esmc
+            .iter()
+            .find(|c| c.group == "presets" && c.label == "standard");
         let finest = stepped
             .iter()
             .min_by(|a, b| a.value.total_cmp(&b.value))
@@ -1382,9 +1396,8 @@ fn advice(
     }
     let scan: Vec<&Case> = md.iter().filter(|c| c.group == "particles").collect();
     if let (Some(small), Some(large)) = (scan.first(), scan.last()) {
-        let mean_clustering = |c: &Case| {
-            c.runs.iter().map(|r| r.clustering).sum::<f64>() / c.runs.len() as f64
-        };
+        let mean_clustering =
+            |c: &Case| c.runs.iter().map(|r| r.clustering).sum::<f64>() / c.runs.len() as f64;
         let d = small.bias(md_reference);
         writeln!(
             text,
