@@ -156,6 +156,31 @@ where
         self.coords_of[p] = core::array::from_fn(|k| c[k] as u32);
     }
 
+    /// Empties every cell and files particle p into `cells[p]`, each cell's list in
+    /// increasing p.
+    pub fn refile(&mut self, cells: &[u32]) {
+        self.head.iter_mut().for_each(|h| *h = NIL);
+        for p in (0..cells.len()).rev() {
+            self.insert(p, cells[p] as usize);
+        }
+    }
+
+    /// A key along a Z-order curve through the cells: particles sorted by it lie close in
+    /// memory when they lie close in space.
+    pub fn z_order(&self, p: usize) -> u64 {
+        // Spreads the low 21 bits of x to every third bit.
+        fn spread(x: u32) -> u64 {
+            let mut x = u64::from(x) & 0x1f_ffff;
+            x = (x | x << 32) & 0x1f_0000_0000_ffff;
+            x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+            x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+            x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+            (x | x << 2) & 0x1249_2492_4924_9249
+        }
+        let c = &self.coords_of[p];
+        (0..D).fold(0, |key, a| key | spread(c[a]) << a)
+    }
+
     /// Cell coordinates of particle `p`.
     #[inline]
     pub fn coords_of(&self, p: usize) -> [usize; D] {

@@ -84,6 +84,11 @@ const DEFAULT_SKIN: f64 = 0.6;
 /// below, list renewals cost more than the cell scans they save (measured at N ≈ 10⁴).
 const LIST_PACKING: [f64; 2] = [0.6, 0.3];
 
+/// Particles from which the storage is renumbered by position by default, and the
+/// collisions per particle between renumberings: below, the particle data fit in the cache.
+const REORDER_PARTICLES: usize = 30_000;
+const REORDER_INTERVAL: f64 = 50.0;
+
 /// Face code of a neighbour-list expiry event (an axis beyond any dimension).
 const EXPIRY_FACE: u32 = 2 * 8;
 
@@ -109,6 +114,21 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> Option<(
         return None;
     }
     Some((c / (disc.sqrt() - b), false))
+}
+
+/// Asks the processor to bring `value`'s cache line into the cache (a hint; no effect on
+/// the result).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch never faults and reads nothing observable; the pointer comes
+        // from a reference.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast::<i8>()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }
 
 /// Settings of [`Edmd`]. Every field has a documented default.
@@ -293,8 +313,8 @@ where
     row_base: Vec<f64>,
     row_velocity: Vec<f64>,
     state: Vec<State<D>>,
-    species: Vec<u32>,
     stamps: Vec<u64>,
+    /// Time of each particle's last collision, for the TC model (empty without it).
     last_collision: Vec<f64>,
     offsets: Vec<usize>,
     masses: Vec<f64>,
@@ -312,6 +332,14 @@ where
     profiles: ProfileAccumulator,
     snapshot: OnceCell<SnapshotData<D>>,
     compact_limit: usize,
+    /// The particle (as numbered outside) held in each storage slot. Every internal index is
+    /// a slot; the storage is renumbered by position from time to time for cache locality,
+    /// within each species' range, so that `offsets` holds for slots and ids alike.
+    id_of: Vec<u32>,
+    /// Collisions per particle between renumberings, `None` when never.
+    reorder_interval: Option<f64>,
+    /// The collision count at which the next renumbering is due.
+    next_reorder: u64,
 }
 
 impl<const D: usize, K, S, Q> core::fmt::Debug for Edmd<D, K, S, Q>
@@ -546,9 +574,12 @@ where
             row_base,
             row_velocity,
             state,
-            species,
             stamps: vec![0; n],
-            last_collision: vec![f64::NEG_INFINITY; n],
+            last_collision: if config.collapse_guard.is_some() {
+                vec![f64::NEG_INFINITY; n]
+            } else {
+                Vec::new()
+            },
             offsets,
             masses,
             sigma2,
@@ -565,6 +596,9 @@ where
             profiles: ProfileAccumulator::new(config.profile_bins),
             snapshot: OnceCell::new(),
             compact_limit: 8 * n + 1024,
+            id_of: (0..n as u32).collect(),
+            reorder_interval: None,
+            next_reorder: u64::MAX,
             config,
         };
         for k in 0..n {
@@ -601,7 +635,41 @@ where
             // Falls back to cells when the box is too small for lists.
             let _ = md.set_neighbour_skin(Some(DEFAULT_SKIN));
         }
+        if n >= REORDER_PARTICLES {
+            md.set_reorder_interval(Some(REORDER_INTERVAL))?;
+        }
         Ok(md)
+    }
+
+    /// Renumbers the particle storage by position (along a Z-order curve through the cells,
+    /// within each species) every `interval` collisions per particle, or never when `None`,
+    /// so that neighbours in space are neighbours in memory. The particle numbers seen
+    /// outside (events, collision records, snapshots, errors) do not change, and neither
+    /// does the dynamics: only the tie-breaking of events at exactly equal times. The
+    /// default is `Some(50.0)` from 30 000 particles, where the particle data outgrow the
+    /// cache, and `None` below. The first renumbering is done at once.
+    ///
+    /// Errors: [`Error::OutOfRange`] for an interval that is not positive and finite.
+    pub fn set_reorder_interval(&mut self, interval: Option<f64>) -> Result<()> {
+        if let Some(c) = interval {
+            check(
+                "reorder_interval",
+                c,
+                c > 0.0 && c.is_finite(),
+                "collisions per particle > 0",
+            )?;
+            self.reorder_interval = interval;
+            self.reorder();
+        } else {
+            self.reorder_interval = None;
+            self.next_reorder = u64::MAX;
+        }
+        Ok(())
+    }
+
+    /// The collisions per particle between renumberings of the storage, `None` when never.
+    pub fn reorder_interval(&self) -> Option<f64> {
+        self.reorder_interval
     }
 
     /// Uses Verlet neighbour lists with skin `skin` (in units of the largest contact
@@ -736,11 +804,11 @@ where
     pub fn memory_bytes(&self) -> usize {
         let n = self.state.len();
         let per_particle = core::mem::size_of::<State<D>>()
-            + 4 // species
             + 8 // stamp
             + 8 // last collision
             + 3 * 4 // cell links
-            + 4 * D; // cell coordinates
+            + 4 * D // cell coordinates
+            + 4; // particle number of the slot
         let queue = if self.queue.keeps_every_event() {
             self.queue.len().max(n) * core::mem::size_of::<Event>()
         } else {
@@ -801,10 +869,10 @@ where
         self.sync_all();
         let r: Vec<VecD<D>> = (0..self.state.len()).map(|k| self.wrapped(k)).collect();
         let v: Vec<VecD<D>> = self.state.iter().map(|s| s.v).collect();
-        let species = &self.species;
+        let state = &self.state;
         let masses = &self.masses;
         self.profiles
-            .record::<D>(self.length, &r, &v, |k| masses[species[k] as usize]);
+            .record::<D>(self.length, &r, &v, |k| masses[state[k].species as usize]);
     }
 
     /// Runs one measured window of the given length from the current state, without warm-up.
@@ -836,20 +904,20 @@ where
                 }
             }
         }
-        worst
+        worst.map(|(k, l, depth)| (self.id(k), self.id(l), depth))
     }
 
     // ---------------------------------------------------------------- internals
 
     #[inline]
     fn mass_of(&self, k: usize) -> f64 {
-        self.masses[self.species[k] as usize]
+        self.masses[self.state[k].species as usize]
     }
 
     #[inline]
     fn pair_sigma2(&self, k: usize, l: usize) -> f64 {
         let s = self.pairs.species();
-        self.sigma2[self.species[k] as usize * s + self.species[l] as usize]
+        self.sigma2[self.state[k].species as usize * s + self.state[l].species as usize]
     }
 
     #[inline]
@@ -942,8 +1010,8 @@ where
                     || cell != self.grid.cell_of[k] as usize
                 {
                     return Err(Error::Overlap {
-                        k,
-                        l: k,
+                        k: self.id(k),
+                        l: self.id(k),
                         depth: d - lists.half,
                         time: self.time,
                     });
@@ -965,8 +1033,8 @@ where
                 let d = fold(x - centre, self.length[a], self.inv_length[a]);
                 if d.abs() > 0.5 * w * (1.0 + 1e-9) + 1e-9 * self.length[a] {
                     return Err(Error::Overlap {
-                        k,
-                        l: k,
+                        k: self.id(k),
+                        l: self.id(k),
                         depth: d.abs() - 0.5 * w,
                         time: self.time,
                     });
@@ -1005,7 +1073,7 @@ where
             return;
         }
         if self.measuring {
-            let i = self.species[k] as usize;
+            let i = self.state[k].species as usize;
             let v0 = self
                 .shear
                 .peculiar(s.r - VecD::<D>::UNIT_Y * (0.5 * self.length[1]), s.v);
@@ -1109,6 +1177,62 @@ where
         self.counts.list_renewals += 1;
     }
 
+    /// Renumbers the storage slots along a Z-order curve through the cells (within each
+    /// species' range) and predicts every event again.
+    fn reorder(&mut self) {
+        let Some(interval) = self.reorder_interval else {
+            return;
+        };
+        let n = self.state.len();
+        let every = ((interval * n as f64 / 2.0).round() as u64).max(1);
+        self.next_reorder = self.counts.collisions.saturating_add(every);
+        // order[new slot] = old slot.
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let keys: Vec<u64> = (0..n).map(|p| self.grid.z_order(p)).collect();
+        for w in self.offsets.windows(2) {
+            order[w[0]..w[1]].sort_unstable_by_key(|&p| (keys[p as usize], p));
+        }
+        let mut new_of = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_of[old as usize] = new as u32;
+        }
+        fn permuted<T: Copy>(v: &[T], order: &[u32]) -> Vec<T> {
+            order.iter().map(|&o| v[o as usize]).collect()
+        }
+        self.state = permuted(&self.state, &order);
+        self.stamps = permuted(&self.stamps, &order);
+        if !self.last_collision.is_empty() {
+            self.last_collision = permuted(&self.last_collision, &order);
+        }
+        self.id_of = permuted(&self.id_of, &order);
+        let cells = permuted(&self.grid.cell_of, &order);
+        self.grid.refile(&cells);
+        if let Some(lists) = self.lists.as_mut() {
+            lists.permute(&order, &new_of);
+        }
+        self.snapshot.take();
+        self.rebuild_queue();
+    }
+
+    /// The particle number seen outside of storage slot `k`.
+    #[inline]
+    fn id(&self, k: usize) -> usize {
+        self.id_of[k] as usize
+    }
+
+    /// An event kind with storage slots replaced by particle numbers.
+    fn exported(&self, kind: EventKind) -> EventKind {
+        match kind {
+            EventKind::Collision { k, l } => EventKind::Collision {
+                k: self.id(k),
+                l: self.id(l),
+            },
+            EventKind::CellCrossing { k } => EventKind::CellCrossing { k: self.id(k) },
+            EventKind::BoundaryCrossing { k } => EventKind::BoundaryCrossing { k: self.id(k) },
+            other => other,
+        }
+    }
+
     fn rebuild_queue(&mut self) {
         self.queue.reset(self.state.len());
         for k in 0..self.state.len() {
@@ -1203,7 +1327,7 @@ where
         let rk = sk.r + sk.v * (now - sk.t);
         let vk = sk.v;
         let s = self.pairs.species();
-        let row = self.species[k] as usize * s;
+        let row = self.state[k].species as usize * s;
         let stamp = self.stamps[k];
         let coords = self.grid.coords_of(k);
         let slide = self.slide();
@@ -1219,7 +1343,13 @@ where
         if let Some(lists) = &self.lists {
             debug_assert_eq!(visit, Visit::All);
             let (length, inv_length) = (self.length, self.inv_length);
-            for &l in lists.partners(k) {
+            let partners = lists.partners(k);
+            // The partner states are scattered in memory: request them all before the first
+            // is needed, so that their loads overlap.
+            for &l in partners {
+                prefetch(&state[l as usize]);
+            }
+            for &l in partners {
                 let li = l as usize;
                 let sl = &state[li];
                 let mut dr = rk - (sl.r + sl.v * (now - sl.t));
@@ -1537,8 +1667,12 @@ where
             self.predict_all(l);
             return Ok(None);
         }
-        let (si, sj) = (self.species[k] as usize, self.species[l] as usize);
+        let (si, sj) = (
+            self.state[k].species as usize,
+            self.state[l].species as usize,
+        );
         let mut pair = *self.pairs.pair(si, sj);
+        let guard = self.config.collapse_guard.is_some();
         let guarded = match self.config.collapse_guard {
             Some(tc) => now - self.last_collision[k] < tc || now - self.last_collision[l] < tc,
             None => false,
@@ -1562,8 +1696,10 @@ where
         self.state[l].v = v2;
         self.stamps[k] += 1;
         self.stamps[l] += 1;
-        self.last_collision[k] = now;
-        self.last_collision[l] = now;
+        if guard {
+            self.last_collision[k] = now;
+            self.last_collision[l] = now;
+        }
         self.counts.collisions += 1;
         let s = self.pairs.species();
         self.pair_counts[si * s + sj] += 1;
@@ -1579,8 +1715,8 @@ where
             if observer.wants_collisions() {
                 observer.collision(&CollisionRecord {
                     time: now,
-                    k,
-                    l,
+                    k: self.id(k),
+                    l: self.id(l),
                     species_k: si,
                     species_l: sj,
                     normal: n,
@@ -1595,7 +1731,10 @@ where
         self.purge_if_needed();
         Ok(Some(EventRecord {
             time: now,
-            kind: EventKind::Collision { k, l },
+            kind: EventKind::Collision {
+                k: self.id(k),
+                l: self.id(l),
+            },
             normal: n,
         }))
     }
@@ -1607,6 +1746,9 @@ where
         observer: &mut O,
     ) -> Result<Option<EventRecord<D>>> {
         self.snapshot.take();
+        if self.counts.collisions >= self.next_reorder {
+            self.reorder();
+        }
         loop {
             let tq = self.queue.peek_time();
             let ts = if S::SHEARED {
@@ -1663,7 +1805,7 @@ where
                 let kind = self.cross(k, axis, positive);
                 return Ok(Some(EventRecord {
                     time: self.time,
-                    kind,
+                    kind: self.exported(kind),
                     normal: VecD::<D>::ZERO,
                 }));
             }
@@ -1780,11 +1922,18 @@ where
     }
 
     fn snapshot_data(&self) -> &SnapshotData<D> {
-        self.snapshot.get_or_init(|| SnapshotData {
-            positions: (0..self.state.len()).map(|k| self.wrapped(k)).collect(),
-            velocities: (0..self.state.len())
-                .map(|k| self.peculiar_now(k))
-                .collect(),
+        self.snapshot.get_or_init(|| {
+            let n = self.state.len();
+            let mut positions = vec![VecD::<D>::ZERO; n];
+            let mut velocities = vec![VecD::<D>::ZERO; n];
+            for k in 0..n {
+                positions[self.id(k)] = self.wrapped(k);
+                velocities[self.id(k)] = self.peculiar_now(k);
+            }
+            SnapshotData {
+                positions,
+                velocities,
+            }
         })
     }
 
@@ -1864,19 +2013,19 @@ where
         if let Some(lists) = &self.lists {
             for k in 0..self.state.len() {
                 let rk = self.position_now(k);
-                let row = self.species[k] as usize * s;
+                let row = self.state[k].species as usize * s;
                 for &l in lists.partners(k) {
                     let li = l as usize;
                     let mut dr = rk - self.position_now(li);
                     for a in 0..D {
                         dr[a] = fold(dr[a], self.length[a], self.inv_length[a]);
                     }
-                    let sigma = self.sigma2[row + self.species[li] as usize].sqrt();
+                    let sigma = self.sigma2[row + self.state[li].species as usize].sqrt();
                     let depth = sigma - dr.length();
                     if depth > 1e-9 * sigma {
                         return Err(Error::Overlap {
-                            k,
-                            l: li,
+                            k: self.id(k),
+                            l: self.id(li),
                             depth,
                             time: now,
                         });
@@ -1889,7 +2038,7 @@ where
         for k in 0..self.state.len() {
             let rk = self.position_now(k);
             let coords = self.grid.coords_of(k);
-            let row = self.species[k] as usize * s;
+            let row = self.state[k].species as usize * s;
             let mut found: Option<Error> = None;
             self.grid
                 .neighbours(coords, &slide, Visit::All, |cell, shift, _| {
@@ -1904,12 +2053,12 @@ where
                         if self.grid.sliding {
                             dr[0] = fold(dr[0], self.length[0], self.inv_length[0]);
                         }
-                        let sigma = self.sigma2[row + self.species[li] as usize].sqrt();
+                        let sigma = self.sigma2[row + self.state[li].species as usize].sqrt();
                         let depth = sigma - dr.length();
                         if depth > 1e-9 * sigma {
                             found = Some(Error::Overlap {
-                                k,
-                                l: li,
+                                k: self.id(k),
+                                l: self.id(li),
                                 depth,
                                 time: now,
                             });

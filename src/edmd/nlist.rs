@@ -84,6 +84,30 @@ where
         self.len[k] = 0;
     }
 
+    /// Renumbers the particles: the new particle s is the old `order[s]`, and the old p is
+    /// the new `new_of[p]`. Each list comes out sorted, so that a scan reads its partners in
+    /// increasing memory order.
+    pub fn permute(&mut self, order: &[u32], new_of: &[u32]) {
+        let cap = self.cap;
+        let mut list = vec![0u32; self.list.len()];
+        let mut len = vec![0u32; self.len.len()];
+        let mut centre = vec![VecD::<D>::ZERO; self.centre.len()];
+        for (s, &old) in order.iter().enumerate() {
+            let old = old as usize;
+            let m = self.len[old] as usize;
+            let dst = &mut list[s * cap..s * cap + m];
+            for (d, &l) in dst.iter_mut().zip(&self.list[old * cap..old * cap + m]) {
+                *d = new_of[l as usize];
+            }
+            dst.sort_unstable();
+            len[s] = m as u32;
+            centre[s] = self.centre[old];
+        }
+        self.list = list;
+        self.len = len;
+        self.centre = centre;
+    }
+
     /// Total number of list entries (twice the number of listed pairs).
     #[cfg(test)]
     pub fn entries(&self) -> usize {
