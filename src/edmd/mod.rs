@@ -805,7 +805,6 @@ where
         let n = self.state.len();
         let per_particle = core::mem::size_of::<State<D>>()
             + 8 // stamp
-            + 8 // last collision
             + 3 * 4 // cell links
             + 4 * D // cell coordinates
             + 4; // particle number of the slot
@@ -815,7 +814,8 @@ where
             n * 2 * core::mem::size_of::<Event>() + n.next_power_of_two() * 24
         };
         let lists = self.lists.as_ref().map_or(0, |l| l.memory_bytes());
-        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue + lists
+        let guard = self.last_collision.len() * 8;
+        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue + lists + guard
     }
     /// Lab-frame total momentum Σ m v.
     pub fn momentum(&self) -> VecD<D> {
