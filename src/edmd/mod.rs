@@ -753,6 +753,9 @@ where
         for k in 0..n {
             self.build_list(k, true);
         }
+        if let Some(lists) = self.lists.as_mut() {
+            lists.compact();
+        }
         self.rebuild_queue();
         Ok(())
     }

@@ -10,7 +10,25 @@
 
 use crate::dim::{Dim, Dimension, VecD, Vector};
 
-/// Per-particle neighbour lists in one flat array with a common capacity.
+/// Entries of slack given to every list when the arena is compacted.
+const SLACK: u32 = 2;
+/// Entries of slack given to a list that overflows and moves to the free tail.
+const GROW: u32 = 4;
+/// Free entries per particle left at the tail of the arena when it is compacted.
+const HEADROOM: usize = 1;
+
+/// Where one list lies in the arena.
+#[derive(Debug, Clone, Copy, Default)]
+struct Span {
+    start: u32,
+    len: u16,
+    cap: u16,
+}
+
+/// Per-particle neighbour lists in one arena, each with its own capacity. A list that
+/// overflows moves to the free tail of the arena with a few entries of slack; when the tail
+/// is used up, the arena is compacted (lists in particle order, each with `SLACK` entries of
+/// slack, plus `HEADROOM` free entries per particle).
 #[derive(Debug, Clone)]
 pub(crate) struct NeighbourLists<const D: usize>
 where
@@ -25,113 +43,170 @@ where
     pub reach: f64,
     /// List centres, inside the box.
     pub centre: Vec<VecD<D>>,
-    cap: usize,
-    len: Vec<u32>,
+    span: Vec<Span>,
     list: Vec<u32>,
+    /// Start of the free tail of `list`.
+    tail: usize,
 }
 
 impl<const D: usize> NeighbourLists<D>
 where
     Dim<D>: Dimension,
 {
-    /// Empty lists for `particles` particles with skin `skin`.
+    /// Empty lists for `particles` particles with skin `skin`, each with room for
+    /// `capacity` partners (call [`Self::compact`] once they are built).
     pub fn new(particles: usize, skin: f64, capacity: usize) -> Self {
-        let cap = capacity.max(4);
+        let cap = capacity.clamp(4, u16::MAX as usize);
+        let span = (0..particles)
+            .map(|k| Span {
+                start: u32::try_from(k * cap).expect("neighbour-list arena over 2^32 entries"),
+                len: 0,
+                cap: cap as u16,
+            })
+            .collect();
         Self {
             relative: 0.0,
             half: 0.5 * skin,
             reach: 0.0,
             centre: vec![VecD::<D>::ZERO; particles],
-            cap,
-            len: vec![0; particles],
+            span,
             list: vec![0; particles * cap],
+            tail: particles * cap,
         }
     }
 
     /// The partners of k.
     #[inline]
     pub fn partners(&self, k: usize) -> &[u32] {
-        let start = k * self.cap;
-        &self.list[start..start + self.len[k] as usize]
+        let s = self.span[k];
+        let start = s.start as usize;
+        &self.list[start..start + s.len as usize]
     }
 
     /// Adds l to k's list.
     #[inline]
     pub fn push(&mut self, k: usize, l: usize) {
-        if self.len[k] as usize == self.cap {
-            self.grow();
+        if self.span[k].len == self.span[k].cap {
+            self.relocate(k);
         }
-        let at = k * self.cap + self.len[k] as usize;
-        self.list[at] = l as u32;
-        self.len[k] += 1;
+        let s = &mut self.span[k];
+        self.list[s.start as usize + s.len as usize] = l as u32;
+        s.len += 1;
     }
 
     /// Removes l from k's list (order is not kept).
     #[inline]
     pub fn remove(&mut self, k: usize, l: usize) {
-        let start = k * self.cap;
-        let n = self.len[k] as usize;
+        let s = self.span[k];
+        let start = s.start as usize;
+        let n = s.len as usize;
         let slice = &mut self.list[start..start + n];
         if let Some(i) = slice.iter().position(|&x| x as usize == l) {
             slice[i] = slice[n - 1];
-            self.len[k] -= 1;
+            self.span[k].len -= 1;
         }
     }
 
     /// Empties k's list.
     #[inline]
     pub fn clear(&mut self, k: usize) {
-        self.len[k] = 0;
+        self.span[k].len = 0;
     }
 
     /// Renumbers the particles: the new particle s is the old `order[s]`, and the old p is
     /// the new `new_of[p]`. Each list comes out sorted, so that a scan reads its partners in
-    /// increasing memory order.
+    /// increasing memory order, and the arena is compacted in the new order.
     pub fn permute(&mut self, order: &[u32], new_of: &[u32]) {
-        let cap = self.cap;
-        let mut list = vec![0u32; self.list.len()];
-        let mut len = vec![0u32; self.len.len()];
-        let mut centre = vec![VecD::<D>::ZERO; self.centre.len()];
-        for (s, &old) in order.iter().enumerate() {
-            let old = old as usize;
-            let m = self.len[old] as usize;
-            let dst = &mut list[s * cap..s * cap + m];
-            for (d, &l) in dst.iter_mut().zip(&self.list[old * cap..old * cap + m]) {
-                *d = new_of[l as usize];
+        let span: Vec<Span> = order.iter().map(|&old| self.span[old as usize]).collect();
+        self.centre = order.iter().map(|&old| self.centre[old as usize]).collect();
+        self.span = span;
+        self.rebuild(None);
+        for s in &self.span {
+            let start = s.start as usize;
+            let dst = &mut self.list[start..start + s.len as usize];
+            for d in dst.iter_mut() {
+                *d = new_of[*d as usize];
             }
             dst.sort_unstable();
-            len[s] = m as u32;
-            centre[s] = self.centre[old];
         }
-        self.list = list;
-        self.len = len;
-        self.centre = centre;
+    }
+
+    /// Rewrites the arena with every list in particle order and `SLACK` entries of slack
+    /// each, and `HEADROOM` free entries per particle at the tail.
+    pub fn compact(&mut self) {
+        self.rebuild(None);
     }
 
     /// Total number of list entries (twice the number of listed pairs).
     #[cfg(test)]
     pub fn entries(&self) -> usize {
-        self.len.iter().map(|&n| n as usize).sum()
+        self.span.iter().map(|s| s.len as usize).sum()
     }
 
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.list.len() * 4
-            + self.len.len() * 4
-            + self.centre.len() * core::mem::size_of::<VecD<D>>()
+        self.list.capacity() * 4
+            + self.span.capacity() * core::mem::size_of::<Span>()
+            + self.centre.capacity() * core::mem::size_of::<VecD<D>>()
     }
 
-    fn grow(&mut self) {
-        let new_cap = 2 * self.cap;
-        let n = self.len.len();
-        let mut list = vec![0u32; n * new_cap];
-        for k in 0..n {
-            let m = self.len[k] as usize;
-            list[k * new_cap..k * new_cap + m]
-                .copy_from_slice(&self.list[k * self.cap..k * self.cap + m]);
+    /// Moves k's full list to the free tail with `GROW` entries of slack, compacting the
+    /// arena when the tail is too short.
+    #[cold]
+    #[inline(never)]
+    fn relocate(&mut self, k: usize) {
+        let s = self.span[k];
+        let cap = (s.len as u32 + GROW.max(s.len as u32 / 4)).min(u16::MAX as u32);
+        assert!(
+            cap > s.len as u32,
+            "a neighbour list holds more than {} partners",
+            u16::MAX
+        );
+        if self.tail + cap as usize > self.list.len() {
+            self.rebuild(Some((k, cap as u16)));
+            return;
+        }
+        let (from, to) = (s.start as usize, self.tail);
+        self.list.copy_within(from..from + s.len as usize, to);
+        self.span[k] = Span {
+            start: u32::try_from(to).expect("neighbour-list arena over 2^32 entries"),
+            len: s.len,
+            cap: cap as u16,
+        };
+        self.tail += cap as usize;
+    }
+
+    /// Copies the lists into a fresh arena in particle order, each with `SLACK` entries of
+    /// slack (`grown.1` entries of capacity for the list `grown.0`).
+    fn rebuild(&mut self, grown: Option<(usize, u16)>) {
+        let cap_of = |k: usize, s: &Span| match grown {
+            Some((g, cap)) if g == k => cap,
+            _ => (s.len as u32 + SLACK).min(u16::MAX as u32) as u16,
+        };
+        let used: usize = self
+            .span
+            .iter()
+            .enumerate()
+            .map(|(k, s)| cap_of(k, s) as usize)
+            .sum();
+        let total = used + HEADROOM * self.span.len();
+        u32::try_from(total).expect("neighbour-list arena over 2^32 entries");
+        let mut list = vec![0u32; total];
+        let mut at = 0;
+        for k in 0..self.span.len() {
+            let s = self.span[k];
+            let (from, n) = (s.start as usize, s.len as usize);
+            list[at..at + n].copy_from_slice(&self.list[from..from + n]);
+            let cap = cap_of(k, &s);
+            self.span[k] = Span {
+                start: at as u32,
+                len: s.len,
+                cap,
+            };
+            at += cap as usize;
         }
         self.list = list;
-        self.cap = new_cap;
+        self.tail = at;
     }
 }
 
@@ -154,6 +229,19 @@ mod tests {
         p.sort();
         assert_eq!(p, vec![1, 2, 3, 4, 6, 7, 8]);
         assert_eq!(nl.entries(), 8);
+        nl.compact();
+        let mut q: Vec<u32> = nl.partners(1).to_vec();
+        q.sort();
+        assert_eq!(q, p);
+        assert_eq!(nl.partners(0), &[2]);
+        for l in 10..40 {
+            nl.push(2, l);
+        }
+        assert_eq!(nl.partners(2), (10..40).collect::<Vec<u32>>().as_slice());
+        q = nl.partners(1).to_vec();
+        q.sort();
+        assert_eq!(q, p);
+        assert_eq!(nl.entries(), 38);
         nl.clear(1);
         assert!(nl.partners(1).is_empty());
     }
