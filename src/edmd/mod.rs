@@ -89,6 +89,10 @@ const LIST_PACKING: [f64; 2] = [0.6, 0.3];
 const REORDER_PARTICLES: usize = 30_000;
 const REORDER_INTERVAL: f64 = 50.0;
 
+/// Largest twice-expected list length for which lists are used: a list holds at most
+/// `u16::MAX` partners.
+const MAX_LIST_CAPACITY: usize = 16_384;
+
 /// Face code of a neighbour-list expiry event (an axis beyond any dimension).
 const EXPIRY_FACE: u32 = 2 * 8;
 
@@ -698,8 +702,9 @@ where
     /// collision sequence is the same either way (to round-off in near-ties).
     ///
     /// Errors: [`Error::OutOfRange`] for a skin outside (0, 1) or under shear,
-    /// [`Error::InfeasiblePacking`] when the box holds fewer than 3 list cells per axis (the
-    /// solver then keeps the cells it had).
+    /// [`Error::InfeasiblePacking`] when the box holds fewer than 3 list cells per axis, or
+    /// when a list would hold several thousand partners (the solver then keeps the cells it
+    /// had).
     pub fn set_neighbour_skin(&mut self, skin: Option<f64>) -> Result<()> {
         self.sync_all();
         let n = self.state.len();
@@ -738,11 +743,18 @@ where
                 reason: "the box holds fewer than 3 neighbour-list cells per axis: use cells",
             });
         };
-        self.wrap_all();
-        self.install_grid(grid);
         // Expected partners: the density times the ball of radius σ_max + skin, doubled.
         let ball = Dim::<D>::VOLUME_FACTOR * (2.0 * (sigma_max + skin_abs)).powi(D as i32);
         let capacity = (2.0 * self.number_density() * ball).ceil() as usize + 4;
+        if capacity > MAX_LIST_CAPACITY {
+            return Err(Error::InfeasiblePacking {
+                particles: n,
+                packing_fraction: self.number_density(),
+                reason: "too many partners per neighbour list (extreme size ratio): use cells",
+            });
+        }
+        self.wrap_all();
+        self.install_grid(grid);
         let mut lists = NeighbourLists::<D>::new(n, skin_abs, capacity);
         lists.reach = (sigma_max + skin_abs) * (1.0 + 1e-9);
         lists.relative = skin;
