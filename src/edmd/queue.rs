@@ -262,8 +262,8 @@ impl SingleEventQueue {
         while node > 1 {
             let sibling = node ^ 1;
             let (sk, sw) = (self.key[sibling], self.winner[sibling]);
-            // Ties go to the left subtree.
-            if sk < key || (sk == key && sibling < node) {
+            // Ties go to the lower particle number, whatever the tree's shape.
+            if sk < key || (sk == key && sw < win) {
                 key = sk;
                 win = sw;
             }
@@ -279,7 +279,11 @@ impl SingleEventQueue {
 
 impl EventQueue for SingleEventQueue {
     fn reset(&mut self, particles: usize) {
-        let leaves = particles.max(2).next_power_of_two();
+        // Any number of leaves works: with leaves at `leaves..2 leaves` and node i the
+        // parent of 2i and 2i + 1, every leaf's path ends at the root, so node 1 still holds
+        // the earliest event. Not rounding up to a power of two saves up to 24 bytes per
+        // particle.
+        let leaves = particles.max(2);
         self.leaves = leaves;
         self.collision = vec![Event::NONE; particles];
         self.crossing = vec![Event::NONE; particles];
@@ -288,9 +292,9 @@ impl EventQueue for SingleEventQueue {
         for p in 0..leaves {
             self.winner[leaves + p] = p as u32;
         }
-        // Every key is infinite: the leftmost leaf of each subtree wins.
+        // Every key is infinite: the lower particle number of each pair wins.
         for node in (1..leaves).rev() {
-            self.winner[node] = self.winner[2 * node];
+            self.winner[node] = self.winner[2 * node].min(self.winner[2 * node + 1]);
         }
         self.stored = 0;
     }
