@@ -24,8 +24,10 @@
 
 mod classes;
 mod config;
+mod rng;
 
 use classes::SpeedClasses;
+use rng::Xoshiro256PlusPlus;
 
 pub use config::{EsmcConfig, Majorant, Scheme, TemperatureControl};
 
@@ -33,7 +35,6 @@ use std::time::Instant;
 
 use rand::RngExt;
 use rand_distr::{Distribution, Exp1};
-use rand_pcg::Pcg64;
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
 use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
@@ -165,7 +166,7 @@ where
     classes: Vec<SpeedClasses>,
     total_rate: f64,
     remainders: Vec<f64>,
-    rng: Pcg64,
+    rng: Xoshiro256PlusPlus,
     time: f64,
     reference_temperature: f64,
     rescale: bool,
@@ -254,10 +255,7 @@ where
             }
             None => 1.0,
         };
-        let mut rng = Pcg64::new(
-            0xcafe_f00d_d15e_a5e5_u128 ^ (u128::from(config.seed) << 64),
-            u128::from(replica),
-        );
+        let mut rng = Xoshiro256PlusPlus::new(config.seed, replica);
         let mut velocities = Vec::with_capacity(n);
         for (&m, &count) in table.masses().iter().zip(&counts) {
             let width = (temperature / m).sqrt();
