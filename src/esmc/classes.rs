@@ -17,6 +17,15 @@ const CLASSES: usize = 48;
 /// Index of the overflow class.
 const OVERFLOW: usize = CLASSES;
 
+/// What [`SpeedClasses::update`] did.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Update {
+    /// A class's membership or the overflow bound changed (so did the weight).
+    pub(crate) changed: bool,
+    /// The overflow bound was raised.
+    pub(crate) raised: bool,
+}
+
 /// Speed classes of one species.
 #[derive(Debug, Clone)]
 pub(crate) struct SpeedClasses {
@@ -125,10 +134,10 @@ impl SpeedClasses {
             .map_or(0, |g| g + 1);
     }
 
-    /// Moves local particle `p` to the class of its new speed² × growth²; returns true when
-    /// the overflow bound had to be raised.
+    /// Moves local particle `p` to the class of its new speed² × growth²; says whether the
+    /// classes changed and whether the overflow bound had to be raised.
     #[inline]
-    pub(crate) fn update(&mut self, p: usize, speed2: f64, growth: f64) -> bool {
+    pub(crate) fn update(&mut self, p: usize, speed2: f64, growth: f64) -> Update {
         let old = self.class_of[p] as usize;
         let new = self.class_for(speed2 * growth * growth);
         let mut raised = false;
@@ -158,12 +167,16 @@ impl SpeedClasses {
             }
             self.weight += self.bounds[new] - self.bounds[old];
         }
-        raised
+        Update {
+            changed: raised || new != old,
+            raised,
+        }
     }
 
-    /// A local particle drawn with probability c_k/Σc from two uniforms in [0, 1).
+    /// A local particle drawn with probability c_k/Σc from two uniforms in [0, 1), with its
+    /// bound c_k.
     #[inline]
-    pub(crate) fn sample(&self, u_class: f64, u_member: f64) -> usize {
+    pub(crate) fn sample(&self, u_class: f64, u_member: f64) -> (usize, f64) {
         let mut target = u_class * self.weight;
         let mut chosen = OVERFLOW;
         let overflow = self.counts[OVERFLOW] as f64 * self.bounds[OVERFLOW];
@@ -186,7 +199,7 @@ impl SpeedClasses {
         }
         let list = &self.members[chosen];
         let index = ((u_member * list.len() as f64) as usize).min(list.len() - 1);
-        list[index] as usize
+        (list[index] as usize, self.bounds[chosen])
     }
 }
 
@@ -211,7 +224,7 @@ mod tests {
         }
         assert!((total - classes.weight()).abs() < 1e-9 * total);
         // A faster particle goes to the overflow class and raises its bound.
-        assert!(classes.update(3, 100.0, 1.0));
+        assert!(classes.update(3, 100.0, 1.0).raised);
         assert!(classes.bound(3) >= 10.0);
         classes.update(3, 0.01, 1.0);
         let recomputed: f64 = (0..velocities.len()).map(|p| classes.bound(p)).sum();
@@ -237,7 +250,7 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64
         };
         for _ in 0..n {
-            counts[classes.sample(uniform(), uniform())] += 1;
+            counts[classes.sample(uniform(), uniform()).0] += 1;
         }
         let total: f64 = (0..3).map(|p| classes.bound(p)).sum();
         for (p, &count) in counts.iter().enumerate() {

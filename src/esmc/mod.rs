@@ -33,7 +33,7 @@ pub use config::{EsmcConfig, Majorant, Scheme, TemperatureControl};
 
 use std::time::Instant;
 
-use rand::RngExt;
+use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Exp1};
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
@@ -62,11 +62,76 @@ struct PairType {
     shift_bound: f64,
     /// |a| σ_ij/2, the bound of |a σ_ij σ̂_x σ̂_y|.
     shift_max: f64,
-    /// Candidate rate Λ_ij: M_ij kernel (B_1 speed_bound + shift_bound) with the species
-    /// maximum, velocity_rate + M_ij kernel shift_bound with speed classes.
+    /// Candidate rate Λ_ij with the species maximum: M_ij kernel (B_1 speed_bound +
+    /// shift_bound). (The class majorant keeps its rates in [`Category`].)
     rate: f64,
-    /// Speed-class majorant: the part of `rate` proposed ∝ c_k + c_ℓ.
-    velocity_rate: f64,
+}
+
+/// Which part of a pair type's class majorant a proposal category is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    /// Velocity part, the weighted particle from species i and the partner uniform in j.
+    WeightedI,
+    /// Velocity part, the weighted particle from species j and the partner uniform in i.
+    WeightedJ,
+    /// Shift part: both particles uniform, the direction uniform.
+    Shift,
+}
+
+/// One proposal category of the class majorant, with its rate.
+#[derive(Debug, Clone, Copy)]
+struct Category {
+    rate: f64,
+    /// The velocity part's rate over the class weight W of `species`.
+    coefficient: f64,
+    species: usize,
+    ty: usize,
+    kind: Part,
+}
+
+/// The uniforms that select one candidate pair.
+#[derive(Debug, Clone, Copy)]
+struct Selection {
+    category: f64,
+    class: f64,
+    member: f64,
+    partner: u64,
+}
+
+/// A selected candidate pair: its type, the particles and, for the velocity part, the
+/// majorant c_k + c_ℓ of |g| (zero for the shift part).
+#[derive(Debug, Clone, Copy)]
+struct Proposal {
+    ty: usize,
+    k: usize,
+    l: usize,
+    bound: f64,
+}
+
+/// ⌊x n / 2^64⌋: an index below `n` from 64 random bits (Lemire's multiply; the bias is
+/// below n/2^64).
+#[inline(always)]
+fn below(x: u64, n: usize) -> usize {
+    ((u128::from(x) * n as u128) >> 64) as usize
+}
+
+/// Asks the cache for the lines holding `value`; a no-op where there is no prefetch
+/// instruction. It never faults and reads nothing.
+#[inline(always)]
+fn prefetch_read<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let first = (value as *const T).cast::<i8>();
+        let last = first.wrapping_add(core::mem::size_of::<T>() - 1);
+        // SAFETY: a prefetch is only a hint; it does not access memory architecturally.
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(first);
+            _mm_prefetch::<_MM_HINT_T0>(last);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }
 
 /// Measurement sums of the current window.
@@ -158,12 +223,20 @@ where
     config: EsmcConfig,
     units: ReducedUnits,
     dilute: bool,
+    /// Velocities streamed back to `epoch_start`: particle k's velocity at time t of the
+    /// current epoch is `shear.stream(velocities[k], t - epoch_start)` (free streaming is a
+    /// one-parameter group, so a velocity set at a collision is stored streamed back by the
+    /// time since the epoch start). No per-particle time stamp is needed. At every sync point
+    /// `epoch_start` is the current time and these are the velocities themselves.
     velocities: Vec<VecD<D>>,
-    stamps: Vec<f64>,
+    /// Start of the current exact-scheme epoch (the last sync point).
+    epoch_start: f64,
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,
     speed_bounds: Vec<f64>,
     classes: Vec<SpeedClasses>,
+    /// Proposal categories of the class majorant (built at the first epoch).
+    categories: Vec<Category>,
     total_rate: f64,
     remainders: Vec<f64>,
     rng: Xoshiro256PlusPlus,
@@ -282,11 +355,12 @@ where
             shear,
             config,
             velocities,
-            stamps: vec![0.0; n],
+            epoch_start: 0.0,
             offsets,
             species_of_type: Vec::new(),
             speed_bounds: vec![0.0; s],
             classes: counts.iter().map(|&c| SpeedClasses::new(c)).collect(),
+            categories: Vec::new(),
             total_rate: 0.0,
             remainders: Vec::new(),
             rng,
@@ -325,7 +399,6 @@ where
                     shift_bound: 0.0,
                     shift_max: 0.0,
                     rate: 0.0,
-                    velocity_rate: 0.0,
                 });
             }
         }
@@ -358,14 +431,13 @@ where
         }
     }
 
-    /// Heap memory held per simulated particle, in bytes: velocity, time stamp and the
-    /// speed-class bookkeeping (the fixed per-species and per-pair tables are not counted).
+    /// Heap memory held per simulated particle, in bytes: velocity and the speed-class
+    /// bookkeeping (the fixed per-species and per-pair tables are not counted).
     pub fn memory_per_particle(&self) -> f64 {
         let n = self.velocities.len() as f64;
         let vectors = self.velocities.capacity() * core::mem::size_of::<VecD<D>>();
-        let stamps = self.stamps.capacity() * core::mem::size_of::<f64>();
         let classes: usize = self.classes.iter().map(|c| c.heap_bytes()).sum();
-        (vectors + stamps + classes) as f64 / n
+        (vectors + classes) as f64 / n
     }
 
     /// The Maxwellian collision frequency per particle at temperature `t`:
@@ -421,29 +493,29 @@ where
         self.total_rate = total;
     }
 
-    /// Particle k's velocity at time `t`, streamed from its stored value without storing it:
-    /// rejected candidates leave the population untouched.
+    /// Particle k's velocity `lag` after the epoch start, streamed from its stored value
+    /// without storing it: rejected candidates leave the population untouched.
     #[inline(always)]
-    fn current_velocity<const SHEARED: bool>(&self, k: usize, t: f64) -> VecD<D> {
+    fn current_velocity<const SHEARED: bool>(&self, k: usize, lag: f64) -> VecD<D> {
         let v = self.velocities[k];
         if SHEARED {
-            self.shear.stream(v, t - self.stamps[k])
+            self.shear.stream(v, lag)
         } else {
             v
         }
     }
 
-    /// Streams every particle to time `t` from its own stamp. The kinetic tensor is not
-    /// integrated here: [`Self::integrate_epoch`] booked each flight up front.
+    /// Streams every particle to time `t` from the epoch start, which becomes `t`. The
+    /// kinetic tensor is not integrated here: [`Self::integrate_epoch`] booked each flight up
+    /// front.
     fn synchronise(&mut self, t: f64) {
         if S::SHEARED {
-            for (v, stamp) in self.velocities.iter_mut().zip(self.stamps.iter_mut()) {
-                *v = self.shear.stream(*v, t - *stamp);
-                *stamp = t;
+            let lag = t - self.epoch_start;
+            for v in &mut self.velocities {
+                *v = self.shear.stream(*v, lag);
             }
-        } else {
-            self.stamps.iter_mut().for_each(|stamp| *stamp = t);
         }
+        self.epoch_start = t;
     }
 
     /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
@@ -510,7 +582,7 @@ where
         l: usize,
         vk: VecD<D>,
         vl: VecD<D>,
-        rest: f64,
+        (lag, rest): (f64, f64),
         observer: &mut O,
     ) -> bool {
         let pt = self.species_of_type[ty];
@@ -551,7 +623,7 @@ where
             (n, s)
         };
         let (sk, sl) =
-            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, rest, observer);
+            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, (lag, rest), observer);
         // A collision can raise an individual peculiar speed above the species bound; the
         // bound is then raised (and counted) so the majorant stays valid.
         let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
@@ -565,8 +637,9 @@ where
 
     /// Applies the collision rule to the pair (k, ℓ) of type `ty`, whose velocities at the
     /// current time are given, with contact normal `n` and approach speed `s`, and records
-    /// it; returns the new squared speeds. `rest` is the time to the end of the epoch, over
-    /// which the flights booked with the old velocities are replaced by the new ones.
+    /// it; returns the new squared speeds. `lag` is the time since the epoch start (the new
+    /// velocities are stored streamed back by it), `rest` the time to the end of the epoch,
+    /// over which the flights booked with the old velocities are replaced by the new ones.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     fn perform_collision<const SHIFT: bool, O: Observer<D>>(
@@ -576,16 +649,19 @@ where
         (l, vl): (usize, VecD<D>),
         n: VecD<D>,
         s: f64,
-        rest: f64,
+        (lag, rest): (f64, f64),
         observer: &mut O,
     ) -> (f64, f64) {
         let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
         let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
-        self.velocities[k] = out.v1;
-        self.velocities[l] = out.v2;
-        self.stamps[k] = self.time;
-        self.stamps[l] = self.time;
+        if S::SHEARED {
+            self.velocities[k] = self.shear.stream(out.v1, -lag);
+            self.velocities[l] = self.shear.stream(out.v2, -lag);
+        } else {
+            self.velocities[k] = out.v1;
+            self.velocities[l] = out.v2;
+        }
         if self.measuring && rest > 0.0 {
             let a = self.shear.shear_rate();
             let mut jump_k = Tensor::ZERO;
@@ -645,41 +721,18 @@ where
         }
     }
 
-    /// Rates of the class majorant: the velocity part kernel · B_1 · Σ_pairs (c_k + c_ℓ)
-    /// (N_j W_i + N_i W_j for i ≠ j, (N_i − 1) W_i for i = j, W_i = Σ_(k∈i) c_k) and the
-    /// shift part kernel · M_ij · S_d |a| σ_ij/2.
-    fn refresh_class_rates(&mut self) {
-        let b1 = Dim::<D>::hemisphere_moment(1);
-        let shifted = S::SHEARED && !self.dilute;
-        let a = self.shear.shear_rate().abs();
-        let mut total = 0.0;
-        for q in 0..self.species_of_type.len() {
-            if shifted {
-                let sigma = self
-                    .table
-                    .pair(self.species_of_type[q].i, self.species_of_type[q].j)
-                    .sigma;
-                self.species_of_type[q].shift_max = 0.5 * a * sigma;
-                self.species_of_type[q].shift_bound = Dim::<D>::SOLID_ANGLE * 0.5 * a * sigma;
-            }
-            let pt = self.species_of_type[q];
-            let (wi, wj) = (self.classes[pt.i].weight(), self.classes[pt.j].weight());
-            let (ni, nj) = (
-                self.species_count(pt.i) as f64,
-                self.species_count(pt.j) as f64,
-            );
-            let sum = if pt.i == pt.j {
-                (ni - 1.0) * wi
-            } else {
-                nj * wi + ni * wj
-            };
-            let velocity = pt.kernel * b1 * sum;
-            let ty = &mut self.species_of_type[q];
-            ty.velocity_rate = velocity;
-            ty.rate = velocity + ty.pairs * ty.kernel * ty.shift_bound;
-            total += ty.rate;
+    /// The shift bounds of the class majorant's shift part, S_d |a| σ_ij/2, for the
+    /// current shear rate (zero without the Enskog shift).
+    fn refresh_shift_bounds(&mut self) {
+        if !S::SHEARED || self.dilute {
+            return;
         }
-        self.total_rate = total;
+        let a = self.shear.shear_rate().abs();
+        for ty in &mut self.species_of_type {
+            let sigma = self.table.pair(ty.i, ty.j).sigma;
+            ty.shift_max = 0.5 * a * sigma;
+            ty.shift_bound = Dim::<D>::SOLID_ANGLE * ty.shift_max;
+        }
     }
 
     /// Picks a pair type by its rate.
@@ -699,9 +752,163 @@ where
         last
     }
 
+    /// The proposal categories of the class majorant, built once: for each pair type the
+    /// velocity part with the weighted particle drawn from species i, from species j (i ≠ j
+    /// only), and under Enskog shear the shift part.
+    fn build_categories(&mut self) {
+        let b1 = Dim::<D>::hemisphere_moment(1);
+        let shifted = S::SHEARED && !self.dilute;
+        self.categories.clear();
+        for (ty, pt) in self.species_of_type.iter().enumerate() {
+            let (ni, nj) = (
+                (self.offsets[pt.i + 1] - self.offsets[pt.i]) as f64,
+                (self.offsets[pt.j + 1] - self.offsets[pt.j]) as f64,
+            );
+            // Σ_pairs (c_k + c_ℓ) = N_j W_i + N_i W_j, or (N_i − 1) W_i for i = j.
+            let (side_i, side_j) = if pt.i == pt.j {
+                (ni - 1.0, 0.0)
+            } else {
+                (nj, ni)
+            };
+            self.categories.push(Category {
+                rate: 0.0,
+                coefficient: pt.kernel * b1 * side_i,
+                species: pt.i,
+                ty,
+                kind: Part::WeightedI,
+            });
+            if pt.i != pt.j {
+                self.categories.push(Category {
+                    rate: 0.0,
+                    coefficient: pt.kernel * b1 * side_j,
+                    species: pt.j,
+                    ty,
+                    kind: Part::WeightedJ,
+                });
+            }
+            if shifted {
+                self.categories.push(Category {
+                    rate: 0.0,
+                    coefficient: 0.0,
+                    species: pt.i,
+                    ty,
+                    kind: Part::Shift,
+                });
+            }
+        }
+    }
+
+    /// The category rates from the current class weights, and their total. The velocity
+    /// parts are kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) c_k; the shift part is
+    /// M_ij · kernel · S_d |a| σ_ij/2 (set at the epoch start by
+    /// [`Self::refresh_shift_bounds`]).
+    #[inline]
+    fn refresh_category_rates(&mut self) {
+        let mut total = 0.0;
+        for c in &mut self.categories {
+            c.rate = match c.kind {
+                Part::Shift => {
+                    let ty = &self.species_of_type[c.ty];
+                    ty.pairs * ty.kernel * ty.shift_bound
+                }
+                _ => c.coefficient * self.classes[c.species].weight(),
+            };
+            total += c.rate;
+        }
+        self.total_rate = total;
+    }
+
+    /// The uniforms of one candidate's selection.
+    #[inline(always)]
+    fn draw_selection(&mut self) -> Selection {
+        Selection {
+            category: self.rng.random(),
+            class: self.rng.random(),
+            member: self.rng.random(),
+            partner: self.rng.next_u64(),
+        }
+    }
+
+    /// The candidate pair the uniforms `u` select in the current state: a category by rate,
+    /// then for a velocity part one particle with probability ∝ c_k (classes) and its partner
+    /// uniformly, for the shift part two particles uniformly. A pure function of `u` and the
+    /// state, so a selection made ahead (to prefetch its particles) is redone with the same
+    /// uniforms when a collision changes the classes in between.
+    #[inline(always)]
+    fn propose(&self, u: &Selection) -> Proposal {
+        let mut target = u.category * self.total_rate;
+        let mut chosen = 0;
+        for (c, cat) in self.categories.iter().enumerate() {
+            if cat.rate > 0.0 {
+                chosen = c;
+                if target < cat.rate {
+                    break;
+                }
+                target -= cat.rate;
+            }
+        }
+        let cat = self.categories[chosen];
+        let pt = self.species_of_type[cat.ty];
+        let (oi, oj) = (self.offsets[pt.i], self.offsets[pt.j]);
+        let (ni, nj) = (self.offsets[pt.i + 1] - oi, self.offsets[pt.j + 1] - oj);
+        match cat.kind {
+            Part::WeightedI => {
+                let (p, cp) = self.classes[pt.i].sample(u.class, u.member);
+                let q = if pt.i == pt.j {
+                    let q = below(u.partner, ni - 1);
+                    q + usize::from(q >= p)
+                } else {
+                    below(u.partner, nj)
+                };
+                Proposal {
+                    ty: cat.ty,
+                    k: oi + p,
+                    l: oj + q,
+                    bound: cp + self.classes[pt.j].bound(q),
+                }
+            }
+            Part::WeightedJ => {
+                let (q, cq) = self.classes[pt.j].sample(u.class, u.member);
+                let p = below(u.partner, ni);
+                Proposal {
+                    ty: cat.ty,
+                    k: oi + p,
+                    l: oj + q,
+                    bound: self.classes[pt.i].bound(p) + cq,
+                }
+            }
+            Part::Shift => {
+                let p = ((u.member * ni as f64) as usize).min(ni - 1);
+                let q = if pt.i == pt.j {
+                    let q = below(u.partner, ni - 1);
+                    q + usize::from(q >= p)
+                } else {
+                    below(u.partner, nj)
+                };
+                Proposal {
+                    ty: cat.ty,
+                    k: oi + p,
+                    l: oj + q,
+                    bound: 0.0,
+                }
+            }
+        }
+    }
+
+    /// Hints the cache to load the two particles of `proposal`.
+    #[inline(always)]
+    fn prefetch(&self, proposal: &Proposal) {
+        prefetch_read(&self.velocities[proposal.k]);
+        prefetch_read(&self.velocities[proposal.l]);
+    }
+
     /// The exact scheme with per-particle speed classes: a candidate pair is proposed with
     /// rate ∝ c_k + c_ℓ and thinned by |g|/(c_k + c_ℓ); directions follow the cosine law, and
     /// under Enskog shear a uniform-direction part bounds the contact shift.
+    ///
+    /// The candidates are pipelined one ahead: the next candidate's pair is selected and its
+    /// particles prefetched before the current one is tested, and selected again from the
+    /// same uniforms if the current one collided and moved a particle between classes.
     fn exact_classes_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
         &mut self,
         end: f64,
@@ -709,11 +916,18 @@ where
         observer: &mut O,
     ) -> StepStats {
         let start = self.work_counters();
+        debug_assert_eq!(self.epoch_start, self.time);
         for i in 0..self.table.species() {
             let range = self.offsets[i]..self.offsets[i + 1];
             self.classes[i].rebuild(&self.velocities[range], growth);
         }
-        self.refresh_class_rates();
+        self.refresh_shift_bounds();
+        if self.categories.is_empty() {
+            self.build_categories();
+        }
+        self.refresh_category_rates();
+        let mut selection = self.draw_selection();
+        let mut proposal = self.propose(&selection);
         loop {
             let tau: f64 = Exp1.sample(&mut self.rng);
             let next = self.time + tau / self.total_rate;
@@ -722,16 +936,19 @@ where
             }
             self.time = next;
             self.candidates += 1;
-            let ty = self.pick_type();
+            let current = proposal;
+            selection = self.draw_selection();
+            proposal = self.propose(&selection);
+            self.prefetch(&proposal);
+            let Proposal { ty, k, l, bound } = current;
             let pt = self.species_of_type[ty];
-            let velocity_part = !SHIFT || self.rng.random::<f64>() * pt.rate < pt.velocity_rate;
-            let (k, l, n, g) = if velocity_part {
-                let (k, l, bound) = self.pick_weighted(ty);
-                let (vk, vl) = (
-                    self.current_velocity::<SHEARED>(k, next),
-                    self.current_velocity::<SHEARED>(l, next),
-                );
-                let g = vk - vl;
+            let lag = next - self.epoch_start;
+            let (vk, vl) = (
+                self.current_velocity::<SHEARED>(k, lag),
+                self.current_velocity::<SHEARED>(l, lag),
+            );
+            let g = vk - vl;
+            let n = if !SHIFT || bound > 0.0 {
                 let gabs = g.length();
                 debug_assert!(
                     gabs <= bound * (1.0 + 1e-9),
@@ -740,24 +957,9 @@ where
                 if self.rng.random::<f64>() * bound >= gabs {
                     continue;
                 }
-                (
-                    (k, vk),
-                    (l, vl),
-                    Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng),
-                    g,
-                )
+                Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng)
             } else {
-                let (k, l) = self.pick_partners(ty);
-                let (vk, vl) = (
-                    self.current_velocity::<SHEARED>(k, next),
-                    self.current_velocity::<SHEARED>(l, next),
-                );
-                (
-                    (k, vk),
-                    (l, vl),
-                    Dim::<D>::random_unit(&mut self.rng),
-                    vk - vl,
-                )
+                Dim::<D>::random_unit(&mut self.rng)
             };
             let ng = n.dot(g);
             let s = if SHIFT {
@@ -773,54 +975,28 @@ where
                 }
                 ng
             };
-            let (sk, sl) = self.perform_collision::<SHIFT, O>(ty, k, l, n, s, end - next, observer);
-            let (k, l) = (k.0, l.0);
+            let lags = (lag, end - next);
+            let (sk, sl) =
+                self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
             // The new speeds only need to be bounded for the rest of the epoch.
             let remaining = if SHEARED {
                 shear_stretch(self.shear.shear_rate() * (end - next))
             } else {
                 1.0
             };
-            let raised_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, remaining);
-            let raised_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, remaining);
-            if raised_k || raised_l {
+            let moved_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, remaining);
+            let moved_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, remaining);
+            if moved_k.raised || moved_l.raised {
                 self.majorant_raises += 1;
             }
-            self.refresh_class_rates();
+            if moved_k.changed || moved_l.changed {
+                self.refresh_category_rates();
+                proposal = self.propose(&selection);
+            }
         }
         self.synchronise(end);
         self.time = end;
         self.stats_since(start)
-    }
-
-    /// Draws a pair of type `ty` with probability ∝ c_k + c_ℓ; returns it with c_k + c_ℓ.
-    #[inline]
-    fn pick_weighted(&mut self, ty: usize) -> (usize, usize, f64) {
-        let pt = self.species_of_type[ty];
-        let (oi, oj) = (self.offsets[pt.i], self.offsets[pt.j]);
-        if pt.i == pt.j {
-            let ni = self.species_count(pt.i);
-            let p = self.classes[pt.i].sample(self.rng.random(), self.rng.random());
-            let mut q = self.rng.random_range(0..ni - 1);
-            if q >= p {
-                q += 1;
-            }
-            let bound = self.classes[pt.i].bound(p) + self.classes[pt.i].bound(q);
-            (oi + p, oi + q, bound)
-        } else {
-            let (ni, nj) = (self.species_count(pt.i), self.species_count(pt.j));
-            let wi = nj as f64 * self.classes[pt.i].weight();
-            let wj = ni as f64 * self.classes[pt.j].weight();
-            let (p, q) = if self.rng.random::<f64>() * (wi + wj) < wi {
-                let p = self.classes[pt.i].sample(self.rng.random(), self.rng.random());
-                (p, self.rng.random_range(0..nj))
-            } else {
-                let q = self.classes[pt.j].sample(self.rng.random(), self.rng.random());
-                (self.rng.random_range(0..ni), q)
-            };
-            let bound = self.classes[pt.i].bound(p) + self.classes[pt.j].bound(q);
-            (oi + p, oj + q, bound)
-        }
     }
 
     /// Picks a pair type by rate and two distinct particles of it.
@@ -867,10 +1043,11 @@ where
             self.time = next;
             self.candidates += 1;
             let (ty, k, l) = self.pick_pair();
-            let vk = self.current_velocity::<SHEARED>(k, next);
-            let vl = self.current_velocity::<SHEARED>(l, next);
+            let lag = next - self.epoch_start;
+            let vk = self.current_velocity::<SHEARED>(k, lag);
+            let vl = self.current_velocity::<SHEARED>(l, lag);
             let raises = self.majorant_raises;
-            self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, end - next, observer);
+            self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, (lag, end - next), observer);
             if self.majorant_raises != raises {
                 self.refresh_rates(growth);
             }
@@ -927,7 +1104,7 @@ where
                 let raises = self.majorant_raises;
                 // Collisions sit at the step's midpoint; the second half-stream integrates
                 // the new velocities, so nothing is booked ahead (rest = 0).
-                self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, 0.0, observer);
+                self.try_candidate::<SHIFT, O>(ty, k, l, vk, vl, (0.0, 0.0), observer);
                 if self.majorant_raises != raises {
                     // The bound must hold for the rest of this step's candidates.
                     self.refresh_rates(1.0);
@@ -936,6 +1113,7 @@ where
         }
         self.stream_all(0.5 * dt);
         self.time += 0.5 * dt;
+        self.epoch_start = self.time;
         self.stats_since(start)
     }
 
