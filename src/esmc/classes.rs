@@ -1,19 +1,23 @@
 //! Per-particle speed bounds grouped in classes, for weighted candidate selection.
 //!
 //! The pair majorant |g| ≤ c_k + c_ℓ with c_k ≥ |V_k| over the epoch accepts about
-//! E|g|/E(c_k + c_ℓ) of the candidates (≈ 0.7/1.2 near a Maxwellian) instead of
+//! E|g|/E(c_k + c_ℓ) of the candidates (≈ 0.7/1.1 near a Maxwellian) instead of
 //! E|g|/(B_i + B_j) with B the largest speed of each species (≈ 0.2). Sampling a particle
 //! with probability ∝ c_k in O(1) with O(1) updates uses composition: the bounds are rounded
-//! up to a grid B·2^(−g/2), particles are kept in one list per grid class, a class is chosen
-//! with probability ∝ (members × class bound) by a short scan from the fastest class, and a
-//! member uniformly within it. Speeds above the grid's top B (raised by a collision during
+//! up to a grid B·2^(−g/4), particles are kept in one list per grid class, a class is chosen
+//! with probability ∝ (members × class bound) by a short scan from the heaviest class (the
+//! order of the last rebuild), and a member uniformly within it. Speeds above the grid's top B (raised by a collision during
 //! the epoch) go to an overflow class whose bound is raised to cover them, and each raise is
 //! counted.
 
 use crate::dim::Vector;
 
-/// Number of √2-spaced classes below the top bound; slower particles share the last class.
-const CLASSES: usize = 48;
+/// Number of classes below the top bound, spaced by 2^(1/4) in speed (√2 in speed²), down
+/// to 2^(−95/4) of the top; slower particles share the last class.
+const CLASSES: usize = 96;
+/// The bounds are raised by this factor so the rounding of 2^(−g/4) and of speed²/top²
+/// cannot leave a speed a few ulps above its class bound.
+const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
 /// Index of the overflow class.
 const OVERFLOW: usize = CLASSES;
 
@@ -33,12 +37,15 @@ pub(crate) struct SpeedClasses {
     top2: f64,
     /// 1/B², so a class is found with a multiplication.
     inv_top2: f64,
-    /// Number of members of each class, contiguous for the selection scan.
+    /// Number of members of each class.
     counts: [u32; CLASSES + 1],
-    /// Classes past this index are empty (the selection scan stops there).
-    scan_end: usize,
     /// Speed bound of each class; `bounds[OVERFLOW]` is the largest overflow speed.
     bounds: [f64; CLASSES + 1],
+    /// Weight of each class, members × bound.
+    class_weights: [f64; CLASSES + 1],
+    /// The grid classes by decreasing weight at the last rebuild: the selection scan visits
+    /// them in this order, so it usually stops after a few.
+    order: [u8; CLASSES],
     /// Members of each class, as indices local to the species.
     members: Vec<Vec<u32>>,
     /// Class of each particle.
@@ -55,8 +62,9 @@ impl SpeedClasses {
             top2: 0.0,
             inv_top2: 0.0,
             counts: [0; CLASSES + 1],
-            scan_end: 0,
             bounds: [0.0; CLASSES + 1],
+            class_weights: [0.0; CLASSES + 1],
+            order: core::array::from_fn(|g| g as u8),
             members: vec![Vec::new(); CLASSES + 1],
             class_of: vec![0; count],
             position: vec![0; count],
@@ -91,11 +99,17 @@ impl SpeedClasses {
         if speed2 <= 0.0 {
             return CLASSES - 1;
         }
-        // The binary exponent E of top²/speed² ≥ 1 puts speed² in (top² 2^(−E−1), top² 2^(−E)].
-        // speed²/top² ∈ (2^(−E−1), 2^(−E)] has binary exponent −E−1, or 0 at speed = top.
+        // r = speed²/top² ∈ [2^(−E−1), 2^(−E)) for E = −1 − (binary exponent of r) (E = −1
+        // at speed = top). The upper half of that octave, mantissa ≥ √2, r ≥ 2^(−E−1/2), is
+        // class 2E with bound² top² 2^(−E); the lower half is class 2E + 1 with bound²
+        // top² 2^(−E−1/2). (No f64 lies in [√2, SQRT_2), so the comparison is exact.)
+        const MANTISSA: u64 = (1 << 52) - 1;
         let ratio = speed2 * self.inv_top2;
-        let exponent = 1023 - ((ratio.to_bits() >> 52) & 0x7ff) as i64 - 1;
-        exponent.clamp(0, CLASSES as i64 - 1) as usize
+        let bits = ratio.to_bits();
+        let octave = 1023 - ((bits >> 52) & 0x7ff) as i64 - 1;
+        let mantissa = f64::from_bits((bits & MANTISSA) | 1f64.to_bits());
+        let class = 2 * octave + i64::from(mantissa < core::f64::consts::SQRT_2);
+        class.clamp(0, CLASSES as i64 - 1) as usize
     }
 
     /// Rebuilds every class from the speeds, each multiplied by `growth`, with the top bound
@@ -113,9 +127,9 @@ impl SpeedClasses {
         };
         let top = self.top2.sqrt();
         for (g, bound) in self.bounds.iter_mut().take(CLASSES).enumerate() {
-            *bound = top * (-(g as f64) / 2.0).exp2();
+            *bound = top * (-(g as f64) / 4.0).exp2() * ROUNDING_MARGIN;
         }
-        self.bounds[OVERFLOW] = top;
+        self.bounds[OVERFLOW] = top * ROUNDING_MARGIN;
         self.members.iter_mut().for_each(Vec::clear);
         self.counts = [0; CLASSES + 1];
         let mut weight = 0.0;
@@ -128,10 +142,12 @@ impl SpeedClasses {
             weight += self.bounds[class];
         }
         self.weight = weight;
-        self.scan_end = (0..CLASSES)
-            .rev()
-            .find(|&g| self.counts[g] > 0)
-            .map_or(0, |g| g + 1);
+        for g in 0..=CLASSES {
+            self.class_weights[g] = self.counts[g] as f64 * self.bounds[g];
+        }
+        let weights = &self.class_weights;
+        self.order
+            .sort_by(|&a, &b| weights[b as usize].total_cmp(&weights[a as usize]));
     }
 
     /// Moves local particle `p` to the class of its new speed² × growth²; says whether the
@@ -162,10 +178,12 @@ impl SpeedClasses {
             self.class_of[p] = new as u8;
             self.counts[old] -= 1;
             self.counts[new] += 1;
-            if new < CLASSES && new >= self.scan_end {
-                self.scan_end = new + 1;
-            }
             self.weight += self.bounds[new] - self.bounds[old];
+            self.class_weights[old] = self.counts[old] as f64 * self.bounds[old];
+            self.class_weights[new] = self.counts[new] as f64 * self.bounds[new];
+        }
+        if raised {
+            self.class_weights[OVERFLOW] = self.counts[OVERFLOW] as f64 * self.bounds[OVERFLOW];
         }
         Update {
             changed: raised || new != old,
@@ -179,22 +197,20 @@ impl SpeedClasses {
     pub(crate) fn sample(&self, u_class: f64, u_member: f64) -> (usize, f64) {
         let mut target = u_class * self.weight;
         let mut chosen = OVERFLOW;
-        let overflow = self.counts[OVERFLOW] as f64 * self.bounds[OVERFLOW];
+        let overflow = self.class_weights[OVERFLOW];
         if target >= overflow || self.counts[OVERFLOW] == 0 {
             target -= overflow;
             // Rounding can leave the target just past the last class: the last non-empty
             // class scanned is then taken, an O(ε) distortion that stays inside the majorant.
-            for class in 0..self.scan_end {
-                let count = self.counts[class];
-                if count == 0 {
-                    continue;
+            for &class in &self.order {
+                let w = self.class_weights[class as usize];
+                if w > 0.0 {
+                    chosen = class as usize;
+                    if target < w {
+                        break;
+                    }
+                    target -= w;
                 }
-                chosen = class;
-                let w = count as f64 * self.bounds[class];
-                if target < w {
-                    break;
-                }
-                target -= w;
             }
         }
         let list = &self.members[chosen];
@@ -218,8 +234,10 @@ mod tests {
         let mut total = 0.0;
         for (p, v) in velocities.iter().enumerate() {
             let c = classes.bound(p);
-            assert!(c >= v.length() * 1.1 * (1.0 - 1e-12));
-            assert!(c <= v.length() * 1.1 * 2f64.sqrt() * (1.0 + 1e-12) || v.length() < 1e-6);
+            // The bound covers the grown speed with no tolerance, and is at most one grid
+            // step 2^(1/4) above it.
+            assert!(c * c >= v.length_squared() * (1.1 * 1.1));
+            assert!(c <= v.length() * 1.1 * 2f64.powf(0.25) * (1.0 + 1e-12) || v.length() < 1e-6);
             total += c;
         }
         assert!((total - classes.weight()).abs() < 1e-9 * total);
