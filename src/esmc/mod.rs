@@ -541,7 +541,27 @@ where
     }
 
     /// Rescales to the reference temperature (constant-T formulation), at a sync point.
+    ///
+    /// The total momentum, zero at the start and conserved by collisions and streaming, is
+    /// first set back to zero: rounding leaves a drift of order ε, and every rescaling
+    /// amplifies it relative to the cooling peculiar motion by the factor the temperature
+    /// fell, until after several hundred mean free times the whole population would move
+    /// together and almost no candidate would collide.
     fn rescale_temperature(&mut self) {
+        let mut momentum = VecD::<D>::ZERO;
+        let mut mass = 0.0;
+        for i in 0..self.table.species() {
+            let m = self.table.masses()[i];
+            let range = self.offsets[i]..self.offsets[i + 1];
+            mass += m * range.len() as f64;
+            let mut sum = VecD::<D>::ZERO;
+            for v in &self.velocities[range] {
+                sum += *v;
+            }
+            momentum += sum * m;
+        }
+        let drift = momentum / mass;
+        self.velocities.iter_mut().for_each(|v| *v -= drift);
         let t = self.temperature();
         if !(t > 0.0 && t.is_finite()) {
             return;
