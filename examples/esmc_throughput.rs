@@ -1,8 +1,10 @@
-//! Exact-scheme ESMC throughput for profiling: relaxes the 3D sheared state of
-//! `benches/esmc.rs` (or the 2D paper state with `2d`), then times a fixed number of accepted
-//! collisions and prints collisions per second.
+//! Exact-scheme ESMC throughput for profiling: relaxes one of the states of
+//! `benches/esmc.rs` (`3d`: φ = 0.1, α = 0.7, sheared; `3d-boltzmann`: its Boltzmann limit;
+//! `3d-cooling`: its cooling state; `2d`: the paper's φ = 0.2, α = 0.9, sheared), then times a
+//! fixed number of accepted collisions and prints collisions per second.
 //!
-//! `cargo run --release --example esmc_throughput -- [2d|3d|3d-cooling] [particles] [collisions]`
+//! `cargo run --release --example esmc_throughput -- [3d|3d-boltzmann|3d-cooling|2d]
+//! [particles] [collisions]`
 //!
 //! On Linux it also prints the rate per second of CPU time of the thread (from
 //! `/proc/thread-self/schedstat`), which a shared machine disturbs less than the wall clock.
@@ -91,6 +93,8 @@ fn main() {
                 .unwrap();
             if state == "3d-cooling" {
                 measure(&mix, HomogeneousCooling, particles, collisions);
+            } else if state == "3d-boltzmann" {
+                measure(&mix.to_dilute(), shear, particles, collisions);
             } else {
                 measure(&mix, shear, particles, collisions);
             }
