@@ -88,9 +88,9 @@ impl Observables {
 ///
 /// | preset | N × replicas | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
 /// |---|---|---|---|---|---|
-/// | `Quick` | 2000 × 2 | 50 + 200 | 0.16 | 1.0 % | 0.4 % |
-/// | `Standard` (the default) | 20 000 × 4 | 100 + 400 | 4.9 | 0.16 % | 0.07 % |
-/// | `Publication` | 50 000 × 8 | 200 + 1500 | 117 | 0.03 % | 0.02 % |
+/// | `Quick` | 2000 × 2 | 50 + 200 | 0.12 | 0.7 % | 0.4 % |
+/// | `Standard` (the default) | 20 000 × 4 | 100 + 400 | 4.7 | 0.16 % | 0.09 % |
+/// | `Publication` | 50 000 × 8 | 200 + 1500 | 81 | 0.06 % | 0.03 % |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EsmcConfig {
     /// Simulated particles N per replica (all species). The finite-N bias is O(1/N).

@@ -1377,6 +1377,7 @@ where
         S: Send + Sync,
     {
         let replicas = config.replicas;
+        let started = std::time::Instant::now();
         let run_one = |r: usize| -> Result<RunReport<D>> {
             let mut solver = Self::with_rule(mixture, shear, rule.clone(), config, r as u64)?;
             solver.run(plan, &mut ())
@@ -1389,7 +1390,21 @@ where
         #[cfg(not(feature = "rayon"))]
         let reports: Vec<Result<RunReport<D>>> = (0..replicas).map(run_one).collect();
         let reports: Vec<RunReport<D>> = reports.into_iter().collect::<Result<_>>()?;
-        combine_replicas(&ReducedUnits::of(mixture), reports)
+        // With more replicas than threads the slowest replica is not the wall time: split
+        // the measured wall time between the stages in proportion to the replicas' own.
+        let (warm, measure) = reports.iter().fold((0.0, 0.0), |(w, m), r| {
+            (
+                w + r.counters.warm_up_seconds,
+                m + r.counters.measure_seconds,
+            )
+        });
+        let wall = started.elapsed().as_secs_f64();
+        let mut combined = combine_replicas(&ReducedUnits::of(mixture), reports)?;
+        if warm + measure > 0.0 {
+            combined.counters.warm_up_seconds = wall * warm / (warm + measure);
+            combined.counters.measure_seconds = wall * measure / (warm + measure);
+        }
+        Ok(combined)
     }
 }
 
@@ -1422,7 +1437,9 @@ where
 }
 
 /// Combines independent replica reports: one duration-weighted sample per replica, errors
-/// from their scatter; counters add up (wall times are the slowest replica's).
+/// from their scatter; counters add up (wall times are the slowest replica's, the wall time
+/// of replicas that ran side by side; [`Esmc::run_replicas`] replaces them by the measured
+/// wall time of the whole run).
 pub fn combine_replicas<const D: usize>(
     units: &ReducedUnits,
     mut reports: Vec<RunReport<D>>,
