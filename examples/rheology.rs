@@ -324,12 +324,17 @@ fn run_md<const D: usize, S: ShearState<D>>(
 where
     Dim<D>: Dimension,
 {
-    let config = EdmdConfig {
+    let mut config = EdmdConfig {
         particles: o.particles,
         seed: o.seed,
         collapse_guard: o.tc,
         ..EdmdConfig::default()
     };
+    if S::SHEARED && o.shear_rate != 0.0 {
+        // Start near the steady temperature, as the ESMC route does, so weak dissipation
+        // does not spend the warm-up heating.
+        config = config.with_steady_temperature(mix, o.shear_rate)?;
+    }
     let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
     let plan = run_plan(o);
     let report = md.run(&plan, &mut ())?;

@@ -154,18 +154,20 @@ fn moderate_and_weak_dissipation() {
     let weak = mix(0.99);
     let e = sheared(&weak, 500, 1.0).expect_err("a transient from T = 1");
     assert!(matches!(e, Error::NotSteady { .. }), "{e}");
+    let config = EdmdConfig {
+        particles: 500,
+        ..EdmdConfig::default()
+    }
+    .with_steady_temperature(&weak, 1.0)
+    .unwrap();
+    // T = θ m1 σ1² a² with m1 = σ1 = a = 1.
     let theta = granular_rheology::theory::navier_stokes_usf::<2>(&weak)
         .unwrap()
         .rheology()
         .reduced_temperature
         .unwrap()
         .mean;
-    let config = EdmdConfig {
-        particles: 500,
-        // T = θ m1 σ1² a² with m1 = σ1 = a = 1.
-        temperature: theta,
-        ..EdmdConfig::default()
-    };
+    assert!((config.temperature - theta).abs() < 1e-12 * theta);
     let plan = RunPlan::steady_state()
         .warm_up(60.0)
         .measure(200.0)
