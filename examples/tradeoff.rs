@@ -428,6 +428,35 @@ impl Case {
     fn collisions(&self) -> f64 {
         self.runs.iter().map(|r| r.collisions as f64).sum::<f64>() / self.runs.len() as f64
     }
+    /// A case outside the tables (a baseline).
+    fn unlabelled(runs: Vec<Run>) -> Self {
+        Case {
+            group: "",
+            label: String::new(),
+            value: f64::NAN,
+            runs,
+        }
+    }
+    /// Mean of quantity `q` over the seeds and its standard error, from the runs' own.
+    fn average(&self, q: usize) -> (f64, f64) {
+        let k = self.runs.len() as f64;
+        let mean = self.runs.iter().map(|run| run.mean[q]).sum::<f64>() / k;
+        let var = self
+            .runs
+            .iter()
+            .map(|run| run.stderr[q].powi(2))
+            .sum::<f64>()
+            / (k * k);
+        (mean, var.sqrt())
+    }
+    /// Mean over the seeds of any per-run number.
+    fn mean_of(&self, f: impl Fn(&Run) -> f64) -> f64 {
+        self.runs.iter().map(f).sum::<f64>() / self.runs.len() as f64
+    }
+    /// Accuracy per second: 1/(mean square error × cost).
+    fn efficiency(&self, reference: &Reference) -> f64 {
+        1.0 / (overall(&self.error(reference)) * self.cpu())
+    }
     /// RMS relative deviation from the reference per quantity, over the seeds: the raw
     /// measured error, noisy with few seeds.
     fn deviation(&self, reference: &Reference) -> [f64; 4] {
@@ -447,16 +476,9 @@ impl Case {
     /// error bars and the reference's).
     fn bias(&self, reference: &Reference) -> [(f64, f64); 4] {
         std::array::from_fn(|q| {
-            let k = self.runs.len() as f64;
             let r = reference.mean[q];
-            let mean = self.runs.iter().map(|run| run.mean[q]).sum::<f64>() / k;
-            let var = self
-                .runs
-                .iter()
-                .map(|run| run.stderr[q].powi(2))
-                .sum::<f64>()
-                / (k * k)
-                + reference.stderr[q].powi(2);
+            let (mean, err) = self.average(q);
+            let var = err * err + reference.stderr[q].powi(2);
             ((mean - r) / r, var.sqrt() / r)
         })
     }
@@ -927,7 +949,6 @@ fn write_case_table(page: &mut String, cases: &[&Case], reference: &Reference, b
         let e = c.error(reference);
         let d = c.deviation(reference);
         let b = c.bias(reference);
-        let efficiency = 1.0 / (overall(&e) * c.cpu());
         writeln!(
             page,
             "| {} | {} | {:.3} | {:.3e} | {} | {} | {} | {} | {}, {} | {} ± {} | {} ± {} | ×{:.2} |",
@@ -945,7 +966,7 @@ fn write_case_table(page: &mut String, cases: &[&Case], reference: &Reference, b
             pct(b[0].1),
             pct(b[3].0),
             pct(b[3].1),
-            efficiency / baseline
+            c.efficiency(reference) / baseline
         )
         .unwrap();
     }
@@ -971,36 +992,25 @@ fn run(o: &Options) -> Result<()> {
     };
     let esmc = esmc_cases(&mut store, &plan, o.seeds)?;
     let baseline_key = plan.baseline.key();
-    let esmc_baseline = {
-        let c = Case {
-            group: "",
-            label: String::new(),
-            value: f64::NAN,
-            runs: store.runs(&plan.baseline, o.seeds)?,
-        };
-        1.0 / (overall(&c.error(&esmc_ref)) * c.cpu())
-    };
+    let esmc_baseline =
+        Case::unlabelled(store.runs(&plan.baseline, o.seeds)?).efficiency(&esmc_ref);
 
     // MD against its 1/N extrapolation.
     // MD is cheap and its block errors are shorter-ranged: twice the seeds.
     let md_seeds = 2 * o.seeds;
     let md = md_cases(&mut store, &plan, md_seeds)?;
     let scan: Vec<&Case> = md.iter().filter(|c| c.group == "particles").collect();
-    let fits: Vec<(f64, f64, f64, f64, f64)> = (0..4)
-        .map(|q| {
-            let points: Vec<(f64, f64, f64)> = scan
-                .iter()
-                .zip(&plan.md_particles)
-                .map(|(c, &n)| {
-                    let k = c.runs.len() as f64;
-                    let mean = c.runs.iter().map(|r| r.mean[q]).sum::<f64>() / k;
-                    let var = c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>() / (k * k);
-                    (1.0 / n as f64, mean, var.sqrt())
-                })
-                .collect();
-            linear_fit(&points)
-        })
-        .collect();
+    // (1/N, mean, standard error) of each quantity along the particle scan.
+    let scan_points: [Vec<(f64, f64, f64)>; 4] = std::array::from_fn(|q| {
+        scan.iter()
+            .zip(&plan.md_particles)
+            .map(|(c, &n)| {
+                let (mean, err) = c.average(q);
+                (1.0 / n as f64, mean, err)
+            })
+            .collect()
+    });
+    let fits: Vec<(f64, f64, f64, f64, f64)> = scan_points.iter().map(|p| linear_fit(p)).collect();
     let md_reference = Reference {
         mean: std::array::from_fn(|q| fits[q].0),
         stderr: std::array::from_fn(|q| fits[q].1),
@@ -1009,16 +1019,8 @@ fn run(o: &Options) -> Result<()> {
         let (n, w, m, b) = plan.md_baseline;
         Setup::md(n, w, m, b)
     };
-    let md_baseline = {
-        let runs = store.runs(&md_baseline_setup, md_seeds)?;
-        let c = Case {
-            group: "",
-            label: String::new(),
-            value: f64::NAN,
-            runs,
-        };
-        1.0 / (overall(&c.error(&md_reference)) * c.cpu())
-    };
+    let md_baseline =
+        Case::unlabelled(store.runs(&md_baseline_setup, md_seeds)?).efficiency(&md_reference);
 
     // Figures.
     let esmc_refs: Vec<&Case> = esmc.iter().collect();
@@ -1040,16 +1042,7 @@ fn run(o: &Options) -> Result<()> {
         x_label: "1/N".into(),
         panels: std::array::from_fn(|q| {
             let (a, _, b, _, _) = fits[q];
-            let points: Vec<(f64, f64, f64)> = scan
-                .iter()
-                .zip(&plan.md_particles)
-                .map(|(c, &n)| {
-                    let k = c.runs.len() as f64;
-                    let mean = c.runs.iter().map(|r| r.mean[q]).sum::<f64>() / k;
-                    let var = c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>() / (k * k);
-                    (1.0 / n as f64, mean, var.sqrt())
-                })
-                .collect();
+            let points = scan_points[q].clone();
             let u_max = points.iter().map(|p| p.0).fold(0.0, f64::max);
             Panel {
                 y_label: QUANTITIES[q].into(),
@@ -1211,18 +1204,16 @@ fn run(o: &Options) -> Result<()> {
     )
     .unwrap();
     for (c, n) in scan.iter().zip(&plan.md_particles) {
-        let k = c.runs.len() as f64;
-        let mean = |f: &dyn Fn(&Run) -> f64| c.runs.iter().map(f).sum::<f64>() / k;
         write!(page, "| {n} |").unwrap();
         for q in 0..4 {
-            let err = (c.runs.iter().map(|r| r.stderr[q].powi(2)).sum::<f64>()).sqrt() / k;
-            write!(page, " {:.4} ± {:.1e} |", mean(&|r| r.mean[q]), err).unwrap();
+            let (mean, err) = c.average(q);
+            write!(page, " {mean:.4} ± {err:.1e} |").unwrap();
         }
         writeln!(
             page,
             " {:.2} | {:.2} |",
-            mean(&|r| r.clustering),
-            mean(&|r| r.density_deviation)
+            c.mean_of(|r| r.clustering),
+            c.mean_of(|r| r.density_deviation)
         )
         .unwrap();
     }
@@ -1318,13 +1309,7 @@ fn advice(
                 cases
                     .iter()
                     .filter(|c| c.group == *g)
-                    .map(|c| {
-                        (
-                            1.0 / (overall(&c.error(r)) * c.cpu()) / base,
-                            c.group,
-                            c.label.as_str(),
-                        )
-                    })
+                    .map(|c| (c.efficiency(r) / base, c.group, c.label.as_str()))
                     .max_by(|a, b| a.0.total_cmp(&b.0))
                     .expect("a group has cases")
             })
@@ -1354,14 +1339,11 @@ fn advice(
             den += c.value * c.value;
         }
         let slope = num / den;
-        let exact = esmc
-            .iter()
-            .find(|c| c.group == "presets" && c.label == "standard");
         let finest = stepped
             .iter()
             .min_by(|a, b| a.value.total_cmp(&b.value))
             .expect("non-empty");
-        let cost_ratio = exact.map(|e| finest.cpu() / e.cpu()).unwrap_or(f64::NAN);
+        let cost_ratio = finest.cpu() / esmc_baseline_cost(esmc);
         writeln!(
             text,
             "- The stepped scheme biases T1/T2 by about {:.1} % × dt (dt in mean free times, a \
@@ -1396,8 +1378,6 @@ fn advice(
     }
     let scan: Vec<&Case> = md.iter().filter(|c| c.group == "particles").collect();
     if let (Some(small), Some(large)) = (scan.first(), scan.last()) {
-        let mean_clustering =
-            |c: &Case| c.runs.iter().map(|r| r.clustering).sum::<f64>() / c.runs.len() as f64;
         let d = small.bias(md_reference);
         writeln!(
             text,
@@ -1408,8 +1388,8 @@ fn advice(
             small.label,
             pct(-d[0].0),
             pct(-d[3].0),
-            mean_clustering(small),
-            mean_clustering(large),
+            small.mean_of(|r| r.clustering),
+            large.mean_of(|r| r.clustering),
             large.label,
         )
         .unwrap();

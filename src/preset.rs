@@ -76,10 +76,7 @@ impl Preset {
             Preset::Standard => (100.0, 400.0, 40),
             Preset::Publication => (200.0, 1500.0, 50),
         };
-        RunPlan::steady_state()
-            .warm_up(warm_up)
-            .measure(measure)
-            .windows(windows)
+        plan(warm_up, measure, windows)
     }
 
     /// The ESMC configuration and plan together.
@@ -107,16 +104,21 @@ impl Preset {
             Preset::Standard => (100.0, 500.0, 20),
             Preset::Publication => (200.0, 2000.0, 40),
         };
-        RunPlan::steady_state()
-            .warm_up(warm_up)
-            .measure(measure)
-            .windows(windows)
+        plan(warm_up, measure, windows)
     }
 
     /// The MD configuration and plan together.
     pub fn md(self) -> (EdmdConfig, RunPlan) {
         (self.md_config(), self.md_plan())
     }
+}
+
+/// A steady-state plan of the given lengths in collisions per particle.
+fn plan(warm_up: f64, measure: f64, windows: usize) -> RunPlan {
+    RunPlan::steady_state()
+        .warm_up(warm_up)
+        .measure(measure)
+        .windows(windows)
 }
 
 impl core::fmt::Display for Preset {

@@ -317,15 +317,9 @@ impl EsmcSettings {
 impl EsmcSettings {
     /// The settings of a [`crate::Preset`]: its configuration and run length.
     pub fn preset(preset: crate::Preset) -> Self {
-        let plan = preset.esmc_plan();
         Self {
             config: preset.esmc_config(),
-            run: RunSettings {
-                warm_up: plan.warm_up,
-                measure: plan.measure,
-                windows: plan.windows,
-                require_steady: plan.require_steady,
-            },
+            run: RunSettings::from(&preset.esmc_plan()),
         }
     }
 }
@@ -333,15 +327,21 @@ impl EsmcSettings {
 impl MdSettings {
     /// The settings of a [`crate::Preset`]: its configuration and run length.
     pub fn preset(preset: crate::Preset) -> Self {
-        let plan = preset.md_plan();
         Self {
             config: preset.md_config(),
-            run: RunSettings {
-                warm_up: plan.warm_up,
-                measure: plan.measure,
-                windows: plan.windows,
-                require_steady: plan.require_steady,
-            },
+            run: RunSettings::from(&preset.md_plan()),
+        }
+    }
+}
+
+impl From<&RunPlan> for RunSettings {
+    /// The lengths of a plan, without its callback and stop flag.
+    fn from(plan: &RunPlan) -> Self {
+        Self {
+            warm_up: plan.warm_up,
+            measure: plan.measure,
+            windows: plan.windows,
+            require_steady: plan.require_steady,
         }
     }
 }
