@@ -26,12 +26,13 @@ fn collisions(md: &mut Edmd<3, SmoothInelastic, HomogeneousCooling>, count: u64)
     }
 }
 
-/// Seconds this thread has run on a CPU (Linux), to discount the time other jobs take.
+#[path = "support/cpu_time.rs"]
+#[allow(dead_code)] // each example uses the clocks it needs
+mod cpu_time;
+
+/// Seconds this thread has run on a CPU, to discount the time other jobs take.
 fn cpu_seconds() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
-        .map_or(f64::NAN, |ns| ns * 1e-9)
+    cpu_time::thread_seconds().unwrap_or(f64::NAN)
 }
 
 fn main() {

@@ -6,18 +6,16 @@
 //! `cargo run --release --example esmc_throughput -- [3d|3d-boltzmann|3d-cooling|2d]
 //! [particles] [collisions]`
 //!
-//! On Linux it also prints the rate per second of CPU time of the thread (from
-//! `/proc/thread-self/schedstat`), which a shared machine disturbs less than the wall clock.
+//! Where the platform reports it, it also prints the rate per second of CPU time of the
+//! thread, which a shared machine disturbs less than the wall clock.
 
 use std::time::Instant;
 
 use granular_rheology::prelude::*;
 
-/// Nanoseconds this thread has run on a CPU, where the kernel reports it.
-fn cpu_nanoseconds() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
-}
+#[path = "support/cpu_time.rs"]
+#[allow(dead_code)] // each example uses the clocks it needs
+mod cpu_time;
 
 fn measure<const D: usize, S: ShearState<D>>(
     mix: &DiscreteMixture<D>,
@@ -39,7 +37,7 @@ fn measure<const D: usize, S: ShearState<D>>(
         .require_steady(false);
     esmc.run(&plan, &mut ()).unwrap();
     let start = esmc.counters();
-    let cpu = cpu_nanoseconds();
+    let cpu = cpu_time::thread_seconds();
     let clock = Instant::now();
     let mut epochs = 0u64;
     while esmc.counters().collisions - start.collisions < collisions {
@@ -47,9 +45,7 @@ fn measure<const D: usize, S: ShearState<D>>(
         epochs += 1;
     }
     let seconds = clock.elapsed().as_secs_f64();
-    let cpu_seconds = cpu
-        .zip(cpu_nanoseconds())
-        .map(|(a, b)| (b - a) as f64 * 1e-9);
+    let cpu_seconds = cpu.zip(cpu_time::thread_seconds()).map(|(a, b)| b - a);
     let end = esmc.counters();
     let done = end.collisions - start.collisions;
     print!(

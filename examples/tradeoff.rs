@@ -84,22 +84,17 @@ fn parse(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
+#[path = "support/cpu_time.rs"]
+#[allow(dead_code)] // each example uses the clocks it needs
+mod cpu_time;
+
 /// CPU seconds used by this process so far, all threads together.
 fn cpu_seconds() -> f64 {
-    #[cfg(unix)]
-    {
-        let mut t = libc::timespec {
-            tv_sec: 0,
-            tv_nsec: 0,
-        };
-        // SAFETY: `t` is a valid, writable timespec; the call only writes into it.
-        if unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) } == 0 {
-            return t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64;
-        }
-    }
-    // Elsewhere wall time stands in: exact on an idle machine only.
-    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
-    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+    cpu_time::process_seconds().unwrap_or_else(|| {
+        // Elsewhere wall time stands in: exact on an idle machine only.
+        static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+        START.get_or_init(Instant::now).elapsed().as_secs_f64()
+    })
 }
 
 /// One finished run.
