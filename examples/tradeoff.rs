@@ -606,8 +606,29 @@ struct Plan {
     md_particles: Vec<usize>,
     md_lengths: Vec<f64>,
     md_baseline: (usize, f64, f64, usize),
-    throughput: (usize, usize, f64, f64, usize, u64),
+    throughput: Throughput,
 }
+
+/// Sizes of the pay-for-what-you-model runs.
+#[derive(Clone, Copy)]
+struct Throughput {
+    /// ESMC particles and replicas.
+    particles: usize,
+    replicas: usize,
+    /// MD particles.
+    md_particles: usize,
+    /// Warm-up and measurement in collisions per particle, ESMC and MD (a short MD run, so
+    /// that the cooling gas has no time to cluster).
+    warm_up: f64,
+    measure: f64,
+    md_measure: f64,
+    windows: usize,
+    /// Pairs of runs (full model, scene) per scene.
+    rounds: u64,
+}
+
+/// One timed run: particles, replicas, warm-up, measurement, windows.
+type RunSize = (usize, usize, f64, f64, usize);
 
 impl Plan {
     fn new(quick: bool) -> Self {
@@ -623,7 +644,16 @@ impl Plan {
                 md_particles: vec![250, 500, 1_000],
                 md_lengths: vec![100.0, 200.0],
                 md_baseline: (500, 50.0, 200.0, 10),
-                throughput: (5_000, 2, 10.0, 50.0, 5, 1),
+                throughput: Throughput {
+                    particles: 5_000,
+                    replicas: 2,
+                    md_particles: 500,
+                    warm_up: 10.0,
+                    measure: 50.0,
+                    md_measure: 50.0,
+                    windows: 5,
+                    rounds: 3,
+                },
             }
         } else {
             Plan {
@@ -637,7 +667,16 @@ impl Plan {
                 md_particles: vec![250, 500, 1_000, 2_000, 4_000, 8_000],
                 md_lengths: vec![100.0, 200.0, 500.0, 1000.0, 2000.0],
                 md_baseline: (2_000, 100.0, 500.0, 20),
-                throughput: (20_000, 2, 20.0, 100.0, 10, 5),
+                throughput: Throughput {
+                    particles: 20_000,
+                    replicas: 2,
+                    md_particles: 2_000,
+                    warm_up: 20.0,
+                    measure: 100.0,
+                    md_measure: 100.0,
+                    windows: 10,
+                    rounds: 25,
+                },
             }
         }
     }
@@ -773,19 +812,20 @@ fn md_cases(store: &mut Store, plan: &Plan, seeds: u64) -> Result<Vec<Case>> {
     Ok(cases)
 }
 
-/// Collisions per CPU-second of one run of a scene (the MD start-up is not counted).
+/// Collisions per CPU-second of one run of a scene (the MD start-up is not counted), and the
+/// work per collision: candidates (ESMC) or events (MD).
 fn throughput<const D: usize, S: ShearState<D> + Send + Sync>(
     mix: &DiscreteMixture<D>,
     shear: S,
     md: bool,
-    config: (usize, usize, f64, f64, usize, u64),
+    config: RunSize,
     observables: Observables,
     seed: u64,
-) -> Result<f64>
+) -> Result<(f64, f64)>
 where
     Dim<D>: Dimension,
 {
-    let (particles, replicas, warm_up, measure, windows, _) = config;
+    let (particles, replicas, warm_up, measure, windows) = config;
     let plan = RunPlan::steady_state()
         .warm_up(warm_up)
         .measure(measure)
@@ -793,14 +833,18 @@ where
         .require_steady(false);
     if md {
         let config = EdmdConfig {
-            particles: particles / 10,
+            particles,
             seed,
             ..EdmdConfig::default()
         };
         let mut solver = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
         let cpu = cpu_seconds();
-        let collisions = solver.run(&plan, &mut ())?.counters.collisions;
-        Ok(collisions as f64 / (cpu_seconds() - cpu))
+        let counters = solver.run(&plan, &mut ())?.counters;
+        let collisions = counters.collisions as f64;
+        Ok((
+            collisions / (cpu_seconds() - cpu),
+            counters.candidates as f64 / collisions,
+        ))
     } else {
         let config = EsmcConfig {
             particles,
@@ -810,21 +854,50 @@ where
             ..EsmcConfig::default()
         };
         let cpu = cpu_seconds();
-        let collisions = Esmc::<D, SmoothInelastic, S>::run_replicas(
+        let counters = Esmc::<D, SmoothInelastic, S>::run_replicas(
             mix,
             shear,
             SmoothInelastic,
             config,
             &plan,
         )?
-        .counters
-        .collisions;
-        Ok(collisions as f64 / (cpu_seconds() - cpu))
+        .counters;
+        let collisions = counters.collisions as f64;
+        Ok((
+            collisions / (cpu_seconds() - cpu),
+            counters.candidates as f64 / collisions,
+        ))
     }
 }
 
+/// How much of the case table was measured by this call.
+fn reuse_note(seconds: f64) -> String {
+    if seconds < 1.0 {
+        "every case reused from `speed-accuracy/runs.csv`; the pay-for-what-you-model table is \
+         measured afresh"
+            .to_string()
+    } else {
+        format!(
+            "{seconds:.0} s of wall time for the cases not reused from `speed-accuracy/runs.csv`"
+        )
+    }
+}
+
+/// One-sided sign test: the probability of at least `wins` wins in `rounds` fair coin tosses.
+fn sign_test(wins: usize, rounds: usize) -> f64 {
+    let mut binomial = 1.0; // C(rounds, k), built up from k = 0
+    let mut tail = 0.0;
+    for k in 0..=rounds {
+        if k >= wins {
+            tail += binomial;
+        }
+        binomial *= (rounds - k) as f64 / (k + 1) as f64;
+    }
+    tail / 2f64.powi(rounds as i32)
+}
+
 /// A scene of the pay-for-what-you-model table: a label and one timed run per seed.
-type Scene<'a> = (&'static str, Box<dyn Fn(u64) -> Result<f64> + 'a>);
+type Scene<'a> = (&'static str, Box<dyn Fn(u64) -> Result<(f64, f64)> + 'a>);
 
 fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result<()> {
     let binary = |boltzmann: bool| {
@@ -844,7 +917,21 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
     let (enskog, dilute, single, single_dilute) =
         (binary(false)?, binary(true)?, one(false)?, one(true)?);
     let shear = UniformShear::new(1.0)?;
-    let t = plan.throughput;
+    let size = plan.throughput;
+    let t = (
+        size.particles,
+        size.replicas,
+        size.warm_up,
+        size.measure,
+        size.windows,
+    );
+    let tm = (
+        size.md_particles,
+        1,
+        size.warm_up,
+        size.md_measure,
+        size.windows,
+    );
     let all = Observables::ALL;
     let no_moments = Observables {
         velocity_moments: false,
@@ -884,51 +971,142 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
     let md: Vec<Scene> = vec![
         (
             "full model: 2 species, shear",
-            Box::new(|s| throughput(&enskog, shear, true, t, all, s)),
+            Box::new(|s| throughput(&enskog, shear, true, tm, all, s)),
         ),
         (
             "zero shear (homogeneous cooling)",
-            Box::new(|s| throughput(&enskog, HomogeneousCooling, true, t, all, s)),
+            Box::new(|s| throughput(&enskog, HomogeneousCooling, true, tm, all, s)),
         ),
         (
             "one species, shear",
-            Box::new(|s| throughput(&single, shear, true, t, all, s)),
+            Box::new(|s| throughput(&single, shear, true, tm, all, s)),
         ),
     ];
-    let (n, r, w, m, _, repeats) = t;
+    let repeats = size.rounds;
     writeln!(
         page,
         "## A scene pays only for what it models\n\n\
-         Collisions per CPU-second (warm-up and measurement together; the median of {repeats} \
-         rounds that run every scene once in turn, so a change of the machine's load hits all \
-         alike) of the same 2D state with one ingredient removed at a time. ESMC: N = {n}, {r} \
-         replicas, {w} + {m} collisions per particle; MD: N = {}, same lengths, its start-up \
-         not counted. The one-species scene has m = σ = 1 at the same φ and α.\n",
-        n / 10
+         Collisions per CPU-second (warm-up and measurement together) of the same 2D state with \
+         one ingredient removed at a time. ESMC: N = {}, {} replicas, {} + {} collisions per \
+         particle; MD: N = {}, {} + {} collisions per particle (short, so that the cooling gas \
+         does not cluster), its start-up not counted. Short runs are paired more tightly in \
+         time, which matters more here than the length of each. The one-species scene has m = σ = 1 at \
+         the same φ and α. Each scene runs {repeats} times, each time right before or right \
+         after (in turn) a run of the full model with the same seed, so that a change of the \
+         machine's load hits both alike, and its ratio to the full model is taken within each \
+         such pair. A scene counts as measurably cheaper when a one-sided sign test over the \
+         pairs gives p < 0.01: the chance that a scene no faster than the full model wins that \
+         many pairs or more.\n",
+        size.particles,
+        size.replicas,
+        size.warm_up,
+        size.measure,
+        size.md_particles,
+        size.warm_up,
+        size.md_measure,
     )
     .unwrap();
+    // Per solver: each scene's median ratio to the full model and its work per collision.
+    let mut summary: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
     for (name, scenes) in [("ESMC", &esmc), ("Event-driven MD", &md)] {
+        // rates[k]: the scene's rates; paired[k]: the full model's rate beside each of them.
         let mut rates = vec![Vec::new(); scenes.len()];
-        for seed in 1..=repeats {
-            for (k, (label, scene)) in scenes.iter().enumerate() {
-                let rate = scene(seed)?;
+        let mut paired = vec![Vec::new(); scenes.len()];
+        let mut work = vec![0.0; scenes.len()];
+        let (_, full) = &scenes[0];
+        for (k, (label, scene)) in scenes.iter().enumerate().skip(1) {
+            for seed in 1..=repeats {
+                let ((rate, per_collision), (full_rate, full_work)) = if seed % 2 == 0 {
+                    let f = full(seed)?;
+                    (scene(seed)?, f)
+                } else {
+                    let r = scene(seed)?;
+                    (r, full(seed)?)
+                };
                 if !quiet {
-                    eprintln!("{name}: {label}: {rate:.3e} collisions per CPU-second");
+                    eprintln!(
+                        "{name}: {label}: {rate:.3e} collisions per CPU-second, full model \
+                         {full_rate:.3e}"
+                    );
                 }
                 rates[k].push(rate);
+                paired[k].push(full_rate);
+                rates[0].push(full_rate);
+                work[k] += per_collision / repeats as f64;
+                work[0] += full_work / (repeats as f64 * (scenes.len() - 1) as f64);
             }
         }
+        let unit = if name == "ESMC" {
+            "candidates"
+        } else {
+            "events"
+        };
         writeln!(
             page,
-            "| {name} scene | collisions per CPU-second | relative to the full model |\n|---|---|---|"
+            "| {name} scene | collisions per CPU-second | relative to the full model | range over pairs | pairs won | sign test p | measurably cheaper | {unit} per collision |\n\
+             |---|---|---|---|---|---|---|---|"
         )
         .unwrap();
-        let medians: Vec<f64> = rates.into_iter().map(median).collect();
-        for ((label, _), rate) in scenes.iter().zip(&medians) {
-            writeln!(page, "| {label} | {rate:.3e} | ×{:.2} |", rate / medians[0]).unwrap();
+        let (label, _) = &scenes[0];
+        writeln!(
+            page,
+            "| {label} | {:.3e} | ×1 | | | | | {:.3} |",
+            median(rates[0].clone()),
+            work[0]
+        )
+        .unwrap();
+        let mut relative = vec![1.0];
+        for ((((label, _), scene_rates), full_rates), per_collision) in
+            scenes.iter().zip(&rates).zip(&paired).zip(&work).skip(1)
+        {
+            let ratios: Vec<f64> = scene_rates
+                .iter()
+                .zip(full_rates)
+                .map(|(s, f)| s / f)
+                .collect();
+            relative.push(median(ratios.clone()));
+            let faster = ratios.iter().filter(|&&x| x > 1.0).count();
+            let p = sign_test(faster, ratios.len());
+            let (low, high) = ratios
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+            writeln!(
+                page,
+                "| {label} | {:.3e} | ×{:.2} | {low:.2}–{high:.2} | {faster}/{repeats} | {p:.1e} | {} | {per_collision:.3} |",
+                median(scene_rates.clone()),
+                median(ratios),
+                if p < 0.01 { "yes" } else { "no" }
+            )
+            .unwrap();
         }
         page.push('\n');
+        summary.push((relative, work));
     }
+    // The scenes that are not cheaper, and why: MD's work per event does not depend on the
+    // species, and a2 is one pass over the particles per epoch.
+    let (esmc_relative, _) = &summary[0];
+    let (md_relative, md_work) = &summary[1];
+    writeln!(
+        page,
+        "Where a scene is not cheaper there is nothing left to drop:\n\n\
+         - MD with one species: the species enter the event loop only through a table lookup \
+         of σ_ij per predicted pair, of the pair's masses and α_ij per collision and of the \
+         mass in each flight integral, so a \
+         second species costs nothing measurable. Per event the one-species scene runs at \
+         ×{:.2} the full model; it is ×{:.2} per collision because the one-component gas makes \
+         {:.3} events per collision (mostly cell crossings) against {:.3}: a property of its \
+         dynamics, not an overhead.\n\
+         - ESMC without a2 alone (×{:.2}): the velocity moments are one pass over the \
+         particles at each epoch start, and an epoch (at most one mean free time) holds up to \
+         about N/2 collisions. Dropping them \
+         together with the exact kinetic integrals (rheology only) is what pays.\n",
+        md_relative[2] * md_work[2] / md_work[0],
+        md_relative[2],
+        md_work[2],
+        md_work[0],
+        esmc_relative[4],
+    )
+    .unwrap();
     Ok(())
 }
 
@@ -1064,6 +1242,7 @@ fn run(o: &Options) -> Result<()> {
     finite_size.save(&dir.join("md-finite-size.svg"))?;
 
     // The page.
+    let cases_seconds = started.elapsed().as_secs_f64();
     let mut page = String::new();
     let command = if o.quick {
         "cargo run --release --example tradeoff -- --quick"
@@ -1073,8 +1252,8 @@ fn run(o: &Options) -> Result<()> {
     writeln!(
         page,
         "# Speed against accuracy\n\n\
-         Generated by `{command}` (seeds per case: {} for ESMC, twice that for MD; {:.0} s of wall time for the runs not \
-         reused from `speed-accuracy/runs.csv`). Every number below is measured at the \
+         Generated by `{command}` (seeds per case: {} for ESMC, twice that for MD; {}). \
+         Every number below is measured at the \
          reference paper's 2D state: hard disks, φ = 0.2, α = 0.9, m1/m2 = 4, x1 = 1/2, \
          σ1 = σ2, a = 1.\n\n\
          **Cost** is the process CPU time of a run (all threads; core-seconds), the median over \
@@ -1090,7 +1269,7 @@ fn run(o: &Options) -> Result<()> {
          cost), the mean over the four quantities, relative to the standard preset (higher is \
          better); for a purely statistical error it does not depend on the run length.\n",
         o.seeds,
-        started.elapsed().as_secs_f64(),
+        reuse_note(cases_seconds),
         plan.reference.key(),
         pct(reference.stderr[0] / reference.mean[0]),
         pct(reference.stderr[1] / reference.mean[1]),
