@@ -352,6 +352,75 @@ where
     }
 }
 
+impl<const D: usize> Grid<D>
+where
+    Dim<D>: Dimension,
+{
+    /// [`Grid::neighbours`] for an unsheared box and a full or layer visit: calls
+    /// `f(cell, image_shift)`. The wrap of each axis is worked out once per call instead of
+    /// once per cell, which is most of the cost of a walk through mostly empty cells.
+    #[inline]
+    pub fn neighbours_unsheared<F: FnMut(usize, VecD<D>)>(
+        &self,
+        c: [usize; D],
+        visit: Visit,
+        mut f: F,
+    ) {
+        debug_assert!(matches!(visit, Visit::All | Visit::Layer(..)));
+        // Per axis: the neighbour coordinates' contributions to the cell index, with the
+        // image shift of each.
+        let mut index = [[0usize; 3]; D];
+        let mut shift = [[0.0f64; 3]; D];
+        let mut count = [0usize; D];
+        let mut stride = 1usize;
+        for k in 0..D {
+            let (lo, hi) = match visit {
+                Visit::Layer(axis, dir) if axis == k => (dir, dir),
+                _ => (-1, 1),
+            };
+            let n = self.n[k] as i64;
+            for d in lo..=hi {
+                let x = self.n_wrap(c[k] as i64 + d, n);
+                index[k][count[k]] = x.0 as usize * stride;
+                shift[k][count[k]] = x.1 * self.length[k];
+                count[k] += 1;
+            }
+            stride *= self.n[k];
+        }
+        let (zs, z_count) = if D == 3 {
+            (index[D - 1], count[D - 1])
+        } else {
+            ([0; 3], 1)
+        };
+        for iz in 0..z_count {
+            for iy in 0..count[1] {
+                let base = zs[iz] + index[1][iy];
+                let mut s = VecD::<D>::ZERO;
+                s[1] = shift[1][iy];
+                if D == 3 {
+                    s[D - 1] = shift[D - 1][iz];
+                }
+                for ix in 0..count[0] {
+                    s[0] = shift[0][ix];
+                    f(base + index[0][ix], s);
+                }
+            }
+        }
+    }
+
+    /// Coordinate `x` wrapped into `0..n`, and the image (−1, 0 or +1) it came from.
+    #[inline(always)]
+    fn n_wrap(&self, x: i64, n: i64) -> (i64, f64) {
+        if x < 0 {
+            (x + n, -1.0)
+        } else if x >= n {
+            (x - n, 1.0)
+        } else {
+            (x, 0.0)
+        }
+    }
+}
+
 /// Which part of a cell's neighbourhood [`Grid::neighbours`] visits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Visit {

@@ -97,27 +97,26 @@ const MAX_LIST_CAPACITY: usize = 16_384;
 const EXPIRY_FACE: u32 = 2 * 8;
 
 /// Time until an approaching pair at separation `dr` with relative velocity `dv` reaches the
-/// squared contact distance `sigma_sq`, if that is within `window`; the flag marks a pair that
-/// already overlaps while approaching (time 0, resolved at once instead of being pushed apart).
+/// squared contact distance `sigma_sq`, if that is within `window`, and infinity otherwise;
+/// the flag marks a pair that already overlaps while approaching (time 0, resolved at once
+/// instead of being pushed apart).
 #[inline(always)]
-fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> Option<(f64, bool)> {
+fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (f64, bool) {
     let b = dr.dot(dv);
-    if b >= 0.0 {
-        return None;
-    }
     let c = dr.length_squared() - sigma_sq;
-    if c <= 0.0 {
-        return Some((0.0, true));
-    }
-    // The root is at least c/(−2b): skip pairs that cannot beat the window.
-    if c >= -2.0 * b * window {
-        return None;
-    }
     let disc = b * b - dv.length_squared() * c;
-    if disc < 0.0 {
-        return None;
-    }
-    Some((c / (disc.sqrt() - b), false))
+    // Approaching, on course to touch, and (the root being at least c/(−2b)) able to beat
+    // the window. Overlapping approaching pairs pass all three (disc ≥ b², c ≤ 0 < −2b·w).
+    // The tests are combined without short-circuits: each alone is close to a coin flip,
+    // and one rarely taken branch costs less than three mispredicted ones.
+    let hit = (b < 0.0) & (disc >= 0.0) & (c < -2.0 * b * window);
+    let t = c.max(0.0) / (disc.max(0.0).sqrt() - b);
+    // A miss gets an infinite time, so that the caller's one test against its horizon
+    // decides.
+    (
+        core::hint::select_unpredictable(hit, t, f64::INFINITY),
+        (c <= 0.0) & hit,
+    )
 }
 
 /// Largest tolerated steady-state energy imbalance |heating/cooling − 1| of a sheared
@@ -307,6 +306,64 @@ where
     v: VecD<D>,
     t: f64,
     species: u32,
+}
+
+/// One particle's collision prediction against candidate partners: the state every pair
+/// test needs, and the earliest collision found so far.
+struct PairScan<'a, const D: usize, Q>
+where
+    Dim<D>: Dimension,
+{
+    state: &'a [State<D>],
+    /// Squared contact distances of k's species with each species.
+    sigma2: &'a [f64],
+    stamps: &'a [u64],
+    queue: &'a mut Q,
+    k: usize,
+    /// k's position and velocity at `now`.
+    rk: VecD<D>,
+    vk: VecD<D>,
+    now: f64,
+    stamp: u64,
+    keep_all: bool,
+    /// Collisions at or after this time are of no use.
+    horizon: f64,
+    best: Event,
+    overlaps: u64,
+}
+
+impl<const D: usize, Q: EventQueue> PairScan<'_, D, Q>
+where
+    Dim<D>: Dimension,
+{
+    /// Separation r_k − r_l at `now`, with l's image displaced by `shift`.
+    #[inline(always)]
+    fn separation(&self, l: usize, shift: VecD<D>) -> VecD<D> {
+        let sl = &self.state[l];
+        self.rk - (sl.r + sl.v * (self.now - sl.t) + shift)
+    }
+
+    /// Tests the pair (k, l) at separation `dr`, l's image moving at `vshift` along x
+    /// relative to l: keeps or pushes its collision when it comes before the horizon.
+    #[inline(always)]
+    fn test(&mut self, l: usize, dr: VecD<D>, vshift: f64) {
+        let sl = &self.state[l];
+        let mut dv = self.vk - sl.v;
+        dv[0] -= vshift;
+        let sigma_sq = self.sigma2[sl.species as usize];
+        let (dt, overlapping) = contact_time(dr, dv, sigma_sq, self.horizon - self.now);
+        self.overlaps += u64::from(overlapping);
+        let t = self.now + dt;
+        if t < self.horizon {
+            let e = Event::collision(t, self.k, l, self.stamp, self.stamps[l]);
+            if self.keep_all {
+                self.queue.push_collision(e);
+            } else {
+                self.best = e;
+                self.horizon = t;
+            }
+        }
+    }
 }
 
 /// Lees–Edwards bookkeeping: δ(t) = base + aL_y (t − t_ref) inside the current window.
@@ -1387,25 +1444,27 @@ where
     /// by `visit`. A queue that keeps every event receives each prediction; otherwise the
     /// earliest one before `horizon` is returned and nothing is pushed.
     #[inline]
-    fn scan(&mut self, k: usize, visit: Visit, mut horizon: f64) -> Event {
+    fn scan(&mut self, k: usize, visit: Visit, horizon: f64) -> Event {
         let now = self.time;
         let sk = self.state[k];
-        let rk = sk.r + sk.v * (now - sk.t);
-        let vk = sk.v;
         let s = self.pairs.species();
-        let row = self.state[k].species as usize * s;
-        let stamp = self.stamps[k];
-        let coords = self.grid.coords_of(k);
-        let slide = self.slide();
         let keep_all = self.queue.keeps_every_event();
-        let sliding = self.grid.sliding;
-        let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
-        let mut best = Event::NONE;
-        let mut overlaps = 0u64;
-        let state = &self.state;
-        let sigma2 = &self.sigma2;
-        let stamps = &self.stamps;
-        let queue = &mut self.queue;
+        let slide = self.slide();
+        let mut pairs = PairScan {
+            state: &self.state,
+            sigma2: &self.sigma2[sk.species as usize * s..][..s],
+            stamps: &self.stamps,
+            queue: &mut self.queue,
+            k,
+            rk: sk.r + sk.v * (now - sk.t),
+            vk: sk.v,
+            now,
+            stamp: self.stamps[k],
+            keep_all,
+            horizon,
+            best: Event::NONE,
+            overlaps: 0,
+        };
         if let Some(lists) = &self.lists {
             debug_assert_eq!(visit, Visit::All);
             let (length, inv_length) = (self.length, self.inv_length);
@@ -1413,68 +1472,51 @@ where
             // The partner states are scattered in memory: request them all before the first
             // is needed, so that their loads overlap.
             for &l in partners {
-                prefetch(&state[l as usize]);
+                prefetch(&pairs.state[l as usize]);
             }
             for &l in partners {
                 let li = l as usize;
-                let sl = &state[li];
-                let mut dr = rk - (sl.r + sl.v * (now - sl.t));
+                let mut dr = pairs.separation(li, VecD::<D>::ZERO);
                 for a in 0..D {
                     dr[a] = fold(dr[a], length[a], inv_length[a]);
                 }
-                let dv = vk - sl.v;
-                let sigma_sq = sigma2[row + sl.species as usize];
-                let Some((dt, overlapping)) = contact_time(dr, dv, sigma_sq, horizon - now) else {
-                    continue;
-                };
-                overlaps += u64::from(overlapping);
-                let t = now + dt;
-                if t < horizon {
-                    let e = Event::collision(t, k, li, stamp, stamps[li]);
-                    if keep_all {
-                        queue.push_collision(e);
-                    } else {
-                        best = e;
-                        horizon = t;
-                    }
-                }
+                pairs.test(li, dr, 0.0);
             }
-            self.counts.overlaps_resolved += overlaps;
-            return best;
+        } else {
+            let grid = &self.grid;
+            let coords = grid.coords_of(k);
+            if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
+                grid.neighbours_unsheared(coords, visit, |cell, shift| {
+                    let mut l = grid.head[cell];
+                    while l != NIL {
+                        let li = l as usize;
+                        l = grid.next[li];
+                        if li != k {
+                            let dr = pairs.separation(li, shift);
+                            pairs.test(li, dr, 0.0);
+                        }
+                    }
+                });
+            } else {
+                let sliding = grid.sliding;
+                let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
+                grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
+                    let mut l = grid.head[cell];
+                    while l != NIL {
+                        let li = l as usize;
+                        l = grid.next[li];
+                        if li != k {
+                            let mut dr = pairs.separation(li, shift);
+                            if sliding {
+                                dr[0] = fold(dr[0], lx, inv_lx);
+                            }
+                            pairs.test(li, dr, vshift);
+                        }
+                    }
+                });
+            }
         }
-        let grid = &self.grid;
-        grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
-            let mut l = grid.head[cell];
-            while l != NIL {
-                let li = l as usize;
-                l = grid.next[li];
-                if li == k {
-                    continue;
-                }
-                let sl = &state[li];
-                let mut dr = rk - (sl.r + sl.v * (now - sl.t) + shift);
-                if sliding {
-                    dr[0] = fold(dr[0], lx, inv_lx);
-                }
-                let mut dv = vk - sl.v;
-                dv[0] -= vshift;
-                let sigma_sq = sigma2[row + sl.species as usize];
-                let Some((dt, overlapping)) = contact_time(dr, dv, sigma_sq, horizon - now) else {
-                    continue;
-                };
-                overlaps += u64::from(overlapping);
-                let t = now + dt;
-                if t < horizon {
-                    let e = Event::collision(t, k, li, stamp, stamps[li]);
-                    if keep_all {
-                        queue.push_collision(e);
-                    } else {
-                        best = e;
-                        horizon = t;
-                    }
-                }
-            }
-        });
+        let (best, overlaps) = (pairs.best, pairs.overlaps);
         self.counts.overlaps_resolved += overlaps;
         best
     }

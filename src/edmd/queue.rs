@@ -262,11 +262,11 @@ impl SingleEventQueue {
         while node > 1 {
             let sibling = node ^ 1;
             let (sk, sw) = (self.key[sibling], self.winner[sibling]);
-            // Ties go to the lower particle number, whatever the tree's shape.
-            if sk < key || (sk == key && sw < win) {
-                key = sk;
-                win = sw;
-            }
+            // Ties go to the lower particle number, whatever the tree's shape. The outcome
+            // is a coin flip, so it is selected without a branch.
+            let take = (sk < key) | ((sk == key) & (sw < win));
+            key = core::hint::select_unpredictable(take, sk, key);
+            win = core::hint::select_unpredictable(take, sw, win);
             node >>= 1;
             if win == self.winner[node] && win != particle as u32 {
                 return;
