@@ -97,11 +97,11 @@ const MAX_LIST_CAPACITY: usize = 16_384;
 const EXPIRY_FACE: u32 = 2 * 8;
 
 /// Time until an approaching pair at separation `dr` with relative velocity `dv` reaches the
-/// squared contact distance `sigma_sq`, if that is within `window`, and infinity otherwise;
-/// the flag marks a pair that already overlaps while approaching (time 0, resolved at once
-/// instead of being pushed apart).
+/// squared contact distance `sigma_sq`: whether it does so within `window`, the time (of no
+/// meaning when it does not), and whether the pair already overlaps while approaching (time
+/// 0, resolved at once instead of being pushed apart).
 #[inline(always)]
-fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (f64, bool) {
+fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (bool, f64, bool) {
     let b = dr.dot(dv);
     let c = dr.length_squared() - sigma_sq;
     let disc = b * b - dv.length_squared() * c;
@@ -110,13 +110,9 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (f64, bo
     // The tests are combined without short-circuits: each alone is close to a coin flip,
     // and one rarely taken branch costs less than three mispredicted ones.
     let hit = (b < 0.0) & (disc >= 0.0) & (c < -2.0 * b * window);
+    // Computed whether or not it is needed: cheaper than a branch that is a coin flip.
     let t = c.max(0.0) / (disc.max(0.0).sqrt() - b);
-    // A miss gets an infinite time, so that the caller's one test against its horizon
-    // decides.
-    (
-        core::hint::select_unpredictable(hit, t, f64::INFINITY),
-        (c <= 0.0) & hit,
-    )
+    (hit, t, (c <= 0.0) & hit)
 }
 
 /// Largest tolerated steady-state energy imbalance |heating/cooling − 1| of a sheared
@@ -351,10 +347,10 @@ where
         let mut dv = self.vk - sl.v;
         dv[0] -= vshift;
         let sigma_sq = self.sigma2[sl.species as usize];
-        let (dt, overlapping) = contact_time(dr, dv, sigma_sq, self.horizon - self.now);
+        let (hit, dt, overlapping) = contact_time(dr, dv, sigma_sq, self.horizon - self.now);
         self.overlaps += u64::from(overlapping);
         let t = self.now + dt;
-        if t < self.horizon {
+        if hit & (t < self.horizon) {
             let e = Event::collision(t, self.k, l, self.stamp, self.stamps[l]);
             if self.keep_all {
                 self.queue.push_collision(e);
@@ -1486,17 +1482,30 @@ where
             let grid = &self.grid;
             let coords = grid.coords_of(k);
             if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
+                // Most cells are empty or hold one particle, so whether a cell's list goes on
+                // is a coin flip per cell. The non-empty cells are gathered first, without a
+                // branch, and each list is then walked from its first particle.
+                let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
+                let mut count = 0;
                 grid.neighbours_unsheared(coords, visit, |cell, shift| {
-                    let mut l = grid.head[cell];
-                    while l != NIL {
+                    let head = grid.head[cell];
+                    occupied[count] = (head, shift);
+                    count += usize::from(head != NIL);
+                });
+                for &(head, shift) in &occupied[..count] {
+                    let mut l = head;
+                    loop {
                         let li = l as usize;
                         l = grid.next[li];
                         if li != k {
                             let dr = pairs.separation(li, shift);
                             pairs.test(li, dr, 0.0);
                         }
+                        if l == NIL {
+                            break;
+                        }
                     }
-                });
+                }
             } else {
                 let sliding = grid.sliding;
                 let (lx, inv_lx) = (self.length[0], self.inv_length[0]);

@@ -254,27 +254,37 @@ impl SingleEventQueue {
     #[inline]
     fn update(&mut self, particle: usize) {
         let mut node = self.leaves + particle;
-        let mut key = self.collision[particle]
+        let time = self.collision[particle]
             .time
             .min(self.crossing[particle].time);
-        let mut win = particle as u32;
-        self.key[node] = key;
+        self.key[node] = time;
+        // The walk compares (time, particle) as one integer: event times are never negative,
+        // so their bit patterns order like the times, and ties go to the lower particle
+        // number whatever the tree's shape. The outcome at each level is a coin flip, so it
+        // is selected without a branch, in integer registers (a floating-point select
+        // would become a branch).
+        let mut key = ordering_key(time, particle as u32);
         while node > 1 {
             let sibling = node ^ 1;
-            let (sk, sw) = (self.key[sibling], self.winner[sibling]);
-            // Ties go to the lower particle number, whatever the tree's shape. The outcome
-            // is a coin flip, so it is selected without a branch.
-            let take = (sk < key) | ((sk == key) & (sw < win));
-            key = core::hint::select_unpredictable(take, sk, key);
-            win = core::hint::select_unpredictable(take, sw, win);
+            let other = ordering_key(self.key[sibling], self.winner[sibling]);
+            key = core::hint::select_unpredictable(other < key, other, key);
             node >>= 1;
+            let win = key as u32;
             if win == self.winner[node] && win != particle as u32 {
                 return;
             }
             self.winner[node] = win;
-            self.key[node] = key;
+            self.key[node] = f64::from_bits((key >> 32) as u64);
         }
     }
+}
+
+/// (time, particle) as one integer that orders like the pair, for times ≥ 0 (infinity
+/// included).
+#[inline(always)]
+fn ordering_key(time: f64, particle: u32) -> u128 {
+    debug_assert!(time >= 0.0, "event time {time} is negative");
+    (u128::from(time.to_bits()) << 32) | u128::from(particle)
 }
 
 impl EventQueue for SingleEventQueue {
