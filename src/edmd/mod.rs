@@ -1242,30 +1242,34 @@ where
         let ck = lists.centre[k];
         let reach = lists.reach * lists.reach;
         let coords = self.grid.coords_of(k);
-        let slide = Slide {
-            sheared: false,
-            offset: 0.0,
-            q: 0,
-            velocity: 0.0,
-        };
         let grid = &self.grid;
         // Centres lie in the box and in their cells, so the image shifts of the cells are
-        // exact.
-        grid.neighbours(coords, &slide, Visit::All, |cell, shift, _| {
-            let mut l = grid.head[cell];
+        // exact. The occupied cells are gathered first, as in `scan`.
+        let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
+        let mut count = 0;
+        grid.neighbours_unsheared(coords, Visit::All, |cell, shift| {
+            let head = grid.head[cell];
+            occupied[count] = (head, shift);
+            count += usize::from(head != NIL);
+        });
+        for &(head, shift) in &occupied[..count] {
             let ck = ck - shift;
-            while l != NIL {
+            let mut l = head;
+            loop {
                 let li = l as usize;
                 l = grid.next[li];
-                if li == k || (initial && li < k) {
-                    continue;
-                }
-                if (ck - lists.centre[li]).length_squared() < reach {
+                if li != k
+                    && !(initial && li < k)
+                    && (ck - lists.centre[li]).length_squared() < reach
+                {
                     lists.push(k, li);
                     lists.push(li, k);
                 }
+                if l == NIL {
+                    break;
+                }
             }
-        });
+        }
     }
 
     /// Renews k's neighbour list around its current position (its expiry event).
