@@ -38,7 +38,7 @@ where
     let mut md =
         Edmd::<D, _, _>::new(&mixture::<D>(phi, alpha), HomogeneousCooling, config).unwrap();
     // Lists are the default without shear in dense systems.
-    let dense = phi >= [0.6, 0.3][(D == 3) as usize];
+    let dense = phi >= [0.7, 0.45][(D == 3) as usize];
     assert_eq!(md.neighbour_skin(), dense.then_some(0.6));
     md.set_neighbour_skin(skin).unwrap();
     assert_eq!(md.neighbour_skin(), skin);
@@ -141,4 +141,30 @@ fn the_switch() {
         md.check_state().unwrap();
     }
     assert_eq!(md.max_overlap_brute(1e-9), None);
+}
+
+#[test]
+fn dense_unsheared_boxes_default_to_lists() {
+    fn skin<const D: usize>(phi: f64, particles: usize) -> Option<f64>
+    where
+        Dim<D>: Dimension,
+    {
+        let mix = DiscreteMixture::<D>::builder()
+            .species(1.0, 1.0, 1.0)
+            .restitution(1.0)
+            .packing_fraction(phi)
+            .build()
+            .unwrap();
+        let config = EdmdConfig {
+            particles,
+            ..EdmdConfig::default()
+        };
+        Edmd::<D, _, _>::new(&mix, HomogeneousCooling, config)
+            .unwrap()
+            .neighbour_skin()
+    }
+    assert_eq!(skin::<2>(0.72, 900), Some(0.6));
+    assert_eq!(skin::<2>(0.65, 900), None);
+    assert_eq!(skin::<3>(0.5, 1000), Some(0.6));
+    assert_eq!(skin::<3>(0.4, 1000), None);
 }

@@ -82,7 +82,7 @@ const DEFAULT_SKIN: f64 = 0.6;
 
 /// Packing fractions from which neighbour lists are the default without shear (2D, 3D):
 /// below, list renewals cost more than the cell scans they save (measured at N ≈ 10⁴).
-const LIST_PACKING: [f64; 2] = [0.6, 0.3];
+const LIST_PACKING: [f64; 2] = [0.7, 0.45];
 
 /// Particles from which the storage is renumbered by position by default, and the
 /// collisions per particle between renumberings: below, the particle data fit in the cache.
@@ -783,7 +783,7 @@ where
     /// Uses Verlet neighbour lists with skin `skin` (in units of the largest contact
     /// distance, 0 < skin < 1) for pair prediction, or cells when `None`. Lists are used
     /// only without shear. The default is `Some(0.6)` without shear at packing fractions
-    /// φ ≥ 0.3 (3D) or φ ≥ 0.6 (2D), where they are faster, and `None` otherwise. The
+    /// φ ≥ 0.45 (3D) or φ ≥ 0.7 (2D), where they are faster, and `None` otherwise. The
     /// collision sequence is the same either way (to round-off in near-ties).
     ///
     /// Errors: [`Error::OutOfRange`] for a skin outside (0, 1) or under shear,
