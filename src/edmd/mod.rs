@@ -1513,9 +1513,17 @@ where
             } else {
                 let sliding = grid.sliding;
                 let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
+                // At most 3 rows (× 3 layers in 3D) of at most 4 columns.
+                let mut occupied = [(NIL, VecD::<D>::ZERO, 0.0); 36];
+                let mut count = 0;
                 grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
-                    let mut l = grid.head[cell];
-                    while l != NIL {
+                    let head = grid.head[cell];
+                    occupied[count] = (head, shift, vshift);
+                    count += usize::from(head != NIL);
+                });
+                for &(head, shift, vshift) in &occupied[..count] {
+                    let mut l = head;
+                    loop {
                         let li = l as usize;
                         l = grid.next[li];
                         if li != k {
@@ -1525,8 +1533,11 @@ where
                             }
                             pairs.test(li, dr, vshift);
                         }
+                        if l == NIL {
+                            break;
+                        }
                     }
-                });
+                }
             }
         }
         let (best, overlaps) = (pairs.best, pairs.overlaps);
