@@ -1496,6 +1496,11 @@ where
                     occupied[count] = (head, shift);
                     count += usize::from(head != NIL);
                 });
+                // The first particles' states are scattered: request them all before the
+                // first is needed.
+                for &(head, _) in &occupied[..count] {
+                    prefetch(&pairs.state[head as usize]);
+                }
                 for &(head, shift) in &occupied[..count] {
                     let mut l = head;
                     loop {
@@ -1521,6 +1526,9 @@ where
                     occupied[count] = (head, shift, vshift);
                     count += usize::from(head != NIL);
                 });
+                for &(head, _, _) in &occupied[..count] {
+                    prefetch(&pairs.state[head as usize]);
+                }
                 for &(head, shift, vshift) in &occupied[..count] {
                     let mut l = head;
                     loop {
