@@ -1411,20 +1411,18 @@ where
                 }
                 continue;
             }
+            // The sign of v and the earliest axis are coin flips: both are selected without
+            // a branch.
             let v = s.v[a];
-            if v > 0.0 {
-                let t = ((c[a] + 1) as f64 * w - s.r[a]) / v;
-                if t < best {
-                    best = t;
-                    face = 2 * a as u32 + 1;
-                }
-            } else if v < 0.0 {
-                let t = (c[a] as f64 * w - s.r[a]) / v;
-                if t < best {
-                    best = t;
-                    face = 2 * a as u32;
-                }
-            }
+            let up = v > 0.0;
+            let edge = (c[a] as f64 + f64::from(u8::from(up))) * w;
+            let t = if v != 0.0 {
+                (edge - s.r[a]) / v
+            } else {
+                f64::INFINITY
+            };
+            face = core::hint::select_unpredictable(t < best, 2 * a as u32 + u32::from(up), face);
+            best = t.min(best);
         }
         if best == f64::INFINITY {
             return Event::NONE;
