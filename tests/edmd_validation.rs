@@ -355,16 +355,22 @@ fn shear_banding_in_a_large_3d_box() {
         };
         let mut md = Edmd::<3>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
         println!("3D phi=0.1 alpha=0.7 m1/m2=4 N=8000 sliding={sliding}:");
+        // The band must show: in the density profile, or as a run that is not steady.
+        let mut flagged = false;
         for block in 1..=8 {
-            let r = md
-                .run(
-                    &RunPlan::steady_state()
-                        .warm_up(0.0)
-                        .measure(100.0)
-                        .windows(5),
-                    &mut (),
-                )
-                .unwrap();
+            let plan = RunPlan::steady_state()
+                .warm_up(0.0)
+                .measure(100.0)
+                .windows(5);
+            let r = match md.run(&plan, &mut ()) {
+                Ok(r) => r,
+                Err(Error::NotSteady { .. }) => {
+                    println!("  {:4} coll./particle: not steady", 100 * block);
+                    flagged = true;
+                    break;
+                }
+                Err(e) => panic!("{e}"),
+            };
             md.reset_homogeneity();
             md.record_homogeneity();
             let h = md.homogeneity();
@@ -379,7 +385,9 @@ fn shear_banding_in_a_large_3d_box() {
                 r.rheology.energy_balance.unwrap(),
                 h.density_deviation,
             );
+            flagged |= h.density_deviation > 1.3;
         }
+        assert!(flagged, "sliding = {sliding}: the band went unnoticed");
         md.check_state().unwrap();
     }
 }
