@@ -234,13 +234,21 @@ impl EventQueue for HeapQueue {
 pub struct SingleEventQueue {
     collision: Vec<Event>,
     crossing: Vec<Event>,
-    /// Winning particle of each node; node 1 is the root, leaf of particle p is
-    /// `leaves + p`.
-    winner: Vec<u32>,
-    /// Key (earliest event time) of each node's winner.
-    key: Vec<f64>,
+    /// The tree: node 1 is the root, the leaf of particle p is `leaves + p`.
+    nodes: Vec<Node>,
     leaves: usize,
     stored: usize,
+}
+
+/// A node of the tournament tree: the winning particle of its subtree and the winner's key
+/// (its earliest event time). Packed into 12 bytes so that a node is one load and a pair of
+/// siblings usually one cache line: in large systems the walk up the tree misses the cache
+/// at every level, and key and winner in separate arrays missed twice.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, packed)]
+struct Node {
+    key: f64,
+    winner: u32,
 }
 
 impl SingleEventQueue {
@@ -257,7 +265,7 @@ impl SingleEventQueue {
         let time = self.collision[particle]
             .time
             .min(self.crossing[particle].time);
-        self.key[node] = time;
+        self.nodes[node].key = time;
         // The walk compares (time, particle) as one integer: event times are never negative,
         // so their bit patterns order like the times, and ties go to the lower particle
         // number whatever the tree's shape. The outcome at each level is a coin flip, so it
@@ -266,15 +274,19 @@ impl SingleEventQueue {
         let mut key = ordering_key(time, particle as u32);
         while node > 1 {
             let sibling = node ^ 1;
-            let other = ordering_key(self.key[sibling], self.winner[sibling]);
+            let Node { key: sk, winner: sw } = self.nodes[sibling];
+            let other = ordering_key(sk, sw);
             key = core::hint::select_unpredictable(other < key, other, key);
             node >>= 1;
             let win = key as u32;
-            if win == self.winner[node] && win != particle as u32 {
+            let parent_winner = self.nodes[node].winner;
+            if win == parent_winner && win != particle as u32 {
                 return;
             }
-            self.winner[node] = win;
-            self.key[node] = f64::from_bits((key >> 32) as u64);
+            self.nodes[node] = Node {
+                key: f64::from_bits((key >> 32) as u64),
+                winner: win,
+            };
         }
     }
 }
@@ -297,14 +309,18 @@ impl EventQueue for SingleEventQueue {
         self.leaves = leaves;
         self.collision = vec![Event::NONE; particles];
         self.crossing = vec![Event::NONE; particles];
-        self.key = vec![f64::INFINITY; 2 * leaves];
-        self.winner = vec![0; 2 * leaves];
+        let empty = Node {
+            key: f64::INFINITY,
+            winner: 0,
+        };
+        self.nodes = vec![empty; 2 * leaves];
         for p in 0..leaves {
-            self.winner[leaves + p] = p as u32;
+            self.nodes[leaves + p].winner = p as u32;
         }
         // Every key is infinite: the lower particle number of each pair wins.
         for node in (1..leaves).rev() {
-            self.winner[node] = self.winner[2 * node].min(self.winner[2 * node + 1]);
+            let (left, right) = (self.nodes[2 * node].winner, self.nodes[2 * node + 1].winner);
+            self.nodes[node].winner = left.min(right);
         }
         self.stored = 0;
     }
@@ -362,15 +378,15 @@ impl EventQueue for SingleEventQueue {
         if self.leaves == 0 {
             return f64::INFINITY;
         }
-        self.key[1]
+        self.nodes[1].key
     }
 
     #[inline]
     fn pop(&mut self) -> Option<Event> {
-        if self.leaves == 0 || self.key[1] == f64::INFINITY {
+        if self.leaves == 0 || self.nodes[1].key == f64::INFINITY {
             return None;
         }
-        let k = self.winner[1] as usize;
+        let k = self.nodes[1].winner as usize;
         let event = if self.collision[k].time <= self.crossing[k].time {
             core::mem::replace(&mut self.collision[k], Event::NONE)
         } else {
