@@ -274,7 +274,10 @@ impl SingleEventQueue {
         let mut key = ordering_key(time, particle as u32);
         while node > 1 {
             let sibling = node ^ 1;
-            let Node { key: sk, winner: sw } = self.nodes[sibling];
+            let Node {
+                key: sk,
+                winner: sw,
+            } = self.nodes[sibling];
             let other = ordering_key(sk, sw);
             key = core::hint::select_unpredictable(other < key, other, key);
             node >>= 1;
