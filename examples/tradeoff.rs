@@ -1006,8 +1006,9 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
         size.md_measure,
     )
     .unwrap();
-    // Per solver: each scene's median ratio to the full model and its work per collision.
-    let mut summary: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    // Per solver: each scene's median ratio to the full model, its work per collision, and
+    // whether it was measurably cheaper.
+    let mut summary: Vec<(Vec<f64>, Vec<f64>, Vec<bool>)> = Vec::new();
     for (name, scenes) in [("ESMC", &esmc), ("Event-driven MD", &md)] {
         // rates[k]: the scene's rates; paired[k]: the full model's rate beside each of them.
         let mut rates = vec![Vec::new(); scenes.len()];
@@ -1056,6 +1057,7 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
         )
         .unwrap();
         let mut relative = vec![1.0];
+        let mut cheaper = vec![false];
         for ((((label, _), scene_rates), full_rates), per_collision) in
             scenes.iter().zip(&rates).zip(&paired).zip(&work).skip(1)
         {
@@ -1067,6 +1069,7 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
             relative.push(median(ratios.clone()));
             let faster = ratios.iter().filter(|&&x| x > 1.0).count();
             let p = sign_test(faster, ratios.len());
+            cheaper.push(p < 0.01);
             let (low, high) = ratios
                 .iter()
                 .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
@@ -1080,26 +1083,30 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
             .unwrap();
         }
         page.push('\n');
-        summary.push((relative, work));
+        summary.push((relative, work, cheaper));
     }
-    // The scenes that are not cheaper, and why: MD's work per event does not depend on the
-    // species, and a2 is one pass over the particles per epoch.
-    let (esmc_relative, _) = &summary[0];
-    let (md_relative, md_work) = &summary[1];
+    // The scenes that save little or nothing, and why: MD's work per event does not depend
+    // on the species, and a2 is one pass over the particles per epoch.
+    let (esmc_relative, _, esmc_cheaper) = &summary[0];
+    let (md_relative, md_work, _) = &summary[1];
+    let a2_verdict = if esmc_cheaper[4] {
+        "measurable here, but small"
+    } else {
+        "not measurable"
+    };
     writeln!(
         page,
-        "Where a scene is not cheaper there is nothing left to drop:\n\n\
+        "Why two scenes save little or nothing:\n\n\
          - MD with one species: the species enter the event loop only through a table lookup \
          of σ_ij per predicted pair, of the pair's masses and α_ij per collision and of the \
-         mass in each flight integral, so a \
-         second species costs nothing measurable. Per event the one-species scene runs at \
-         ×{:.2} the full model; it is ×{:.2} per collision because the one-component gas makes \
-         {:.3} events per collision (mostly cell crossings) against {:.3}: a property of its \
-         dynamics, not an overhead.\n\
-         - ESMC without a2 alone (×{:.2}): the velocity moments are one pass over the \
-         particles at each epoch start, and an epoch (at most one mean free time) holds up to \
-         about N/2 collisions. Dropping them \
-         together with the exact kinetic integrals (rheology only) is what pays.\n",
+         mass in each flight integral, so a second species costs nothing measurable. Per \
+         event the one-species scene runs at ×{:.2} the full model; it is ×{:.2} per \
+         collision because the one-component gas makes {:.3} events per collision (mostly \
+         cell crossings) against {:.3}: a property of its dynamics, not an overhead.\n\
+         - ESMC without a2 alone (×{:.2}, {a2_verdict}): the velocity moments are one pass \
+         over the particles at each epoch start, and an epoch (at most one mean free time) \
+         holds up to about N/2 collisions. Dropping them together with the exact kinetic \
+         integrals (rheology only) is what pays.\n",
         md_relative[2] * md_work[2] / md_work[0],
         md_relative[2],
         md_work[2],
