@@ -97,9 +97,11 @@ const MAX_LIST_CAPACITY: usize = 16_384;
 const EXPIRY_FACE: u32 = 2 * 8;
 
 /// Time until an approaching pair at separation `dr` with relative velocity `dv` reaches the
-/// squared contact distance `sigma_sq`: whether it does so within `window`, the time (of no
-/// meaning when it does not), and whether the pair already overlaps while approaching (time
-/// 0, resolved at once instead of being pushed apart).
+/// squared contact distance `sigma_sq`: whether it can do so within `window` (approaching,
+/// on course to touch, and not excluded by the bound t ≥ c/(−2b); the caller still compares
+/// the time with its horizon), the time (of no meaning when not), and whether the pair
+/// already overlaps while approaching (time 0, resolved at once instead of being pushed
+/// apart).
 #[inline(always)]
 fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (bool, f64, bool) {
     let b = dr.dot(dv);
@@ -2340,5 +2342,41 @@ where
             },
             stopped,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::contact_time;
+    use glam::DVec2;
+
+    #[test]
+    fn contact_time_of_approaching_receding_grazing_and_overlapping_pairs() {
+        let approach = DVec2::new(-1.0, 0.0);
+        // Head-on from distance 3 at closing speed 1 with σ = 1: contact after 2.
+        let (hit, t, overlapping) = contact_time(DVec2::new(3.0, 0.0), approach, 1.0, 10.0);
+        assert!(hit && !overlapping);
+        assert!((t - 2.0).abs() < 1e-15, "t = {t}");
+        // An infinite window accepts it. The window test is the early reject t ≥ c/(−2b)
+        // = 8/6: below that it fails; above, the caller compares t with its horizon.
+        assert!(contact_time(DVec2::new(3.0, 0.0), approach, 1.0, f64::INFINITY).0);
+        assert!(!contact_time(DVec2::new(3.0, 0.0), approach, 1.0, 1.3).0);
+        let (hit, t, _) = contact_time(DVec2::new(3.0, 0.0), approach, 1.0, 1.9);
+        assert!(hit && t > 1.9);
+        // Receding, or passing by with impact parameter 1.5 > σ: never.
+        assert!(!contact_time(DVec2::new(3.0, 0.0), -approach, 1.0, f64::INFINITY).0);
+        assert!(!contact_time(DVec2::new(3.0, 1.5), approach, 1.0, f64::INFINITY).0);
+        // Impact parameter 0.6: contact when the x-separation is 0.8.
+        let (hit, t, _) = contact_time(DVec2::new(3.0, 0.6), approach, 1.0, 10.0);
+        assert!(hit && (t - 2.2).abs() < 1e-14, "t = {t}");
+        // Overlapping and approaching: at once, flagged. Overlapping and receding: left
+        // alone.
+        assert_eq!(
+            contact_time(DVec2::new(0.9, 0.0), approach, 1.0, 5.0),
+            (true, 0.0, true)
+        );
+        assert!(!contact_time(DVec2::new(0.9, 0.0), -approach, 1.0, 5.0).0);
+        // At rest relative to each other: never, even with an infinite window.
+        assert!(!contact_time(DVec2::new(3.0, 0.0), DVec2::ZERO, 1.0, f64::INFINITY).0);
     }
 }

@@ -527,4 +527,45 @@ mod tests {
         assert!(q.pop().is_none());
         assert!(q.is_empty());
     }
+
+    #[test]
+    fn tournament_tree_pops_in_time_then_particle_order() {
+        use rand::{RngExt, SeedableRng};
+        // Times on a coarse grid, so that ties between particles are frequent; leaf counts
+        // that are and are not powers of two.
+        for particles in [2usize, 3, 7, 16, 37] {
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(particles as u64);
+            let mut q = SingleEventQueue::new();
+            q.reset(particles);
+            let mut now = 0.0;
+            for _ in 0..2000 {
+                let k = rng.random_range(0..particles);
+                let t = now + f64::from(rng.random_range(0u32..8)) * 0.25;
+                if rng.random::<bool>() {
+                    let other = (k + 1) % particles;
+                    q.replace(
+                        k,
+                        Event::collision(t, k, other, 0, 0),
+                        Event::crossing(t + 0.5, k, 0, 0),
+                    );
+                } else {
+                    q.push_crossing(Event::crossing(t, k, 1, 0));
+                }
+                if rng.random_range(0..3) == 0 {
+                    // The earliest stored event by (time, owner), found by brute force.
+                    let expected = (0..particles)
+                        .flat_map(|p| [q.collision[p], q.crossing[p]])
+                        .filter(|e| e.time < f64::INFINITY)
+                        .map(|e| (e.time, e.owner))
+                        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    assert_eq!(q.peek_time(), expected.map_or(f64::INFINITY, |e| e.0));
+                    let popped = q.pop().map(|e| (e.time, e.owner));
+                    assert_eq!(popped, expected, "{particles} particles");
+                    if let Some((t, _)) = popped {
+                        now = t;
+                    }
+                }
+            }
+        }
+    }
 }
