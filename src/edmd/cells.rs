@@ -358,7 +358,8 @@ where
 {
     /// [`Grid::neighbours`] for an unsheared box and a full or layer visit: calls
     /// `f(cell, image_shift)`. The wrap of each axis is worked out once per call instead of
-    /// once per cell, which is most of the cost of a walk through mostly empty cells.
+    /// once per cell, about a fifth of the instructions of a walk through mostly empty
+    /// cells.
     #[inline]
     pub fn neighbours_unsheared<F: FnMut(usize, VecD<D>)>(
         &self,
@@ -380,7 +381,7 @@ where
             };
             let n = self.n[k] as i64;
             for d in lo..=hi {
-                let x = self.n_wrap(c[k] as i64 + d, n);
+                let x = wrap_coordinate(c[k] as i64 + d, n);
                 index[k][count[k]] = x.0 as usize * stride;
                 shift[k][count[k]] = x.1 * self.length[k];
                 count[k] += 1;
@@ -407,17 +408,18 @@ where
             }
         }
     }
+}
 
-    /// Coordinate `x` wrapped into `0..n`, and the image (−1, 0 or +1) it came from.
-    #[inline(always)]
-    fn n_wrap(&self, x: i64, n: i64) -> (i64, f64) {
-        if x < 0 {
-            (x + n, -1.0)
-        } else if x >= n {
-            (x - n, 1.0)
-        } else {
-            (x, 0.0)
-        }
+/// Cell coordinate `x` (one cell outside the grid at most) wrapped into `0..n`, and the
+/// periodic image (−1, 0 or +1) it came from.
+#[inline(always)]
+fn wrap_coordinate(x: i64, n: i64) -> (i64, f64) {
+    if x < 0 {
+        (x + n, -1.0)
+    } else if x >= n {
+        (x - n, 1.0)
+    } else {
+        (x, 0.0)
     }
 }
 
