@@ -39,6 +39,16 @@ pub(crate) struct Slide {
     pub velocity: f64,
 }
 
+impl Slide {
+    /// No shear: no offset and no relative velocity of the images.
+    pub const UNSHEARED: Slide = Slide {
+        sheared: false,
+        offset: 0.0,
+        q: 0,
+        velocity: 0.0,
+    };
+}
+
 /// A cell grid with linked lists of particles.
 #[derive(Debug, Clone)]
 pub(crate) struct Grid<const D: usize>
@@ -405,6 +415,68 @@ where
                     s[0] = shift[0][ix];
                     f(base + index[0][ix], s);
                 }
+            }
+        }
+    }
+}
+
+impl<const D: usize> Grid<D>
+where
+    Dim<D>: Dimension,
+{
+    // Most cells of a neighbourhood are empty or hold one particle, so whether a cell's list
+    // goes on is a coin flip per cell. The walks below first gather the heads of the
+    // occupied cells without a branch (`count += head != NIL`); each list is then walked
+    // from its first particle.
+
+    /// The occupied cells among [`Grid::neighbours_unsheared`]: the first particle of each
+    /// and its image shift, written to the front of `occupied`; returns how many.
+    #[inline(always)]
+    pub fn occupied_unsheared(
+        &self,
+        c: [usize; D],
+        visit: Visit,
+        occupied: &mut [(u32, VecD<D>); 27],
+    ) -> usize {
+        let mut count = 0;
+        self.neighbours_unsheared(c, visit, |cell, shift| {
+            let head = self.head[cell];
+            occupied[count] = (head, shift);
+            count += usize::from(head != NIL);
+        });
+        count
+    }
+
+    /// The occupied cells among [`Grid::neighbours`]: the first particle of each, its image
+    /// shift and the image's x-velocity, written to the front of `occupied` (at most 3 rows,
+    /// × 3 layers in 3D, of at most 4 columns); returns how many.
+    #[inline(always)]
+    pub fn occupied(
+        &self,
+        c: [usize; D],
+        slide: &Slide,
+        visit: Visit,
+        occupied: &mut [(u32, VecD<D>, f64); 36],
+    ) -> usize {
+        let mut count = 0;
+        self.neighbours(c, slide, visit, |cell, shift, vshift| {
+            let head = self.head[cell];
+            occupied[count] = (head, shift, vshift);
+            count += usize::from(head != NIL);
+        });
+        count
+    }
+
+    /// Calls `f` for every particle of the cell list that starts at `head` (not [`NIL`]).
+    #[inline(always)]
+    pub fn for_each_from<F: FnMut(usize)>(&self, head: u32, mut f: F) {
+        let mut l = head;
+        loop {
+            let p = l as usize;
+            l = self.next[p];
+            f(p);
+            if l == NIL {
+                break;
             }
         }
     }

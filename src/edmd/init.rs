@@ -48,12 +48,7 @@ where
 {
     let n = diameters.len();
     let mut grid = Grid::<D>::new(length, max_diameter, n, [3; D])?;
-    let slide = Slide {
-        sheared: false,
-        offset: 0.0,
-        q: 0,
-        velocity: 0.0,
-    };
+    let slide = Slide::UNSHEARED;
     let mut positions: Vec<VecD<D>> = Vec::with_capacity(n);
     for k in 0..n {
         let mut placed = false;

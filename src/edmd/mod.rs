@@ -1246,31 +1246,18 @@ where
         let coords = self.grid.coords_of(k);
         let grid = &self.grid;
         // Centres lie in the box and in their cells, so the image shifts of the cells are
-        // exact. The occupied cells are gathered first, as in `scan`.
+        // exact.
         let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
-        let mut count = 0;
-        grid.neighbours_unsheared(coords, Visit::All, |cell, shift| {
-            let head = grid.head[cell];
-            occupied[count] = (head, shift);
-            count += usize::from(head != NIL);
-        });
+        let count = grid.occupied_unsheared(coords, Visit::All, &mut occupied);
         for &(head, shift) in &occupied[..count] {
             let ck = ck - shift;
-            let mut l = head;
-            loop {
-                let li = l as usize;
-                l = grid.next[li];
-                if li != k
-                    && !(initial && li < k)
-                    && (ck - lists.centre[li]).length_squared() < reach
+            grid.for_each_from(head, |l| {
+                if l != k && !(initial && l < k) && (ck - lists.centre[l]).length_squared() < reach
                 {
-                    lists.push(k, li);
-                    lists.push(li, k);
+                    lists.push(k, l);
+                    lists.push(l, k);
                 }
-                if l == NIL {
-                    break;
-                }
-            }
+            });
         }
     }
 
@@ -1449,7 +1436,12 @@ where
         let sk = self.state[k];
         let s = self.pairs.species();
         let keep_all = self.queue.keeps_every_event();
-        let slide = self.slide();
+        // Only sheared walks need the images' offset.
+        let slide = if S::SHEARED {
+            self.slide()
+        } else {
+            Slide::UNSHEARED
+        };
         let mut pairs = PairScan {
             state: &self.state,
             sigma2: &self.sigma2[sk.species as usize * s..][..s],
@@ -1486,65 +1478,39 @@ where
             let grid = &self.grid;
             let coords = grid.coords_of(k);
             if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
-                // Most cells are empty or hold one particle, so whether a cell's list goes on
-                // is a coin flip per cell. The non-empty cells are gathered first, without a
-                // branch, and each list is then walked from its first particle.
                 let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
-                let mut count = 0;
-                grid.neighbours_unsheared(coords, visit, |cell, shift| {
-                    let head = grid.head[cell];
-                    occupied[count] = (head, shift);
-                    count += usize::from(head != NIL);
-                });
+                let count = grid.occupied_unsheared(coords, visit, &mut occupied);
                 // The first particles' states are scattered: request them all before the
                 // first is needed.
                 for &(head, _) in &occupied[..count] {
                     prefetch(&pairs.state[head as usize]);
                 }
                 for &(head, shift) in &occupied[..count] {
-                    let mut l = head;
-                    loop {
-                        let li = l as usize;
-                        l = grid.next[li];
-                        if li != k {
-                            let dr = pairs.separation(li, shift);
-                            pairs.test(li, dr, 0.0);
+                    grid.for_each_from(head, |l| {
+                        if l != k {
+                            let dr = pairs.separation(l, shift);
+                            pairs.test(l, dr, 0.0);
                         }
-                        if l == NIL {
-                            break;
-                        }
-                    }
+                    });
                 }
             } else {
                 let sliding = grid.sliding;
                 let (lx, inv_lx) = (self.length[0], self.inv_length[0]);
-                // At most 3 rows (× 3 layers in 3D) of at most 4 columns.
                 let mut occupied = [(NIL, VecD::<D>::ZERO, 0.0); 36];
-                let mut count = 0;
-                grid.neighbours(coords, &slide, visit, |cell, shift, vshift| {
-                    let head = grid.head[cell];
-                    occupied[count] = (head, shift, vshift);
-                    count += usize::from(head != NIL);
-                });
+                let count = grid.occupied(coords, &slide, visit, &mut occupied);
                 for &(head, _, _) in &occupied[..count] {
                     prefetch(&pairs.state[head as usize]);
                 }
                 for &(head, shift, vshift) in &occupied[..count] {
-                    let mut l = head;
-                    loop {
-                        let li = l as usize;
-                        l = grid.next[li];
-                        if li != k {
-                            let mut dr = pairs.separation(li, shift);
+                    grid.for_each_from(head, |l| {
+                        if l != k {
+                            let mut dr = pairs.separation(l, shift);
                             if sliding {
                                 dr[0] = fold(dr[0], lx, inv_lx);
                             }
-                            pairs.test(li, dr, vshift);
+                            pairs.test(l, dr, vshift);
                         }
-                        if l == NIL {
-                            break;
-                        }
-                    }
+                    });
                 }
             }
         }
