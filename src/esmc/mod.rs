@@ -115,6 +115,18 @@ fn below(x: u64, n: usize) -> usize {
     ((u128::from(x) * n as u128) >> 64) as usize
 }
 
+/// A partner index uniform over the `n` particles of its species, from the uniform bits `x`:
+/// for a pair of one species (`same`), uniform over the n − 1 others than `p`.
+#[inline(always)]
+fn uniform_partner(x: u64, p: usize, same: bool, n: usize) -> usize {
+    if same {
+        let q = below(x, n - 1);
+        q + usize::from(q >= p)
+    } else {
+        below(x, n)
+    }
+}
+
 /// Asks the cache for the lines holding `value`; a no-op where there is no prefetch
 /// instruction. It never faults and reads nothing.
 #[inline(always)]
@@ -890,12 +902,7 @@ where
         match cat.kind {
             Part::WeightedI => {
                 let (p, cp) = self.classes[pt.i].sample(u.class, u.member);
-                let q = if pt.i == pt.j {
-                    let q = below(u.partner, ni - 1);
-                    q + usize::from(q >= p)
-                } else {
-                    below(u.partner, nj)
-                };
+                let q = uniform_partner(u.partner, p, pt.i == pt.j, nj);
                 Proposal {
                     ty: cat.ty,
                     k: oi + p,
@@ -915,12 +922,7 @@ where
             }
             Part::Shift => {
                 let p = ((u.member * ni as f64) as usize).min(ni - 1);
-                let q = if pt.i == pt.j {
-                    let q = below(u.partner, ni - 1);
-                    q + usize::from(q >= p)
-                } else {
-                    below(u.partner, nj)
-                };
+                let q = uniform_partner(u.partner, p, pt.i == pt.j, nj);
                 Proposal {
                     ty: cat.ty,
                     k: oi + p,
