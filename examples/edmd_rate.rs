@@ -15,16 +15,10 @@ use std::time::Instant;
 
 use granular_rheology::edmd::{Edmd, EdmdConfig};
 use granular_rheology::prelude::*;
-use granular_rheology::{EventKind, SmoothInelastic};
 
-fn collisions(md: &mut Edmd<3, SmoothInelastic, HomogeneousCooling>, count: u64) {
-    let mut done = 0;
-    while done < count {
-        if let EventKind::Collision { .. } = md.next_event().unwrap().kind {
-            done += 1;
-        }
-    }
-}
+#[path = "support/collisions.rs"]
+mod collisions;
+use collisions::advance_collisions as collisions;
 
 #[path = "support/cpu_time.rs"]
 #[allow(dead_code)] // each example uses the clocks it needs

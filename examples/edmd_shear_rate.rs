@@ -13,9 +13,9 @@
 
 use std::time::Instant;
 
+use granular_rheology::SmoothInelastic;
 use granular_rheology::edmd::{Edmd, EdmdConfig};
 use granular_rheology::prelude::*;
-use granular_rheology::{EventKind, SmoothInelastic};
 
 #[path = "support/cpu_time.rs"]
 #[allow(dead_code)] // each example uses the clocks it needs
@@ -26,17 +26,9 @@ fn seconds(start: Instant) -> f64 {
     cpu_time::thread_seconds().unwrap_or_else(|| start.elapsed().as_secs_f64())
 }
 
-fn collisions<const D: usize>(md: &mut Edmd<D, SmoothInelastic, UniformShear>, count: u64)
-where
-    Dim<D>: Dimension,
-{
-    let mut done = 0;
-    while done < count {
-        if let EventKind::Collision { .. } = md.next_event().unwrap().kind {
-            done += 1;
-        }
-    }
-}
+#[path = "support/collisions.rs"]
+mod collisions;
+use collisions::advance_collisions as collisions;
 
 fn run<const D: usize>(n: usize, phi: f64, batches: usize, batch: u64)
 where
