@@ -20,6 +20,9 @@ const CLASSES: usize = 96;
 const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
 /// Index of the overflow class.
 const OVERFLOW: usize = CLASSES;
+/// Length of the per-class tables: every u8 class index is in range, so the hot paths,
+/// which index them with a particle's stored u8 class, need no bounds checks.
+const TABLE: usize = 256;
 
 /// What [`SpeedClasses::update`] did.
 #[derive(Debug, Clone, Copy)]
@@ -38,11 +41,11 @@ pub(crate) struct SpeedClasses {
     /// 1/B², so a class is found with a multiplication.
     inv_top2: f64,
     /// Number of members of each class.
-    counts: [u32; CLASSES + 1],
+    counts: [u32; TABLE],
     /// Speed bound of each class; `bounds[OVERFLOW]` is the largest overflow speed.
-    bounds: [f64; CLASSES + 1],
+    bounds: [f64; TABLE],
     /// Weight of each class, members × bound.
-    class_weights: [f64; CLASSES + 1],
+    class_weights: [f64; TABLE],
     /// The grid classes by decreasing weight at the last rebuild: the selection scan visits
     /// them in this order, so it usually stops after a few.
     order: [u8; CLASSES],
@@ -61,9 +64,9 @@ impl SpeedClasses {
         Self {
             top2: 0.0,
             inv_top2: 0.0,
-            counts: [0; CLASSES + 1],
-            bounds: [0.0; CLASSES + 1],
-            class_weights: [0.0; CLASSES + 1],
+            counts: [0; TABLE],
+            bounds: [0.0; TABLE],
+            class_weights: [0.0; TABLE],
             order: core::array::from_fn(|g| g as u8),
             members: vec![Vec::new(); CLASSES + 1],
             class_of: vec![0; count],
@@ -131,7 +134,7 @@ impl SpeedClasses {
         }
         self.bounds[OVERFLOW] = top * ROUNDING_MARGIN;
         self.members.iter_mut().for_each(Vec::clear);
-        self.counts = [0; CLASSES + 1];
+        self.counts = [0; TABLE];
         let mut weight = 0.0;
         for (p, v) in velocities.iter().enumerate() {
             let class = self.class_for(v.length_squared() * g2);

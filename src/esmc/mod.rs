@@ -78,13 +78,28 @@ enum Part {
     Shift,
 }
 
-/// One proposal category of the class majorant, with its rate.
+/// One proposal category of the class majorant, with its rate and what
+/// [`Esmc::propose`] needs to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
 struct Category {
     rate: f64,
     /// The velocity part's rate over the class weight W of `species`.
     coefficient: f64,
+    /// The species drawn first: by class weight in the velocity parts, uniformly in the
+    /// shift part.
     species: usize,
+    /// The other species, whose particle is drawn uniformly.
+    partner_species: usize,
+    /// First storage index and particle count of `species` and of `partner_species`.
+    offset: usize,
+    count: usize,
+    partner_offset: usize,
+    partner_count: usize,
+    /// Both particles are of one species (the partner is drawn among the others).
+    same: bool,
+    /// The first particle drawn is the pair's second (species j): the part
+    /// [`Part::WeightedJ`].
+    swapped: bool,
     ty: usize,
     kind: Part,
 }
@@ -174,8 +189,10 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
-/// Largest shear strain a h of one exact-scheme epoch.
-const MAX_EPOCH_STRAIN: f64 = 0.25;
+/// Largest shear strain a h of one exact-scheme epoch. The velocities are held at the
+/// epoch's midpoint, so a candidate streams them by at most half of it: a speed stretches
+/// by at most `shear_stretch(1/4)` < 1.13 over the epoch.
+const MAX_EPOCH_STRAIN: f64 = 0.5;
 
 /// The largest factor by which free streaming over a strain γ = a t can stretch a speed: the
 /// operator norm |γ|/2 + √(1 + γ²/4) of V ↦ V − γ V_y x̂ (tighter than 1 + |γ|).
@@ -235,14 +252,16 @@ where
     config: EsmcConfig,
     units: ReducedUnits,
     dilute: bool,
-    /// Velocities streamed back to `epoch_start`: particle k's velocity at time t of the
-    /// current epoch is `shear.stream(velocities[k], t - epoch_start)` (free streaming is a
-    /// one-parameter group, so a velocity set at a collision is stored streamed back by the
-    /// time since the epoch start). No per-particle time stamp is needed. At every sync point
-    /// `epoch_start` is the current time and these are the velocities themselves.
+    /// Velocities streamed to `reference_time`: particle k's velocity at time t of the
+    /// current epoch is `shear.stream(velocities[k], t - reference_time)` (free streaming is
+    /// a one-parameter group, so a velocity set at a collision is stored streamed back by
+    /// the time since the reference). No per-particle time stamp is needed. At every sync
+    /// point `reference_time` is the current time and these are the velocities themselves.
     velocities: Vec<VecD<D>>,
-    /// Start of the current exact-scheme epoch (the last sync point).
-    epoch_start: f64,
+    /// The time the stored velocities refer to: the current time at a sync point, the
+    /// midpoint of the epoch during a sheared exact-scheme epoch (so that no candidate
+    /// streams a velocity by more than half the epoch, which halves the majorant's stretch).
+    reference_time: f64,
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,
     speed_bounds: Vec<f64>,
@@ -367,7 +386,7 @@ where
             shear,
             config,
             velocities,
-            epoch_start: 0.0,
+            reference_time: 0.0,
             offsets,
             species_of_type: Vec::new(),
             speed_bounds: vec![0.0; s],
@@ -517,17 +536,17 @@ where
         }
     }
 
-    /// Streams every particle to time `t` from the epoch start, which becomes `t`. The
-    /// kinetic tensor is not integrated here: [`Self::integrate_epoch`] booked each flight up
-    /// front.
+    /// Streams every stored velocity from the reference time to `t`, which becomes the
+    /// reference. The kinetic tensor is not integrated here: [`Self::integrate_epoch`]
+    /// booked each flight up front.
     fn synchronise(&mut self, t: f64) {
         if S::SHEARED {
-            let lag = t - self.epoch_start;
+            let lag = t - self.reference_time;
             for v in &mut self.velocities {
                 *v = self.shear.stream(*v, lag);
             }
         }
-        self.epoch_start = t;
+        self.reference_time = t;
     }
 
     /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
@@ -670,10 +689,15 @@ where
             }
             (n, s)
         };
-        let (sk, sl) =
-            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, (lag, rest), observer);
+        self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, (lag, rest), observer);
         // A collision can raise an individual peculiar speed above the species bound; the
-        // bound is then raised (and counted) so the majorant stays valid.
+        // bound is then raised (and counted) so the majorant stays valid. The bounds are of
+        // the stored velocities (at the reference time), which the epoch's growth factor
+        // covers for every candidate time.
+        let (sk, sl) = (
+            self.velocities[k].length_squared(),
+            self.velocities[l].length_squared(),
+        );
         let (bi, bj) = (self.speed_bounds[pt.i], self.speed_bounds[pt.j]);
         if sk > bi * bi || sl > bj * bj {
             self.speed_bounds[pt.i] = bi.max(sk.sqrt());
@@ -808,39 +832,49 @@ where
         let shifted = S::SHEARED && !self.dilute;
         self.categories.clear();
         for (ty, pt) in self.species_of_type.iter().enumerate() {
-            let (ni, nj) = (
-                (self.offsets[pt.i + 1] - self.offsets[pt.i]) as f64,
-                (self.offsets[pt.j + 1] - self.offsets[pt.j]) as f64,
-            );
+            let (oi, oj) = (self.offsets[pt.i], self.offsets[pt.j]);
+            let (ni, nj) = (self.offsets[pt.i + 1] - oi, self.offsets[pt.j + 1] - oj);
+            let same = pt.i == pt.j;
             // Σ_pairs (c_k + c_ℓ) = N_j W_i + N_i W_j, or (N_i − 1) W_i for i = j.
-            let (side_i, side_j) = if pt.i == pt.j {
-                (ni - 1.0, 0.0)
+            let (side_i, side_j) = if same {
+                (ni as f64 - 1.0, 0.0)
             } else {
-                (nj, ni)
+                (nj as f64, ni as f64)
             };
-            self.categories.push(Category {
+            let from_i = Category {
                 rate: 0.0,
                 coefficient: pt.kernel * b1 * side_i,
                 species: pt.i,
+                partner_species: pt.j,
+                offset: oi,
+                count: ni,
+                partner_offset: oj,
+                partner_count: nj,
+                same,
+                swapped: false,
                 ty,
                 kind: Part::WeightedI,
-            });
-            if pt.i != pt.j {
+            };
+            self.categories.push(from_i);
+            if !same {
                 self.categories.push(Category {
-                    rate: 0.0,
                     coefficient: pt.kernel * b1 * side_j,
                     species: pt.j,
-                    ty,
+                    partner_species: pt.i,
+                    offset: oj,
+                    count: nj,
+                    partner_offset: oi,
+                    partner_count: ni,
+                    swapped: true,
                     kind: Part::WeightedJ,
+                    ..from_i
                 });
             }
             if shifted {
                 self.categories.push(Category {
-                    rate: 0.0,
                     coefficient: 0.0,
-                    species: pt.i,
-                    ty,
                     kind: Part::Shift,
+                    ..from_i
                 });
             }
         }
@@ -895,41 +929,27 @@ where
                 target -= cat.rate;
             }
         }
-        let cat = self.categories[chosen];
-        let pt = self.species_of_type[cat.ty];
-        let (oi, oj) = (self.offsets[pt.i], self.offsets[pt.j]);
-        let (ni, nj) = (self.offsets[pt.i + 1] - oi, self.offsets[pt.j + 1] - oj);
-        match cat.kind {
-            Part::WeightedI => {
-                let (p, cp) = self.classes[pt.i].sample(u.class, u.member);
-                let q = uniform_partner(u.partner, p, pt.i == pt.j, nj);
-                Proposal {
-                    ty: cat.ty,
-                    k: oi + p,
-                    l: oj + q,
-                    bound: cp + self.classes[pt.j].bound(q),
-                }
-            }
-            Part::WeightedJ => {
-                let (q, cq) = self.classes[pt.j].sample(u.class, u.member);
-                let p = below(u.partner, ni);
-                Proposal {
-                    ty: cat.ty,
-                    k: oi + p,
-                    l: oj + q,
-                    bound: self.classes[pt.i].bound(p) + cq,
-                }
-            }
-            Part::Shift => {
-                let p = ((u.member * ni as f64) as usize).min(ni - 1);
-                let q = uniform_partner(u.partner, p, pt.i == pt.j, nj);
-                Proposal {
-                    ty: cat.ty,
-                    k: oi + p,
-                    l: oj + q,
-                    bound: 0.0,
-                }
-            }
+        let cat = &self.categories[chosen];
+        let (p, q, bound) = if cat.kind == Part::Shift {
+            let p = ((u.member * cat.count as f64) as usize).min(cat.count - 1);
+            let q = uniform_partner(u.partner, p, cat.same, cat.partner_count);
+            (p, q, 0.0)
+        } else {
+            let (p, cp) = self.classes[cat.species].sample(u.class, u.member);
+            let q = uniform_partner(u.partner, p, cat.same, cat.partner_count);
+            (p, q, cp + self.classes[cat.partner_species].bound(q))
+        };
+        let (first, second) = (cat.offset + p, cat.partner_offset + q);
+        let (k, l) = if cat.swapped {
+            (second, first)
+        } else {
+            (first, second)
+        };
+        Proposal {
+            ty: cat.ty,
+            k,
+            l,
+            bound,
         }
     }
 
@@ -954,7 +974,6 @@ where
         observer: &mut O,
     ) -> StepStats {
         let start = self.work_counters();
-        debug_assert_eq!(self.epoch_start, self.time);
         for i in 0..self.table.species() {
             let range = self.offsets[i]..self.offsets[i + 1];
             self.classes[i].rebuild(&self.velocities[range], growth);
@@ -980,7 +999,7 @@ where
             self.prefetch(&proposal);
             let Proposal { ty, k, l, bound } = current;
             let pt = self.species_of_type[ty];
-            let lag = next - self.epoch_start;
+            let lag = next - self.reference_time;
             let (vk, vl) = (
                 self.current_velocity::<SHEARED>(k, lag),
                 self.current_velocity::<SHEARED>(l, lag),
@@ -1081,7 +1100,7 @@ where
             self.time = next;
             self.candidates += 1;
             let (ty, k, l) = self.pick_pair();
-            let lag = next - self.epoch_start;
+            let lag = next - self.reference_time;
             let vk = self.current_velocity::<SHEARED>(k, lag);
             let vl = self.current_velocity::<SHEARED>(l, lag);
             let raises = self.majorant_raises;
@@ -1155,7 +1174,7 @@ where
         }
         self.stream_all(0.5 * dt);
         self.time += 0.5 * dt;
-        self.epoch_start = self.time;
+        self.reference_time = self.time;
         self.stats_since(start)
     }
 
@@ -1179,23 +1198,26 @@ where
         let shift = S::SHEARED && !self.dilute;
         let stats = match self.config.scheme {
             Scheme::Exact => {
-                // Under shear the epoch is also capped at a strain of 1/4, so the speed
+                // Under shear the epoch is also capped at a strain of 1/2, so the speed
                 // stretch factor of the majorant stays below 1.13 however large a* is.
                 let mut h = (self.config.epoch * tau_mf).min(limit - self.time);
                 if S::SHEARED && self.shear.shear_rate() != 0.0 {
                     h = h.min(MAX_EPOCH_STRAIN / self.shear.shear_rate().abs());
                 }
                 let end = self.time + h;
+                let start = self.time;
+                self.integrate_epoch(h);
+                // Under shear the velocities are held at the epoch's midpoint: a candidate
+                // streams them by at most h/2 either way.
                 let growth = if S::SHEARED {
-                    shear_stretch(self.shear.shear_rate() * h)
+                    self.synchronise(start + 0.5 * h);
+                    shear_stretch(0.5 * self.shear.shear_rate() * h)
                 } else {
                     1.0
                 };
-                let start = self.time;
                 if self.config.majorant == Majorant::SpeciesMaximum {
                     self.refresh_majorant(growth);
                 }
-                self.integrate_epoch(h);
                 let stats = match (self.config.majorant, S::SHEARED, shift) {
                     (Majorant::SpeedClasses, true, true) => {
                         self.exact_classes_until::<true, true, O>(end, growth, observer)
