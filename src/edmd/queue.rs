@@ -232,12 +232,29 @@ impl EventQueue for HeapQueue {
 /// One collision and one crossing per particle, and a tournament tree over the particles.
 #[derive(Debug, Clone, Default)]
 pub struct SingleEventQueue {
-    collision: Vec<Event>,
-    crossing: Vec<Event>,
+    /// Each particle's two events, side by side in one cache line: the pop and the tree
+    /// update read both, and in large systems each read of a particle's events misses the
+    /// cache (two separate arrays missed twice).
+    events: Vec<EventPair>,
     /// The tree: node 1 is the root, the leaf of particle p is `leaves + p`.
     nodes: Vec<Node>,
     leaves: usize,
     stored: usize,
+}
+
+/// One particle's earliest collision and its next crossing (or list renewal).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct EventPair {
+    collision: Event,
+    crossing: Event,
+}
+
+impl EventPair {
+    const NONE: Self = Self {
+        collision: Event::NONE,
+        crossing: Event::NONE,
+    };
 }
 
 /// A node of the tournament tree: the winning particle of its subtree and the winner's key
@@ -262,9 +279,8 @@ impl SingleEventQueue {
     #[inline]
     fn update(&mut self, particle: usize) {
         let mut node = self.leaves + particle;
-        let time = self.collision[particle]
-            .time
-            .min(self.crossing[particle].time);
+        let pair = &self.events[particle];
+        let time = pair.collision.time.min(pair.crossing.time);
         self.nodes[node].key = time;
         // The walk compares (time, particle) as one integer: event times are never negative,
         // so their bit patterns order like the times, and ties go to the lower particle
@@ -310,8 +326,7 @@ impl EventQueue for SingleEventQueue {
         // particle.
         let leaves = particles.max(2);
         self.leaves = leaves;
-        self.collision = vec![Event::NONE; particles];
-        self.crossing = vec![Event::NONE; particles];
+        self.events = vec![EventPair::NONE; particles];
         let empty = Node {
             key: f64::INFINITY,
             winner: 0,
@@ -331,7 +346,7 @@ impl EventQueue for SingleEventQueue {
     #[inline]
     fn push_collision(&mut self, event: Event) {
         let k = event.owner as usize;
-        let slot = &mut self.collision[k];
+        let slot = &mut self.events[k].collision;
         if event.order(slot) == Ordering::Less {
             if slot.time == f64::INFINITY {
                 self.stored += 1;
@@ -344,13 +359,14 @@ impl EventQueue for SingleEventQueue {
     #[inline]
     fn push_crossing(&mut self, event: Event) {
         let k = event.owner as usize;
-        if self.crossing[k].time == f64::INFINITY {
+        let slot = &mut self.events[k].crossing;
+        if slot.time == f64::INFINITY {
             self.stored += 1;
         }
         if event.time == f64::INFINITY {
             self.stored -= 1;
         }
-        self.crossing[k] = event;
+        *slot = event;
         self.update(k);
     }
 
@@ -361,18 +377,21 @@ impl EventQueue for SingleEventQueue {
 
     #[inline]
     fn horizon(&self, particle: usize) -> f64 {
-        self.collision[particle].time
+        self.events[particle].collision.time
     }
 
     #[inline]
     fn replace(&mut self, particle: usize, collision: Event, crossing: Event) {
-        let before = (self.collision[particle].time < f64::INFINITY) as usize
-            + (self.crossing[particle].time < f64::INFINITY) as usize;
+        let pair = &mut self.events[particle];
+        let before = (pair.collision.time < f64::INFINITY) as usize
+            + (pair.crossing.time < f64::INFINITY) as usize;
         let after =
             (collision.time < f64::INFINITY) as usize + (crossing.time < f64::INFINITY) as usize;
         self.stored = self.stored + after - before;
-        self.collision[particle] = collision;
-        self.crossing[particle] = crossing;
+        *pair = EventPair {
+            collision,
+            crossing,
+        };
         self.update(particle);
     }
 
@@ -390,10 +409,11 @@ impl EventQueue for SingleEventQueue {
             return None;
         }
         let k = self.nodes[1].winner as usize;
-        let event = if self.collision[k].time <= self.crossing[k].time {
-            core::mem::replace(&mut self.collision[k], Event::NONE)
+        let pair = &mut self.events[k];
+        let event = if pair.collision.time <= pair.crossing.time {
+            core::mem::replace(&mut pair.collision, Event::NONE)
         } else {
-            core::mem::replace(&mut self.crossing[k], Event::NONE)
+            core::mem::replace(&mut pair.crossing, Event::NONE)
         };
         self.stored -= 1;
         self.update(k);
@@ -409,9 +429,10 @@ impl EventQueue for SingleEventQueue {
     }
 
     fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool) {
-        for k in 0..self.collision.len() {
+        for k in 0..self.events.len() {
             let mut changed = false;
-            for slot in [&mut self.collision[k], &mut self.crossing[k]] {
+            let pair = &mut self.events[k];
+            for slot in [&mut pair.collision, &mut pair.crossing] {
                 if slot.time != f64::INFINITY && !keep(slot) {
                     *slot = Event::NONE;
                     self.stored -= 1;
@@ -554,7 +575,7 @@ mod tests {
                 if rng.random_range(0..3) == 0 {
                     // The earliest stored event by (time, owner), found by brute force.
                     let expected = (0..particles)
-                        .flat_map(|p| [q.collision[p], q.crossing[p]])
+                        .flat_map(|p| [q.events[p].collision, q.events[p].crossing])
                         .filter(|e| e.time < f64::INFINITY)
                         .map(|e| (e.time, e.owner))
                         .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
