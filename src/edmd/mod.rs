@@ -932,7 +932,7 @@ where
         let queue = if self.queue.keeps_every_event() {
             self.queue.len().max(n) * core::mem::size_of::<Event>()
         } else {
-            n * 2 * core::mem::size_of::<Event>() + n.max(2) * 24
+            n * 2 * core::mem::size_of::<Event>() + SingleEventQueue::tree_bytes(n)
         };
         let lists = self.lists.as_ref().map_or(0, |l| l.memory_bytes());
         let guard = self.last_collision.len() * 8;

@@ -236,9 +236,11 @@ pub struct SingleEventQueue {
     /// update read both, and in large systems each read of a particle's events misses the
     /// cache (two separate arrays missed twice).
     events: Vec<EventPair>,
-    /// The tree: node 1 is the root, the leaf of particle p is `leaves + p`.
-    nodes: Vec<Node>,
-    leaves: usize,
+    /// The tournament tree, four children per node, as groups of four siblings (one cache
+    /// line each): see [`SingleEventQueue::reset`] for the layout.
+    groups: Vec<Siblings>,
+    /// Slot of particle 0's leaf; particle p's leaf is slot `first_leaf + p`.
+    first_leaf: usize,
     stored: usize,
 }
 
@@ -258,15 +260,24 @@ impl EventPair {
 }
 
 /// A node of the tournament tree: the winning particle of its subtree and the winner's key
-/// (its earliest event time). Packed into 12 bytes so that a node is one load and a pair of
-/// siblings usually one cache line: in large systems the walk up the tree misses the cache
-/// at every level, and key and winner in separate arrays missed twice.
+/// (its earliest event time).
 #[derive(Debug, Clone, Copy)]
-#[repr(C, packed)]
+#[repr(C)]
 struct Node {
     key: f64,
     winner: u32,
 }
+
+/// Four sibling nodes in one cache line. In large systems the walk up the tree misses the
+/// cache at most levels; four children per node halve the levels of a binary tree, and each
+/// level is one line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Siblings([Node; 4]);
+
+/// The slot of the root: the last of group 0, so that the four children of the node in
+/// slot q fill group q − 2 (see [`SingleEventQueue::reset`]).
+const ROOT: usize = 3;
 
 impl SingleEventQueue {
     /// An empty queue; [`EventQueue::reset`] sizes it.
@@ -274,39 +285,66 @@ impl SingleEventQueue {
         Self::default()
     }
 
+    #[inline(always)]
+    fn node(&self, slot: usize) -> Node {
+        self.groups[slot / 4].0[slot % 4]
+    }
+
+    #[inline(always)]
+    fn node_mut(&mut self, slot: usize) -> &mut Node {
+        &mut self.groups[slot / 4].0[slot % 4]
+    }
+
     /// Recomputes the winners on the path from `particle`'s leaf to the root, stopping where
     /// a subtree's winner is unchanged and is another particle.
     #[inline]
     fn update(&mut self, particle: usize) {
-        let mut node = self.leaves + particle;
+        let mut slot = self.first_leaf + particle;
         let pair = &self.events[particle];
         let time = pair.collision.time.min(pair.crossing.time);
-        self.nodes[node].key = time;
+        self.node_mut(slot).key = time;
         // The walk compares (time, particle) as one integer: event times are never negative,
         // so their bit patterns order like the times, and ties go to the lower particle
-        // number whatever the tree's shape. The outcome at each level is a coin flip, so it
-        // is selected without a branch, in integer registers (a floating-point select
-        // would become a branch).
-        let mut key = ordering_key(time, particle as u32);
-        while node > 1 {
-            let sibling = node ^ 1;
-            let Node {
-                key: sk,
-                winner: sw,
-            } = self.nodes[sibling];
-            let other = ordering_key(sk, sw);
-            key = core::hint::select_unpredictable(other < key, other, key);
-            node >>= 1;
+        // number whatever the tree's shape. The outcomes are coin flips, so they are
+        // selected without a branch, in integer registers (a floating-point select would
+        // become a branch).
+        while slot > ROOT {
+            let group = slot / 4;
+            let [a, b, c, d] = self.groups[group].0.map(|n| ordering_key(n.key, n.winner));
+            let ab = core::hint::select_unpredictable(b < a, b, a);
+            let cd = core::hint::select_unpredictable(d < c, d, c);
+            let key = core::hint::select_unpredictable(cd < ab, cd, ab);
+            // The children of the node in slot q fill group q − 2, so group g's parent is
+            // in slot g + 2.
+            slot = group + 2;
             let win = key as u32;
-            let parent_winner = self.nodes[node].winner;
-            if win == parent_winner && win != particle as u32 {
+            let parent = self.node_mut(slot);
+            if win == parent.winner && win != particle as u32 {
                 return;
             }
-            self.nodes[node] = Node {
+            *parent = Node {
                 key: f64::from_bits((key >> 32) as u64),
                 winner: win,
             };
         }
+    }
+
+    /// Bytes of the tree for `particles` leaves.
+    pub(crate) fn tree_bytes(particles: usize) -> usize {
+        Self::layout(particles).1.div_ceil(4) * core::mem::size_of::<Siblings>()
+    }
+
+    /// (first leaf slot, slots in all) of the tree for `particles` leaves.
+    fn layout(particles: usize) -> (usize, usize) {
+        // Every internal node has exactly four children when the leaf count L satisfies
+        // L ≡ 1 (mod 3): then there are (L − 1)/3 internal nodes. Up to two empty leaves
+        // pad it.
+        let mut leaves = particles.max(1);
+        while leaves % 3 != 1 {
+            leaves += 1;
+        }
+        let internal = (leaves - 1) / 3;
+        (ROOT + internal, ROOT + internal + leaves)
     }
 }
 
@@ -320,25 +358,28 @@ fn ordering_key(time: f64, particle: u32) -> u128 {
 
 impl EventQueue for SingleEventQueue {
     fn reset(&mut self, particles: usize) {
-        // Any number of leaves works: with leaves at `leaves..2 leaves` and node i the
-        // parent of 2i and 2i + 1, every leaf's path ends at the root, so node 1 still holds
-        // the earliest event. Not rounding up to a power of two saves up to 24 bytes per
-        // particle.
-        let leaves = particles.max(2);
-        self.leaves = leaves;
+        // A 4-ary heap: node i (root 0) has children 4i + 1 ..= 4i + 4, its leaves are the
+        // last nodes, and node i lives in slot i + 3. The children of slot q are then slots
+        // 4(q − 2) ..= 4(q − 2) + 3, exactly group q − 2, and the root is slot 3. Leaves
+        // need not all be at one depth: every leaf's path still ends at the root, and the
+        // ordering key breaks ties by particle number whatever the shape.
+        let (first_leaf, slots) = Self::layout(particles);
+        self.first_leaf = first_leaf;
         self.events = vec![EventPair::NONE; particles];
         let empty = Node {
             key: f64::INFINITY,
-            winner: 0,
+            winner: u32::MAX,
         };
-        self.nodes = vec![empty; 2 * leaves];
-        for p in 0..leaves {
-            self.nodes[leaves + p].winner = p as u32;
+        self.groups = vec![Siblings([empty; 4]); slots.div_ceil(4)];
+        for p in 0..particles {
+            self.node_mut(first_leaf + p).winner = p as u32;
         }
-        // Every key is infinite: the lower particle number of each pair wins.
-        for node in (1..leaves).rev() {
-            let (left, right) = (self.nodes[2 * node].winner, self.nodes[2 * node + 1].winner);
-            self.nodes[node].winner = left.min(right);
+        // Every key is infinite: the lowest particle number of each subtree wins (padding
+        // leaves carry u32::MAX and never win over a particle).
+        for slot in (ROOT..first_leaf).rev() {
+            let children = self.groups[slot - 2].0;
+            let winner = children.iter().map(|n| n.winner).min().unwrap_or(u32::MAX);
+            self.node_mut(slot).winner = winner;
         }
         self.stored = 0;
     }
@@ -397,18 +438,18 @@ impl EventQueue for SingleEventQueue {
 
     #[inline]
     fn peek_time(&self) -> f64 {
-        if self.leaves == 0 {
+        if self.groups.is_empty() {
             return f64::INFINITY;
         }
-        self.nodes[1].key
+        self.node(ROOT).key
     }
 
     #[inline]
     fn pop(&mut self) -> Option<Event> {
-        if self.leaves == 0 || self.nodes[1].key == f64::INFINITY {
+        if self.groups.is_empty() || self.node(ROOT).key == f64::INFINITY {
             return None;
         }
-        let k = self.nodes[1].winner as usize;
+        let k = self.node(ROOT).winner as usize;
         let pair = &mut self.events[k];
         let event = if pair.collision.time <= pair.crossing.time {
             core::mem::replace(&mut pair.collision, Event::NONE)
@@ -553,8 +594,8 @@ mod tests {
     fn tournament_tree_pops_in_time_then_particle_order() {
         use rand::{RngExt, SeedableRng};
         // Times on a coarse grid, so that ties between particles are frequent; leaf counts
-        // that are and are not powers of two.
-        for particles in [2usize, 3, 7, 16, 37] {
+        // that do and do not fill the tree.
+        for particles in [1usize, 2, 3, 4, 5, 6, 7, 16, 37, 64, 65] {
             let mut rng = rand_pcg::Pcg64::seed_from_u64(particles as u64);
             let mut q = SingleEventQueue::new();
             q.reset(particles);
