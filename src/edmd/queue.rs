@@ -8,7 +8,7 @@
 //!   are dropped when popped and purged when the heap grows beyond a multiple of N. Simple and
 //!   the reference implementation.
 //! - [`SingleEventQueue`]: each particle keeps only its earliest predicted collision and its
-//!   next cell crossing, and a complete binary tournament tree over the particles yields the
+//!   next cell crossing, and a four-way tournament tree over the particles yields the
 //!   global minimum (Marín, Risso & Cordero, J. Comput. Phys. 109, 306 (1993); the
 //!   "single event" scheme of Smallenburg, EPJE 45, 22 (2022)). When a popped collision is
 //!   stale the owner is predicted again. No allocation after construction.
