@@ -165,6 +165,16 @@ pub trait Dimension: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
     /// relative velocity. Exact.
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: Self::Vector, rng: &mut R) -> Self::Vector;
 
+    /// ∫ dσ̂ (σ̂_x σ̂_y)⁺, the shear-plane moment of the uniform-shear contact shift: 1 for
+    /// the circle, 4/3 for the sphere. The shift −a σ σ̂_x σ̂_y of the approach speed is
+    /// bounded by |a| σ (−sgn(a) σ̂_x σ̂_y)⁺, whose integral over directions is |a| σ times it.
+    const SHEAR_MOMENT: f64;
+
+    /// A unit vector σ̂ with density ∝ (sgn(`sign`) σ̂_x σ̂_y)⁺ on the circle or sphere: the
+    /// directions in which the uniform-shear contact shift adds to the approach speed,
+    /// weighted by how much. Exact; `sign` must not be zero.
+    fn random_shear_weighted<R: Rng + ?Sized>(sign: f64, rng: &mut R) -> Self::Vector;
+
     /// A vector of independent standard normal components.
     fn random_gaussian<R: Rng + ?Sized>(rng: &mut R) -> Self::Vector {
         Self::Vector::from_fn(|_| rng.sample(StandardNormal))
@@ -178,6 +188,18 @@ pub trait Dimension: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
 #[inline]
 fn symmetric_unit<R: Rng + ?Sized>(rng: &mut R) -> f64 {
     2.0 * rng.random::<f64>() - 1.0
+}
+
+/// (cos φ, sin φ) with density ∝ (sgn(`sign`) sin 2φ)⁺ in φ. With ψ = 2φ the density is
+/// ∝ |sin ψ| on the half where sin ψ has the sign wanted, so cos ψ = cos 2φ is uniform on
+/// (−1, 1); φ and φ + π share it, and one of them is taken at random.
+#[inline]
+fn shear_azimuth<R: Rng + ?Sized>(sign: f64, rng: &mut R) -> (f64, f64) {
+    let cos_2phi = symmetric_unit(rng);
+    let cos = (0.5 * (1.0 + cos_2phi)).sqrt();
+    let sin = (0.5 * (1.0 - cos_2phi)).sqrt();
+    let turn = if rng.random::<bool>() { 1.0 } else { -1.0 };
+    (turn * cos, turn * sin.copysign(sign))
 }
 
 impl Dimension for Dim<2> {
@@ -213,6 +235,16 @@ impl Dimension for Dim<2> {
         let sin = symmetric_unit(rng);
         let cos = (1.0 - sin * sin).sqrt();
         axis * cos + axis.perp() * sin
+    }
+
+    /// ∫ dφ (cos φ sin φ)⁺ = ½ ∫ (sin 2φ)⁺ dφ = 1.
+    const SHEAR_MOMENT: f64 = 1.0;
+
+    /// σ̂_x σ̂_y = sin 2φ/2: the azimuth law of [`shear_azimuth`].
+    #[inline]
+    fn random_shear_weighted<R: Rng + ?Sized>(sign: f64, rng: &mut R) -> DVec2 {
+        let (cos, sin) = shear_azimuth(sign, rng);
+        DVec2::new(cos, sin)
     }
 
     fn hemisphere_moment(k: u32) -> f64 {
@@ -269,6 +301,25 @@ impl Dimension for Dim<3> {
                 return v / len2.sqrt();
             }
         }
+    }
+
+    /// ∫ dΩ (σ̂_x σ̂_y)⁺ = ∫ sin³θ dθ · ½ ∫ (sin 2φ)⁺ dφ = 4/3 · 1.
+    const SHEAR_MOMENT: f64 = 4.0 / 3.0;
+
+    /// σ̂_x σ̂_y = sin²θ sin 2φ/2 separates: φ follows [`shear_azimuth`], and μ = cos θ
+    /// has density ∝ sin²θ = 1 − μ² (the measure sin θ dθ = dμ takes one sine), which is the
+    /// law of the median of three uniforms on (−1, 1).
+    #[inline]
+    fn random_shear_weighted<R: Rng + ?Sized>(sign: f64, rng: &mut R) -> DVec3 {
+        let (a, b, c) = (
+            symmetric_unit(rng),
+            symmetric_unit(rng),
+            symmetric_unit(rng),
+        );
+        let mu = a.min(b).max(a.max(b).min(c));
+        let sin_theta = (1.0 - mu * mu).sqrt();
+        let (cos, sin) = shear_azimuth(sign, rng);
+        DVec3::new(cos * sin_theta, sin * sin_theta, mu)
     }
 
     fn hemisphere_moment(k: u32) -> f64 {

@@ -8,23 +8,31 @@ fn run<const D: usize>(mix: &DiscreteMixture<D>, rate: f64, particles: usize) ->
 where
     Dim<D>: Dimension,
 {
+    let plan = RunPlan::steady_state()
+        .warm_up(60.0)
+        .measure(20.0)
+        .windows(8);
+    run_with(mix, rate, particles, &plan)
+}
+
+fn run_with<const D: usize>(
+    mix: &DiscreteMixture<D>,
+    rate: f64,
+    particles: usize,
+    plan: &RunPlan,
+) -> Result<Rheology>
+where
+    Dim<D>: Dimension,
+{
     let config = EsmcConfig {
         particles,
         replicas: 2,
         ..EsmcConfig::default()
     };
-    let plan = RunPlan::steady_state()
-        .warm_up(60.0)
-        .measure(20.0)
-        .windows(8);
-    Ok(Esmc::<D>::run_replicas(
-        mix,
-        UniformShear::new(rate)?,
-        SmoothInelastic,
-        config,
-        &plan,
-    )?
-    .rheology)
+    Ok(
+        Esmc::<D>::run_replicas(mix, UniformShear::new(rate)?, SmoothInelastic, config, plan)?
+            .rheology,
+    )
 }
 
 fn assert_sane(label: &str, r: &Rheology) {
@@ -54,7 +62,23 @@ fn strong_and_weak_dissipation() {
             .packing_fraction(0.1)
             .build()
             .unwrap();
-        assert_sane(&format!("alpha = {alpha}"), &run(&mix, 1.0, 2000).unwrap());
+        // Near α = 1 the temperature relaxes over ~1/(1 − α²) collision times: 60
+        // collisions per particle of warm-up then leave a drift (NotSteady for some seeds),
+        // and 20 of measurement are shorter than the temperature's correlation time, which
+        // makes the windows' error bars too small for the energy balance.
+        let plan = if alpha > 0.95 {
+            RunPlan::steady_state()
+                .warm_up(300.0)
+                .measure(200.0)
+                .windows(8)
+        } else {
+            RunPlan::steady_state()
+                .warm_up(60.0)
+                .measure(20.0)
+                .windows(8)
+        };
+        let label = format!("alpha = {alpha}");
+        assert_sane(&label, &run_with(&mix, 1.0, 2000, &plan).unwrap());
     }
 }
 

@@ -142,3 +142,87 @@ fn gaussian_sampler_has_unit_variance() {
     // Var of g² is 2.
     assert!((sum_sq / n - 1.0).abs() < 5.0 * (2.0 / n).sqrt());
 }
+
+/// Mean of the values and its standard error.
+fn mean_and_error(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut count, mut sum, mut sum2) = (0.0, 0.0, 0.0);
+    for x in values {
+        count += 1.0;
+        sum += x;
+        sum2 += x * x;
+    }
+    let mean = sum / count;
+    (mean, ((sum2 / count - mean * mean) / count).sqrt())
+}
+
+/// The shear-plane moment Q_d = ∫ dσ̂ (σ̂_x σ̂_y)⁺ against S_d E[(σ̂_x σ̂_y)⁺] over uniform
+/// directions.
+fn check_shear_moment<const D: usize>()
+where
+    Dim<D>: Dimension,
+{
+    let mut rng = Pcg64::seed_from_u64(11);
+    let (mean, error) = mean_and_error((0..SAMPLES).map(|_| {
+        let n = Dim::<D>::random_unit(&mut rng);
+        (n[0] * n[1]).max(0.0)
+    }));
+    let (estimate, error) = (mean * Dim::<D>::SOLID_ANGLE, error * Dim::<D>::SOLID_ANGLE);
+    assert!(
+        (estimate - Dim::<D>::SHEAR_MOMENT).abs() < 5.0 * error,
+        "{D}D: {estimate} ± {error} against {}",
+        Dim::<D>::SHEAR_MOMENT
+    );
+}
+
+#[test]
+fn shear_moments_match_uniform_directions() {
+    check_shear_moment::<2>();
+    check_shear_moment::<3>();
+}
+
+/// Directions with density ∝ (sgn σ̂_x σ̂_y)⁺: unit length, on the right side, and with the
+/// moments of that density computed by hand. With σ̂_x σ̂_y = sin 2φ/2 (circle) or
+/// sin²θ sin 2φ/2 (sphere): E|σ̂_x σ̂_y| = ∫(σ̂_x σ̂_y)²⁺/Q_d = π/8 (circle), π/10 (sphere);
+/// E[σ̂_x²] = E[σ̂_y²] = 1/2 (circle), 2/5 (sphere); E[σ̂_z²] = 1/5.
+fn check_shear_weighted<const D: usize>(sign: f64)
+where
+    Dim<D>: Dimension,
+{
+    let mut rng = Pcg64::seed_from_u64(if sign > 0.0 { 5 } else { 6 });
+    let draws: Vec<VecD<D>> = (0..SAMPLES)
+        .map(|_| Dim::<D>::random_shear_weighted(sign, &mut rng))
+        .collect();
+    for n in &draws {
+        assert!((n.length_squared() - 1.0).abs() < 1e-14);
+        assert!(n[0] * n[1] * sign >= 0.0, "{D}D: {n:?} on the wrong side");
+    }
+    let product = if D == 2 {
+        core::f64::consts::PI / 8.0
+    } else {
+        core::f64::consts::PI / 10.0
+    };
+    let in_plane = if D == 2 { 0.5 } else { 0.4 };
+    let mut cases: Vec<(&str, f64, fn(&VecD<D>) -> f64)> = vec![
+        ("|x y|", product, |n| (n[0] * n[1]).abs()),
+        ("x²", in_plane, |n| n[0] * n[0]),
+        ("y²", in_plane, |n| n[1] * n[1]),
+    ];
+    if D == 3 {
+        cases.push(("z²", 0.2, |n| n[D - 1] * n[D - 1]));
+    }
+    for (name, expected, f) in cases {
+        let (mean, error) = mean_and_error(draws.iter().map(f));
+        assert!(
+            (mean - expected).abs() < 5.0 * error,
+            "{D}D sign {sign}: E[{name}] = {mean} ± {error}, expected {expected}"
+        );
+    }
+}
+
+#[test]
+fn shear_weighted_directions_follow_their_density() {
+    for sign in [1.0, -1.0] {
+        check_shear_weighted::<2>(sign);
+        check_shear_weighted::<3>(sign);
+    }
+}

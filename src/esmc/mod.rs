@@ -58,10 +58,11 @@ struct PairType {
     kernel: f64,
     /// Bound of |g| over the epoch, (B_i + B_j)(1 + |a| h).
     speed_bound: f64,
-    /// Angular bound of the shift term, S_d |a| σ_ij/2 (zero without shift).
+    /// Integral over directions of the shift term's bound |a| σ_ij (−sgn(a) σ̂_x σ̂_y)⁺:
+    /// Q_d |a| σ_ij with Q_d = [`Dimension::SHEAR_MOMENT`] (zero without shift).
     shift_bound: f64,
-    /// |a| σ_ij/2, the bound of |a σ_ij σ̂_x σ̂_y|.
-    shift_max: f64,
+    /// a σ_ij: the contact shift changes the approach speed by −a σ_ij σ̂_x σ̂_y.
+    shift_scale: f64,
     /// Candidate rate Λ_ij with the species maximum: M_ij kernel (B_1 speed_bound +
     /// shift_bound). (The class majorant keeps its rates in [`Category`].)
     rate: f64,
@@ -428,7 +429,7 @@ where
                     kernel,
                     speed_bound: 0.0,
                     shift_bound: 0.0,
-                    shift_max: 0.0,
+                    shift_scale: 0.0,
                     rate: 0.0,
                 });
             }
@@ -508,16 +509,10 @@ where
 
     fn refresh_rates(&mut self, growth: f64) {
         let b1 = Dim::<D>::hemisphere_moment(1);
-        let shifted = S::SHEARED && !self.dilute;
-        let a = self.shear.shear_rate().abs();
+        self.refresh_shift_bounds();
         let mut total = 0.0;
         for ty in &mut self.species_of_type {
-            let sigma = self.table.pair(ty.i, ty.j).sigma;
             ty.speed_bound = (self.speed_bounds[ty.i] + self.speed_bounds[ty.j]) * growth;
-            if shifted {
-                ty.shift_max = 0.5 * a * sigma;
-                ty.shift_bound = Dim::<D>::SOLID_ANGLE * ty.shift_max;
-            }
             ty.rate = ty.pairs * ty.kernel * (b1 * ty.speed_bound + ty.shift_bound);
             total += ty.rate;
         }
@@ -671,13 +666,13 @@ where
             let n = if self.rng.random::<f64>() * proposal < b1 * gabs {
                 Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng)
             } else {
-                Dim::<D>::random_unit(&mut self.rng)
+                Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
             };
             let ng = n.dot(g);
-            let a = self.shear.shear_rate();
-            let sigma = self.table.pair(pt.i, pt.j).sigma;
-            let s = ng - a * sigma * n[0] * n[1];
-            if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + pt.shift_max) >= s {
+            let shift = -pt.shift_scale * n[0] * n[1];
+            let s = ng + shift;
+            // The proposal density in σ̂ is (σ̂·g)⁺ + (shift)⁺ ≥ s.
+            if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
                 return false;
             }
             (n, s)
@@ -793,17 +788,20 @@ where
         }
     }
 
-    /// The shift bounds of the class majorant's shift part, S_d |a| σ_ij/2, for the
-    /// current shear rate (zero without the Enskog shift).
+    /// The shift part's bounds for the current shear rate: the shift −a σ_ij σ̂_x σ̂_y of
+    /// the approach speed is at most |a| σ_ij (−sgn(a) σ̂_x σ̂_y)⁺, whose integral over
+    /// directions is Q_d |a| σ_ij (zero without the Enskog shift). Bounding it by its
+    /// largest value |a| σ_ij/2 in every direction instead would propose S_d/(2 Q_d) = 3π/2
+    /// (3D) or π (2D) times as many shift candidates.
     fn refresh_shift_bounds(&mut self) {
         if !S::SHEARED || self.dilute {
             return;
         }
-        let a = self.shear.shear_rate().abs();
+        let a = self.shear.shear_rate();
         for ty in &mut self.species_of_type {
             let sigma = self.table.pair(ty.i, ty.j).sigma;
-            ty.shift_max = 0.5 * a * sigma;
-            ty.shift_bound = Dim::<D>::SOLID_ANGLE * ty.shift_max;
+            ty.shift_scale = a * sigma;
+            ty.shift_bound = Dim::<D>::SHEAR_MOMENT * a.abs() * sigma;
         }
     }
 
@@ -882,7 +880,7 @@ where
 
     /// The category rates from the current class weights, and their total. The velocity
     /// parts are kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) c_k; the shift part is
-    /// M_ij · kernel · S_d |a| σ_ij/2 (set at the epoch start by
+    /// M_ij · kernel · Q_d |a| σ_ij (set at the epoch start by
     /// [`Self::refresh_shift_bounds`]).
     #[inline]
     fn refresh_category_rates(&mut self) {
@@ -1016,13 +1014,14 @@ where
                 }
                 Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng)
             } else {
-                Dim::<D>::random_unit(&mut self.rng)
+                Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
             };
             let ng = n.dot(g);
             let s = if SHIFT {
-                let a = self.shear.shear_rate();
-                let s = ng - a * self.table.pair(pt.i, pt.j).sigma * n[0] * n[1];
-                if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + pt.shift_max) >= s {
+                let shift = -pt.shift_scale * n[0] * n[1];
+                let s = ng + shift;
+                // The two parts' proposal density in σ̂ is (σ̂·g)⁺ + (shift)⁺ ≥ s.
+                if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
                     continue;
                 }
                 s
