@@ -240,7 +240,8 @@ impl Dimension for Dim<2> {
     /// ∫ dφ (cos φ sin φ)⁺ = ½ ∫ (sin 2φ)⁺ dφ = 1.
     const SHEAR_MOMENT: f64 = 1.0;
 
-    /// σ̂_x σ̂_y = sin 2φ/2: the azimuth law of [`shear_azimuth`].
+    /// σ̂_x σ̂_y = sin 2φ/2, so φ has density ∝ (sgn(`sign`) sin 2φ)⁺: cos 2φ is uniform on
+    /// (−1, 1), and φ or φ + π is taken at random.
     #[inline]
     fn random_shear_weighted<R: Rng + ?Sized>(sign: f64, rng: &mut R) -> DVec2 {
         let (cos, sin) = shear_azimuth(sign, rng);
@@ -306,7 +307,7 @@ impl Dimension for Dim<3> {
     /// ∫ dΩ (σ̂_x σ̂_y)⁺ = ∫ sin³θ dθ · ½ ∫ (sin 2φ)⁺ dφ = 4/3 · 1.
     const SHEAR_MOMENT: f64 = 4.0 / 3.0;
 
-    /// σ̂_x σ̂_y = sin²θ sin 2φ/2 separates: φ follows [`shear_azimuth`], and μ = cos θ
+    /// σ̂_x σ̂_y = sin²θ sin 2φ/2 separates: φ follows the law of the circle, and μ = cos θ
     /// has density ∝ sin²θ = 1 − μ² (the measure sin θ dθ = dμ takes one sine), which is the
     /// law of the median of three uniforms on (−1, 1).
     #[inline]

@@ -180,6 +180,9 @@ fn shear_moments_match_uniform_directions() {
     check_shear_moment::<3>();
 }
 
+/// A named moment of a direction law: its function and its expected mean.
+type MomentCase<const D: usize> = (&'static str, f64, fn(&VecD<D>) -> f64);
+
 /// Directions with density ∝ (sgn σ̂_x σ̂_y)⁺: unit length, on the right side, and with the
 /// moments of that density computed by hand. With σ̂_x σ̂_y = sin 2φ/2 (circle) or
 /// sin²θ sin 2φ/2 (sphere): E|σ̂_x σ̂_y| = ∫(σ̂_x σ̂_y)²⁺/Q_d = π/8 (circle), π/10 (sphere);
@@ -202,7 +205,7 @@ where
         core::f64::consts::PI / 10.0
     };
     let in_plane = if D == 2 { 0.5 } else { 0.4 };
-    let mut cases: Vec<(&str, f64, fn(&VecD<D>) -> f64)> = vec![
+    let mut cases: Vec<MomentCase<D>> = vec![
         ("|x y|", product, |n| (n[0] * n[1]).abs()),
         ("x²", in_plane, |n| n[0] * n[0]),
         ("y²", in_plane, |n| n[1] * n[1]),
