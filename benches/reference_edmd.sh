@@ -29,6 +29,12 @@ WORK=${WORK:-/tmp/reference-edmd}
 VARIANTS=${VARIANTS:-best}
 CFLAGS="-Wall -Ofast -funroll-loops -march=native"
 HERE=$(cd "$(dirname "$0")/.." && pwd)
+for tool in gcc /usr/bin/time; do
+  command -v "$tool" > /dev/null || { echo "this script needs $tool (GNU time for /usr/bin/time)" >&2; exit 1; }
+done
+for file in Single/mdSingle.c Single/mdSingle.h Cell/mdCell.c Cell/mdCell.h Grow/mt19937ar.c; do
+  [ -f "$REF/$file" ] || { echo "$REF/$file is missing: REFERENCE_EDMD must be a checkout of FSmallenburg/EDMD" >&2; exit 1; }
+done
 mkdir -p "$WORK"
 
 # Cases: N, phi, fastest reference variant, reference MAXTIME, collisions of our batch.
