@@ -56,7 +56,8 @@ struct PairType {
     pairs: f64,
     /// (n/N) χ_ij σ_ij^(d−1).
     kernel: f64,
-    /// Bound of |g| over the epoch, (B_i + B_j)(1 + |a| h).
+    /// Bound of |g| over the epoch, (B_i + B_j) times the epoch's growth factor (the
+    /// stretch of half its strain under shear).
     speed_bound: f64,
     /// Integral over directions of the shift term's bound |a| σ_ij (−sgn(a) σ̂_x σ̂_y)⁺:
     /// Q_d |a| σ_ij with Q_d = [`Dimension::SHEAR_MOMENT`] (zero without shift).
@@ -668,13 +669,9 @@ where
             } else {
                 Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
             };
-            let ng = n.dot(g);
-            let shift = -pt.shift_scale * n[0] * n[1];
-            let s = ng + shift;
-            // The proposal density in σ̂ is (σ̂·g)⁺ + (shift)⁺ ≥ s.
-            if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
+            let Some(s) = self.thin_shifted(pt.shift_scale, n, n.dot(g)) else {
                 return false;
-            }
+            };
             (n, s)
         } else {
             let n = Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng);
@@ -700,6 +697,20 @@ where
             self.majorant_raises += 1;
         }
         true
+    }
+
+    /// The approach speed s = σ̂·g − a σ_ij σ̂_x σ̂_y of a candidate with the contact shift
+    /// (`shift_scale` = a σ_ij, `ng` = σ̂·g), if it survives the thinning by s over the
+    /// proposal density (σ̂·g)⁺ + (−a σ_ij σ̂_x σ̂_y)⁺ of the velocity and shift parts.
+    #[inline(always)]
+    fn thin_shifted(&mut self, shift_scale: f64, n: VecD<D>, ng: f64) -> Option<f64> {
+        let shift = -shift_scale * n[0] * n[1];
+        let s = ng + shift;
+        if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
+            None
+        } else {
+            Some(s)
+        }
     }
 
     /// Applies the collision rule to the pair (k, ℓ) of type `ty`, whose velocities at the
@@ -1018,12 +1029,9 @@ where
             };
             let ng = n.dot(g);
             let s = if SHIFT {
-                let shift = -pt.shift_scale * n[0] * n[1];
-                let s = ng + shift;
-                // The two parts' proposal density in σ̂ is (σ̂·g)⁺ + (shift)⁺ ≥ s.
-                if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
+                let Some(s) = self.thin_shifted(pt.shift_scale, n, ng) else {
                     continue;
-                }
+                };
                 s
             } else {
                 if ng <= 0.0 {
