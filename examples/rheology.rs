@@ -11,7 +11,7 @@
 //! `--x1 F` [0.5] · `--shear-rate A` [1; 0 gives the homogeneous cooling state] ·
 //! `--boltzmann` · `--particles N` [20000] · `--replicas R` [4] ·
 //! `--collisions-per-particle C` [400] · `--warmup C` [100] · `--windows W` [40] ·
-//! `--scheme exact|stepped` [exact] · `--majorant classes|maximum` [classes] · `--dt F` [0.05, mean free times, stepped scheme] ·
+//! `--scheme exact|stepped` [exact] · `--majorant bounds|maximum` [bounds; `classes` is its former name] · `--dt F` [0.05, mean free times, stepped scheme] ·
 //! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet` ·
 //! `--preset quick|standard|publication` [standard's lengths; see `granular_rheology::Preset`] ·
 //! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC].
@@ -82,7 +82,7 @@ impl Default for Options {
             warmup: 100.0,
             windows: 40,
             scheme: "exact".into(),
-            majorant: "classes".into(),
+            majorant: "bounds".into(),
             dt: 0.05,
             epoch: 1.0,
             tc: None,
@@ -97,7 +97,7 @@ impl Default for Options {
 const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 2|3] [--phi F] [--alpha F] \
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
-[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant classes|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
+[--warmup C] [--windows W] [--scheme exact|stepped] [--majorant bounds|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
 [--preset quick|standard|publication] [--observe all|rheology]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
@@ -200,9 +200,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
             o.scheme
         ));
     }
-    if !matches!(o.majorant.as_str(), "classes" | "maximum") {
+    if !matches!(o.majorant.as_str(), "bounds" | "classes" | "maximum") {
         return Err(format!(
-            "--majorant: '{}' is not a majorant policy; expected classes or maximum",
+            "--majorant: '{}' is not a majorant policy; expected bounds or maximum",
             o.majorant
         ));
     }
@@ -300,7 +300,7 @@ where
         majorant: if o.majorant == "maximum" {
             Majorant::SpeciesMaximum
         } else {
-            Majorant::SpeedClasses
+            Majorant::ParticleBounds
         },
         seed: o.seed,
         observables: if o.observe_all {

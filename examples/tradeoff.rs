@@ -263,7 +263,7 @@ impl Setup {
                     Scheme::Stepped { dt } => format!("stepped{dt}"),
                 };
                 let majorant = match config.majorant {
-                    Majorant::SpeedClasses => "classes",
+                    Majorant::ParticleBounds => "bounds",
                     Majorant::SpeciesMaximum => "maximum",
                 };
                 let observed = if config.observables == Observables::ALL {

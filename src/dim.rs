@@ -223,7 +223,8 @@ impl Dimension for Dim<2> {
             let v = symmetric_unit(rng);
             let s = u * u + v * v;
             if s < 1.0 && s > 1e-300 {
-                return DVec2::new((u * u - v * v) / s, 2.0 * u * v / s);
+                let inverse = 1.0 / s;
+                return DVec2::new((u * u - v * v) * inverse, 2.0 * u * v * inverse);
             }
         }
     }
@@ -299,7 +300,8 @@ impl Dimension for Dim<3> {
             let v = axis + Self::random_unit(rng);
             let len2 = v.length_squared();
             if len2 > 1e-20 {
-                return v / len2.sqrt();
+                // One division instead of three.
+                return v * (1.0 / len2.sqrt());
             }
         }
     }

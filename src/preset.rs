@@ -5,7 +5,7 @@
 //! paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4, x1 = 1/2, equal sizes, a = 1) are measured
 //! by `examples/tradeoff.rs` and published in `docs/speed-accuracy.md`; the tables on
 //! [`crate::EsmcConfig`] and [`crate::EdmdConfig`] quote them. Every preset keeps the exact
-//! time scheme and the speed-class majorant of ESMC, which have no time-step error and the
+//! time scheme and the per-particle-bound majorant of ESMC, which have no time-step error and the
 //! lowest cost per collision.
 //!
 //! ```
@@ -55,7 +55,7 @@ impl Preset {
         Preset::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// The ESMC configuration of this preset (exact scheme, speed-class majorant).
+    /// The ESMC configuration of this preset (exact scheme, per-particle-bound majorant).
     pub fn esmc_config(self) -> EsmcConfig {
         let (particles, replicas) = match self {
             Preset::Quick => (2_000, 2),

@@ -211,7 +211,9 @@ pub struct RunCounters {
     pub candidates: u64,
     /// Accepted collisions.
     pub collisions: u64,
-    /// Times the majorant had to be raised (ESMC exact scheme).
+    /// Times the majorant had to be raised (ESMC): a collision made a speed exceed its bound.
+    /// Routine with the per-particle bounds, whose excess part covers it exactly; rare with
+    /// the species maximum.
     pub majorant_raises: u64,
     /// Wall-clock seconds in the warm-up.
     pub warm_up_seconds: f64,

@@ -20,8 +20,8 @@ pub struct StepStats {
     pub candidates: u64,
     /// Collisions accepted.
     pub collisions: u64,
-    /// Majorant raises (exact scheme): a candidate or a post-collision speed exceeded the
-    /// bound, which was then raised.
+    /// Majorant raises: a post-collision speed exceeded its bound, which was then raised
+    /// (see [`crate::run::RunCounters::majorant_raises`]).
     pub majorant_raises: u64,
 }
 

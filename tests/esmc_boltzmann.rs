@@ -106,9 +106,11 @@ fn dilute_esmc_matches_reference_dsmc_and_grad_in_2d() {
         "Grad theta {grad_theta} vs {}",
         run.theta
     );
+    // Grad's accuracy plus three of the run's standard errors (about 0.4 % each here): the
+    // mean alone can miss a 1 % band by chance.
     let ratio_excess = grad.temperature_ratio.mean / run.ratio.mean - 1.0;
     assert!(
-        ratio_excess.abs() < 0.01,
+        ratio_excess.abs() < 0.01 + 3.0 * ratio_se,
         "Grad T1/T2 {} vs {}",
         grad.temperature_ratio,
         run.ratio

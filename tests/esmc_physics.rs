@@ -542,14 +542,14 @@ fn invalid_configurations_are_rejected() {
 /// The two majorant policies sample the same process: their rheology agrees (a majorant
 /// that misses part of the kernel, such as the contact shift, shows up here).
 #[test]
-fn speed_class_and_species_maximum_majorants_agree() {
+fn particle_bound_and_species_maximum_majorants_agree() {
     let mix = DiscreteMixture::<2>::binary()
         .mass_ratio(4.0)
         .restitution(0.8)
         .packing_fraction(0.3)
         .build()
         .unwrap();
-    let classes = EsmcConfig {
+    let bounds = EsmcConfig {
         particles: 4000,
         replicas: 4,
         ..EsmcConfig::default()
@@ -557,9 +557,9 @@ fn speed_class_and_species_maximum_majorants_agree() {
     let maximum = EsmcConfig {
         majorant: Majorant::SpeciesMaximum,
         seed: 3,
-        ..classes
+        ..bounds
     };
-    let a = sheared_run(&mix, 1.0, classes, 100.0, 40.0).rheology;
+    let a = sheared_run(&mix, 1.0, bounds, 100.0, 40.0).rheology;
     let b = sheared_run(&mix, 1.0, maximum, 100.0, 40.0).rheology;
     for (name, x, y) in [
         (
@@ -579,7 +579,7 @@ fn speed_class_and_species_maximum_majorants_agree() {
         ),
         ("T1/T2", a.temperature_ratio, b.temperature_ratio),
     ] {
-        assert!(x.agrees_with(&y, 4.0), "{name}: classes {x} vs maximum {y}");
+        assert!(x.agrees_with(&y, 4.0), "{name}: bounds {x} vs maximum {y}");
     }
 }
 
@@ -634,7 +634,7 @@ fn memory_per_particle_stays_under_64_bytes_in_3d() {
         },
     )
     .unwrap();
-    // One epoch fills the speed-class lists.
+    // One epoch sets the per-particle bounds.
     esmc.advance().unwrap();
     let bytes = esmc.memory_per_particle();
     println!("ESMC memory: {bytes:.1} bytes per particle (3D, N = 1e5)");

@@ -20,9 +20,10 @@ pub enum Scheme {
 /// How the exact scheme bounds the candidate rate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Majorant {
-    /// |g| ≤ c_k + c_ℓ with per-particle speed bounds c, grouped in √2-spaced classes for
-    /// O(1) weighted selection. Accepts several times more candidates (the default).
-    SpeedClasses,
+    /// |g| ≤ b_k + b_ℓ with per-particle bounds: b_k is the largest speed of particle k's
+    /// own free flight over the epoch, raised when a collision makes it faster (see
+    /// `docs/esmc.md`). Accepts several times more candidates (the default).
+    ParticleBounds,
     /// |g| ≤ B_i + B_j with B the largest speed of each species: the classic DSMC bound,
     /// cheaper per candidate but rejecting most. The stepped scheme always uses it.
     SpeciesMaximum,
@@ -129,7 +130,7 @@ impl Default for EsmcConfig {
             replicas: 4,
             scheme: Scheme::Exact,
             epoch: 1.0,
-            majorant: Majorant::SpeedClasses,
+            majorant: Majorant::ParticleBounds,
             temperature_control: TemperatureControl::Auto,
             initial_temperature: None,
             steady_tolerance: 0.05,

@@ -10,10 +10,11 @@
 //! Boltzmann limit drops χ and the shift.
 //!
 //! Candidates are thinned from a majorant in two stages: a pair is proposed at a rate bounded
-//! by the species' largest speeds, accepted with the ratio of its own relative speed to that
-//! bound, and given a σ̂ drawn from the cosine law of hard-sphere collisions about g (plus, under
-//! Enskog shear, a uniform part that bounds the shift); the shift is then accepted exactly.
-//! Both schemes share that proposal. The *exact* scheme runs the candidates as a Poisson
+//! by the speeds of its particles (per-particle bounds c_k + c_ℓ in the exact scheme's default,
+//! the species' largest speeds otherwise), accepted with the ratio of its own relative speed
+//! to that bound, and given a σ̂ drawn from the cosine law of hard-sphere collisions about g
+//! (plus, under Enskog shear, a part with directions ∝ (−a σ̂_x σ̂_y)⁺ that bounds the
+//! shift); the shift is then accepted exactly. The *exact* scheme runs the candidates as a Poisson
 //! process in continuous time, streaming each particle lazily when it is touched; the *stepped*
 //! scheme is the paper's operator splitting with Strang half-steps.
 //!
@@ -22,11 +23,11 @@
 //! pair scheme counts each collision once, so there is no factor 1/2), partial temperatures (9),
 //! and the cooling rate (10) from the energy dissipated in collisions.
 
-mod classes;
+mod bounds;
 mod config;
 mod rng;
 
-use classes::SpeedClasses;
+use bounds::EpochBounds;
 use rng::Xoshiro256PlusPlus;
 
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
@@ -65,11 +66,11 @@ struct PairType {
     /// a σ_ij: the contact shift changes the approach speed by −a σ_ij σ̂_x σ̂_y.
     shift_scale: f64,
     /// Candidate rate Λ_ij with the species maximum: M_ij kernel (B_1 speed_bound +
-    /// shift_bound). (The class majorant keeps its rates in [`Category`].)
+    /// shift_bound). (The bound majorant keeps its rates in [`Category`].)
     rate: f64,
 }
 
-/// Which part of a pair type's class majorant a proposal category is.
+/// Which part of a pair type's bound majorant a proposal category is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Part {
     /// Velocity part, the weighted particle from species i and the partner uniform in j.
@@ -80,19 +81,18 @@ enum Part {
     Shift,
 }
 
-/// One proposal category of the class majorant, with its rate and what
+/// One proposal category of the bound majorant, with its rate and what
 /// [`Esmc::propose`] needs to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
 struct Category {
     rate: f64,
-    /// The velocity part's rate over the class weight W of `species`.
+    /// The velocity part's rate over the weight W = Σ c_k of `species`.
     coefficient: f64,
-    /// The species drawn first: by class weight in the velocity parts, uniformly in the
+    /// The species drawn first: by bound in the velocity parts, uniformly in the
     /// shift part.
     species: usize,
-    /// The other species, whose particle is drawn uniformly.
-    partner_species: usize,
-    /// First storage index and particle count of `species` and of `partner_species`.
+    /// First storage index and particle count of `species` and of the other species, whose
+    /// particle is drawn uniformly.
     offset: usize,
     count: usize,
     partner_offset: usize,
@@ -106,24 +106,36 @@ struct Category {
     kind: Part,
 }
 
-/// The uniforms that select one candidate pair.
-#[derive(Debug, Clone, Copy)]
-struct Selection {
-    category: f64,
-    class: f64,
-    member: f64,
+/// A candidate of the bound majorant: its time, pair type and particles, and whether it
+/// is of a velocity part (thinned by |g|/(b_k + b_ℓ)) or of the shift part.
+#[derive(Debug, Clone, Copy, Default)]
+struct Candidate {
+    time: f64,
+    ty: u32,
+    k: u32,
+    l: u32,
+    velocity_part: bool,
+}
+
+/// A frozen-part candidate drawn but not yet resolved to its particles: the category, the
+/// uniform index and coin of the alias draw (the index itself for the shift part), and the
+/// partner's random bits.
+#[derive(Debug, Clone, Copy, Default)]
+struct Drawn {
+    time: f64,
+    category: u32,
+    index: u32,
+    coin: u32,
     partner: u64,
 }
 
-/// A selected candidate pair: its type, the particles and, for the velocity part, the
-/// majorant c_k + c_ℓ of |g| (zero for the shift part).
-#[derive(Debug, Clone, Copy)]
-struct Proposal {
-    ty: usize,
-    k: usize,
-    l: usize,
-    bound: f64,
-}
+/// How many frozen-part candidates are drawn ahead of the one being tested. A candidate is
+/// drawn (and its alias cell requested from the cache) [`LOOKAHEAD`] candidates before its
+/// test, resolved to its particles (and their velocities and bounds requested)
+/// [`RESOLVE_AHEAD`] before it: two dependent cache misses, both off the critical path.
+const LOOKAHEAD: usize = 8;
+/// See [`LOOKAHEAD`].
+const RESOLVE_AHEAD: usize = 4;
 
 /// ⌊x n / 2^64⌋: an index below `n` from 64 random bits (Lemire's multiply; the bias is
 /// below n/2^64).
@@ -204,6 +216,28 @@ fn shear_stretch(strain: f64) -> f64 {
     half + (1.0 + half * half).sqrt()
 }
 
+/// The largest squared speed |V(t)|² of a free flight whose velocity at the reference time
+/// is `v`, over lags t in [`lags.0`, `lags.1`]. Streaming is affine in t, so |V(t)|² is a
+/// convex quadratic and its largest value sits at one end of the interval. Without shear it
+/// is |v|².
+#[inline(always)]
+fn flight_bound2<const D: usize, const SHEARED: bool, S: ShearState<D>>(
+    shear: &S,
+    v: VecD<D>,
+    lags: (f64, f64),
+) -> f64
+where
+    Dim<D>: Dimension,
+{
+    if SHEARED {
+        let early = shear.stream(v, lags.0).length_squared();
+        let late = shear.stream(v, lags.1).length_squared();
+        early.max(late)
+    } else {
+        v.length_squared()
+    }
+}
+
 /// Exact time integral of m V⊗V over a free flight of length τ from V under shear rate a:
 /// m[VV τ − (a V_y τ²/2)(x̂⊗V + V⊗x̂) + (a V_y)² τ³/3 x̂⊗x̂].
 #[inline]
@@ -267,8 +301,9 @@ where
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,
     speed_bounds: Vec<f64>,
-    classes: Vec<SpeedClasses>,
-    /// Proposal categories of the class majorant (built at the first epoch).
+    /// Per-particle speed bounds of the bound majorant.
+    bounds: EpochBounds,
+    /// Proposal categories of the bound majorant (built at the first epoch).
     categories: Vec<Category>,
     total_rate: f64,
     remainders: Vec<f64>,
@@ -392,7 +427,7 @@ where
             offsets,
             species_of_type: Vec::new(),
             speed_bounds: vec![0.0; s],
-            classes: counts.iter().map(|&c| SpeedClasses::new(c)).collect(),
+            bounds: EpochBounds::new(&counts),
             categories: Vec::new(),
             total_rate: 0.0,
             remainders: Vec::new(),
@@ -464,13 +499,12 @@ where
         }
     }
 
-    /// Heap memory held per simulated particle, in bytes: velocity and the speed-class
-    /// bookkeeping (the fixed per-species and per-pair tables are not counted).
+    /// Heap memory held per simulated particle, in bytes: velocity and speed bound
+    /// of each particle (the fixed per-species and per-pair tables are not counted).
     pub fn memory_per_particle(&self) -> f64 {
         let n = self.velocities.len() as f64;
         let vectors = self.velocities.capacity() * core::mem::size_of::<VecD<D>>();
-        let classes: usize = self.classes.iter().map(|c| c.heap_bytes()).sum();
-        (vectors + classes) as f64 / n
+        (vectors + self.bounds.heap_bytes()) as f64 / n
     }
 
     /// The Maxwellian collision frequency per particle at temperature `t`:
@@ -833,7 +867,7 @@ where
         last
     }
 
-    /// The proposal categories of the class majorant, built once: for each pair type the
+    /// The proposal categories of the bound majorant, built once: for each pair type the
     /// velocity part with the weighted particle drawn from species i, from species j (i ≠ j
     /// only), and under Enskog shear the shift part.
     fn build_categories(&mut self) {
@@ -854,7 +888,6 @@ where
                 rate: 0.0,
                 coefficient: pt.kernel * b1 * side_i,
                 species: pt.i,
-                partner_species: pt.j,
                 offset: oi,
                 count: ni,
                 partner_offset: oj,
@@ -869,7 +902,6 @@ where
                 self.categories.push(Category {
                     coefficient: pt.kernel * b1 * side_j,
                     species: pt.j,
-                    partner_species: pt.i,
                     offset: oj,
                     count: nj,
                     partner_offset: oi,
@@ -889,8 +921,8 @@ where
         }
     }
 
-    /// The category rates from the current class weights, and their total. The velocity
-    /// parts are kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) c_k; the shift part is
+    /// The frozen category rates of the epoch, and their total. The velocity parts are
+    /// kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) F_k; the shift part is
     /// M_ij · kernel · Q_d |a| σ_ij (set at the epoch start by
     /// [`Self::refresh_shift_bounds`]).
     #[inline]
@@ -902,32 +934,51 @@ where
                     let ty = &self.species_of_type[c.ty];
                     ty.pairs * ty.kernel * ty.shift_bound
                 }
-                _ => c.coefficient * self.classes[c.species].weight(),
+                _ => c.coefficient * self.bounds.frozen_weight(c.species),
             };
             total += c.rate;
         }
         self.total_rate = total;
     }
 
-    /// The uniforms of one candidate's selection.
+    /// The rate of the excess part: the velocity parts' coefficients times the species'
+    /// sums of excesses Σ E_k.
     #[inline(always)]
-    fn draw_selection(&mut self) -> Selection {
-        Selection {
-            category: self.rng.random(),
-            class: self.rng.random(),
-            member: self.rng.random(),
-            partner: self.rng.next_u64(),
+    fn excess_rate(&self) -> f64 {
+        self.categories
+            .iter()
+            .filter(|c| c.kind != Part::Shift)
+            .map(|c| c.coefficient * self.bounds.excess_weight(c.species))
+            .sum()
+    }
+
+    /// The pair (k, ℓ) of category `cat` whose first particle, of `cat.species`, has index
+    /// `p` in its species, and whose partner comes from the random bits `x`.
+    #[inline(always)]
+    fn pair_of(cat: &Category, p: usize, x: u64, time: f64, velocity_part: bool) -> Candidate {
+        let q = uniform_partner(x, p, cat.same, cat.partner_count);
+        let (first, second) = (cat.offset + p, cat.partner_offset + q);
+        let (k, l) = if cat.swapped {
+            (second, first)
+        } else {
+            (first, second)
+        };
+        Candidate {
+            time,
+            ty: cat.ty as u32,
+            k: k as u32,
+            l: l as u32,
+            velocity_part,
         }
     }
 
-    /// The candidate pair the uniforms `u` select in the current state: a category by rate,
-    /// then for a velocity part one particle with probability ∝ c_k (classes) and its partner
-    /// uniformly, for the shift part two particles uniformly. A pure function of `u` and the
-    /// state, so a selection made ahead (to prefetch its particles) is redone with the same
-    /// uniforms when a collision changes the classes in between.
+    /// Draws a candidate of the frozen part at `time`: a category by its frozen rate, then
+    /// for a velocity part one particle with probability ∝ F_k (an alias draw, resolved by
+    /// [`Self::resolve`]) and its partner uniformly, for the shift part two particles
+    /// uniformly. It depends on nothing a collision changes.
     #[inline(always)]
-    fn propose(&self, u: &Selection) -> Proposal {
-        let mut target = u.category * self.total_rate;
+    fn draw_frozen(&mut self, time: f64) -> Drawn {
+        let mut target = self.rng.random::<f64>() * self.total_rate;
         let mut chosen = 0;
         for (c, cat) in self.categories.iter().enumerate() {
             if cat.rate > 0.0 {
@@ -939,74 +990,158 @@ where
             }
         }
         let cat = &self.categories[chosen];
-        let (p, q, bound) = if cat.kind == Part::Shift {
-            let p = ((u.member * cat.count as f64) as usize).min(cat.count - 1);
-            let q = uniform_partner(u.partner, p, cat.same, cat.partner_count);
-            (p, q, 0.0)
+        let x = self.rng.next_u64();
+        let (index, coin) = if cat.kind != Part::Shift {
+            let y = self.rng.next_u64();
+            let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, y);
+            prefetch_read(cell);
+            (index, coin)
         } else {
-            let (p, cp) = self.classes[cat.species].sample(u.class, u.member);
-            let q = uniform_partner(u.partner, p, cat.same, cat.partner_count);
-            (p, q, cp + self.classes[cat.partner_species].bound(q))
+            (below(x, cat.count), 0)
         };
-        let (first, second) = (cat.offset + p, cat.partner_offset + q);
-        let (k, l) = if cat.swapped {
-            (second, first)
-        } else {
-            (first, second)
-        };
-        Proposal {
-            ty: cat.ty,
-            k,
-            l,
-            bound,
+        Drawn {
+            time,
+            category: chosen as u32,
+            index: index as u32,
+            coin,
+            partner: self.rng.next_u64(),
         }
     }
 
-    /// Hints the cache to load the two particles of `proposal`.
+    /// The candidate pair of a drawn frozen-part candidate, with its memory requested from
+    /// the cache.
     #[inline(always)]
-    fn prefetch(&self, proposal: &Proposal) {
-        prefetch_read(&self.velocities[proposal.k]);
-        prefetch_read(&self.velocities[proposal.l]);
+    fn resolve(&self, drawn: &Drawn) -> Candidate {
+        let cat = &self.categories[drawn.category as usize];
+        let velocity_part = cat.kind != Part::Shift;
+        let p = if velocity_part {
+            self.bounds
+                .resolve_frozen(cat.species, drawn.index as usize, drawn.coin)
+        } else {
+            drawn.index as usize
+        };
+        let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time, velocity_part);
+        self.prefetch(&candidate);
+        candidate
     }
 
-    /// The exact scheme with per-particle speed classes: a candidate pair is proposed with
-    /// rate ∝ c_k + c_ℓ and thinned by |g|/(c_k + c_ℓ); directions follow the cosine law, and
-    /// under Enskog shear a uniform-direction part bounds the contact shift.
+    /// A candidate of the excess part at `time`, whose rate `rate` must be positive: a
+    /// velocity category by its excess rate, one particle with probability ∝ E_k and its
+    /// partner uniformly.
+    #[inline]
+    fn excess_candidate(&mut self, time: f64, rate: f64) -> Candidate {
+        let mut target = self.rng.random::<f64>() * rate;
+        let mut chosen = 0;
+        for (c, cat) in self.categories.iter().enumerate() {
+            if cat.kind == Part::Shift {
+                continue;
+            }
+            let w = cat.coefficient * self.bounds.excess_weight(cat.species);
+            if w > 0.0 {
+                chosen = c;
+                if target < w {
+                    break;
+                }
+                target -= w;
+            }
+        }
+        let cat = self.categories[chosen];
+        let rng = &mut self.rng;
+        let k = self.bounds.sample_excess(cat.species, || rng.next_u64());
+        Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time, true)
+    }
+
+    /// Hints the cache to load what testing `candidate` reads.
+    #[inline(always)]
+    fn prefetch(&self, candidate: &Candidate) {
+        let (k, l) = (candidate.k as usize, candidate.l as usize);
+        prefetch_read(&self.velocities[k]);
+        prefetch_read(&self.velocities[l]);
+        prefetch_read(self.bounds.get(k));
+        prefetch_read(self.bounds.get(l));
+        // Read by the book-keeping if the candidate collides.
+        prefetch_read(self.bounds.list_position(k));
+        prefetch_read(self.bounds.list_position(l));
+    }
+
+    /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
+    /// rate ∝ b_k + b_ℓ and thinned by |g|/(b_k + b_ℓ); directions follow the cosine law, and
+    /// under Enskog shear a part with directions ∝ (−a σ̂_x σ̂_y)⁺ bounds the contact shift.
     ///
-    /// The candidates are pipelined one ahead: the next candidate's pair is selected and its
-    /// particles prefetched before the current one is tested, and selected again from the
-    /// same uniforms if the current one collided and moved a particle between classes.
-    fn exact_classes_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+    /// The frozen part (and the shift part), whose rates are fixed for the epoch, is drawn
+    /// [`LOOKAHEAD`] candidates ahead, their particles prefetched; the excess part runs as a
+    /// second Poisson process whose rate changes at collisions. Its next arrival is kept as
+    /// an integrated-rate deadline: when a collision changes the rate from r to r′ the time
+    /// left is scaled by r/r′, which is exact for a Poisson process with piecewise-constant
+    /// rate.
+    fn exact_bounds_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
         &mut self,
         end: f64,
-        growth: f64,
         observer: &mut O,
     ) -> StepStats {
         let start = self.work_counters();
+        // Each particle's frozen bound is the largest speed of its own free flight over the
+        // epoch, from the stored velocity at the reference time: the first and the last
+        // candidate times bracket every lag.
+        let lags = (self.time - self.reference_time, end - self.reference_time);
         for i in 0..self.table.species() {
             let range = self.offsets[i]..self.offsets[i + 1];
-            self.classes[i].rebuild(&self.velocities[range], growth);
+            let shear = self.shear;
+            self.bounds.rebuild(i, &self.velocities[range], |v| {
+                flight_bound2::<D, SHEARED, S>(&shear, v, lags)
+            });
         }
         self.refresh_shift_bounds();
         if self.categories.is_empty() {
             self.build_categories();
         }
         self.refresh_category_rates();
-        let mut selection = self.draw_selection();
-        let mut proposal = self.propose(&selection);
+        let mean_gap = 1.0 / self.total_rate;
+        let mut drawn = [Drawn::default(); LOOKAHEAD];
+        let mut resolved = [Candidate::default(); LOOKAHEAD];
+        let mut last = self.time;
+        for slot in &mut drawn {
+            last += <Exp1 as Distribution<f64>>::sample(&Exp1, &mut self.rng) * mean_gap;
+            *slot = self.draw_frozen(last);
+        }
+        for a in 0..RESOLVE_AHEAD {
+            resolved[a] = self.resolve(&drawn[a]);
+        }
+        let mut head = 0;
+        let mut excess_rate = 0.0;
+        let mut excess_next = f64::INFINITY;
         loop {
-            let tau: f64 = Exp1.sample(&mut self.rng);
-            let next = self.time + tau / self.total_rate;
-            if next >= end {
-                break;
-            }
+            let from_excess = excess_next < resolved[head].time;
+            let candidate = if from_excess {
+                if excess_next >= end {
+                    break;
+                }
+                self.excess_candidate(excess_next, excess_rate)
+            } else {
+                let candidate = resolved[head];
+                if candidate.time >= end {
+                    break;
+                }
+                let later = (head + RESOLVE_AHEAD) % LOOKAHEAD;
+                resolved[later] = self.resolve(&drawn[later]);
+                last += <Exp1 as Distribution<f64>>::sample(&Exp1, &mut self.rng) * mean_gap;
+                drawn[head] = self.draw_frozen(last);
+                head = (head + 1) % LOOKAHEAD;
+                candidate
+            };
+            let next = candidate.time;
             self.time = next;
             self.candidates += 1;
-            let current = proposal;
-            selection = self.draw_selection();
-            proposal = self.propose(&selection);
-            self.prefetch(&proposal);
-            let Proposal { ty, k, l, bound } = current;
+            if from_excess {
+                // The arrival is used up; the next one is a fresh exponential.
+                let tau: f64 = Exp1.sample(&mut self.rng);
+                excess_next = next + tau / excess_rate;
+            }
+            let (ty, k, l) = (
+                candidate.ty as usize,
+                candidate.k as usize,
+                candidate.l as usize,
+            );
             let pt = self.species_of_type[ty];
             let lag = next - self.reference_time;
             let (vk, vl) = (
@@ -1014,16 +1149,17 @@ where
                 self.current_velocity::<SHEARED>(l, lag),
             );
             let g = vk - vl;
-            let n = if !SHIFT || bound > 0.0 {
+            let n = if !SHIFT || candidate.velocity_part {
+                let bound = self.bounds.get(k).total + self.bounds.get(l).total;
                 let gabs = g.length();
                 debug_assert!(
                     gabs <= bound * (1.0 + 1e-9),
-                    "class majorant violated: |g| = {gabs} > {bound}"
+                    "bound majorant violated: |g| = {gabs} > {bound}"
                 );
                 if self.rng.random::<f64>() * bound >= gabs {
                     continue;
                 }
-                Dim::<D>::random_cosine_weighted(g / gabs, &mut self.rng)
+                Dim::<D>::random_cosine_weighted(g * (1.0 / gabs), &mut self.rng)
             } else {
                 Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
             };
@@ -1040,22 +1176,29 @@ where
                 ng
             };
             let lags = (lag, end - next);
-            let (sk, sl) =
-                self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
-            // The new speeds only need to be bounded for the rest of the epoch.
-            let remaining = if SHEARED {
-                shear_stretch(self.shear.shear_rate() * (end - next))
-            } else {
-                1.0
-            };
-            let moved_k = self.classes[pt.i].update(k - self.offsets[pt.i], sk, remaining);
-            let moved_l = self.classes[pt.j].update(l - self.offsets[pt.j], sl, remaining);
-            if moved_k.raised || moved_l.raised {
+            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
+            // The new velocities only need to be bounded for the rest of the epoch.
+            let rest = (lag, end - self.reference_time);
+            let (bk, bl) = (
+                flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[k], rest),
+                flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[l], rest),
+            );
+            let raised_k = self.bounds.set(pt.i, k, bk);
+            let raised_l = self.bounds.set(pt.j, l, bl);
+            if raised_k || raised_l {
                 self.majorant_raises += 1;
             }
-            if moved_k.changed || moved_l.changed {
-                self.refresh_category_rates();
-                proposal = self.propose(&selection);
+            let rate = self.excess_rate();
+            if rate != excess_rate {
+                excess_next = if rate <= 0.0 {
+                    f64::INFINITY
+                } else if excess_rate > 0.0 {
+                    next + (excess_next - next) * (excess_rate / rate)
+                } else {
+                    let tau: f64 = Exp1.sample(&mut self.rng);
+                    next + tau / rate
+                };
+                excess_rate = rate;
             }
         }
         self.synchronise(end);
@@ -1226,14 +1369,14 @@ where
                     self.refresh_majorant(growth);
                 }
                 let stats = match (self.config.majorant, S::SHEARED, shift) {
-                    (Majorant::SpeedClasses, true, true) => {
-                        self.exact_classes_until::<true, true, O>(end, growth, observer)
+                    (Majorant::ParticleBounds, true, true) => {
+                        self.exact_bounds_until::<true, true, O>(end, observer)
                     }
-                    (Majorant::SpeedClasses, true, false) => {
-                        self.exact_classes_until::<true, false, O>(end, growth, observer)
+                    (Majorant::ParticleBounds, true, false) => {
+                        self.exact_bounds_until::<true, false, O>(end, observer)
                     }
-                    (Majorant::SpeedClasses, false, _) => {
-                        self.exact_classes_until::<false, false, O>(end, growth, observer)
+                    (Majorant::ParticleBounds, false, _) => {
+                        self.exact_bounds_until::<false, false, O>(end, observer)
                     }
                     (Majorant::SpeciesMaximum, true, true) => {
                         self.exact_until::<true, true, O>(end, growth, observer)
