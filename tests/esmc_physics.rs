@@ -422,11 +422,28 @@ fn same_seed_reproduces_bit_for_bit() {
         replicas: 3,
         ..EsmcConfig::default()
     };
-    let a = sheared_run(&mix, 1.0, config, 40.0, 10.0);
-    let b = sheared_run(&mix, 1.0, config, 40.0, 10.0);
+    // Reproducibility is the point here, not steadiness: a warm-up this short at N = 1000
+    // can fail the steady-state check by chance, so the check is off.
+    let run = |config| {
+        let plan = RunPlan::steady_state()
+            .warm_up(40.0)
+            .measure(10.0)
+            .windows(8)
+            .require_steady(false);
+        Esmc::<2>::run_replicas(
+            &mix,
+            UniformShear::new(1.0).unwrap(),
+            SmoothInelastic,
+            config,
+            &plan,
+        )
+        .unwrap()
+    };
+    let a = run(config);
+    let b = run(config);
     assert_eq!(a.windows, b.windows);
     assert_eq!(a.rheology, b.rheology);
-    let c = sheared_run(&mix, 1.0, EsmcConfig { seed: 1, ..config }, 40.0, 10.0);
+    let c = run(EsmcConfig { seed: 1, ..config });
     assert_ne!(a.windows, c.windows);
 }
 

@@ -40,11 +40,80 @@ pub(crate) struct Bound {
 }
 
 /// One cell of an alias table: keep the drawn index with probability `keep`/2^32 (always
-/// when `keep` is `u32::MAX`), else take `alias`.
+/// when `keep` is `u32::MAX`), else take `alias`. While the table is built, a cell holds
+/// its entry's scaled weight instead (the bits of an f64), so the construction needs no
+/// scratch memory of its own.
 #[derive(Debug, Clone, Copy, Default)]
 struct AliasCell {
     keep: u32,
     alias: u32,
+}
+
+impl AliasCell {
+    #[inline(always)]
+    fn holding(weight: f64) -> Self {
+        let bits = weight.to_bits();
+        Self {
+            keep: bits as u32,
+            alias: (bits >> 32) as u32,
+        }
+    }
+
+    #[inline(always)]
+    fn held(self) -> f64 {
+        f64::from_bits(u64::from(self.keep) | (u64::from(self.alias) << 32))
+    }
+}
+
+/// An alias table over a handful of weights (the majorant's categories), rebuilt each epoch.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SmallAlias {
+    cells: Vec<AliasCell>,
+}
+
+impl SmallAlias {
+    /// Rebuilds the table for `weights` (non-negative, not all zero).
+    pub(crate) fn rebuild(&mut self, weights: impl ExactSizeIterator<Item = f64>) {
+        let n = weights.len();
+        let mut scaled: Vec<f64> = weights.collect();
+        let total: f64 = scaled.iter().sum();
+        self.cells.clear();
+        self.cells.extend((0..n as u32).map(|k| AliasCell {
+            keep: u32::MAX,
+            alias: k,
+        }));
+        if total <= 0.0 || total.is_nan() {
+            // Nothing is ever drawn at a zero rate.
+            return;
+        }
+        scaled.iter_mut().for_each(|w| *w *= n as f64 / total);
+        let mut small: Vec<usize> = (0..n).filter(|&k| scaled[k] < 1.0).collect();
+        let mut large: Vec<usize> = (0..n).filter(|&k| scaled[k] >= 1.0).collect();
+        while let (Some(s), Some(&l)) = (small.pop(), large.last()) {
+            self.cells[s] = AliasCell {
+                keep: ((scaled[s] * 4_294_967_296.0) as u32).min(u32::MAX - 1),
+                alias: l as u32,
+            };
+            scaled[l] += scaled[s] - 1.0;
+            if scaled[l] < 1.0 {
+                large.pop();
+                small.push(l);
+            }
+        }
+    }
+
+    /// An index drawn with probability ∝ its weight, from 64 random bits.
+    #[inline(always)]
+    pub(crate) fn sample(&self, x: u64) -> usize {
+        let (index, low) = split(x, self.cells.len());
+        let cell = self.cells[index];
+        let coin = (low >> 32) as u32;
+        if coin < cell.keep || cell.keep == u32::MAX {
+            index
+        } else {
+            cell.alias as usize
+        }
+    }
 }
 
 /// The per-species sums and the excess list.
@@ -162,32 +231,35 @@ impl EpochBounds {
         let range = s.offset..s.offset + s.count;
         debug_assert_eq!(velocities.len(), s.count);
         let bounds = &mut self.bounds[range.clone()];
-        let mut weight = 0.0;
-        for (b, v) in bounds.iter_mut().zip(velocities) {
-            let c = bound2(*v).sqrt() * ROUNDING_MARGIN;
-            *b = Bound {
-                total: c,
-                frozen: c,
-            };
-            weight += c;
+        let mut chunk_weights = [0.0; CHUNKS];
+        for (c, chunk_weight) in chunk_weights.iter_mut().enumerate() {
+            let chunk = s.chunk_starts[c]..s.chunk_starts[c + 1];
+            for (b, v) in bounds[chunk.clone()].iter_mut().zip(&velocities[chunk]) {
+                let c = bound2(*v).sqrt() * ROUNDING_MARGIN;
+                *b = Bound {
+                    total: c,
+                    frozen: c,
+                };
+                *chunk_weight += c;
+            }
         }
+        let weight: f64 = chunk_weights.iter().sum();
         s.frozen_weight = weight;
         s.excess_weight = 0.0;
         s.excess_envelope = 0.0;
         s.excess_members.clear();
         let alias = &mut self.alias[range.clone()];
         let work = &mut self.slot[range];
-        let weights = build_alias(bounds, alias, work, &s.chunk_starts);
-        let chunks_total: f64 = weights.iter().sum();
+        build_alias(bounds, alias, work, &s.chunk_starts, &chunk_weights);
         let mut below = 0.0;
         for (c, threshold) in s.chunk_thresholds.iter_mut().enumerate() {
-            below += weights[c];
+            below += chunk_weights[c];
             // Only trailing chunks can be empty (fewer particles than chunks); the bits never
             // reach 2^32, so they are never drawn, whatever the rounding of the sums.
             *threshold = if s.chunk_starts[c + 1] == s.count {
                 1 << 32
-            } else if chunks_total > 0.0 {
-                ((below / chunks_total) * 4_294_967_296.0) as u64
+            } else if weight > 0.0 {
+                ((below / weight) * 4_294_967_296.0) as u64
             } else {
                 0
             };
@@ -284,41 +356,46 @@ impl EpochBounds {
 }
 
 /// Fills `alias` with one alias table per chunk `starts[c]..starts[c + 1]` of the weights
-/// `bounds[k].frozen`, and returns the chunks' weights. `work` holds each chunk's two index
-/// stacks (small from the chunk's front, large from its back) and the `total` fields the
-/// scaled weights; `total` = `frozen` again on return. The chunks' constructions advance in
-/// lockstep, so that their independent chains of loads overlap.
+/// `bounds[k].frozen`, whose sums are `weights`. `work` holds each chunk's two index stacks
+/// (small from the chunk's front, large from its back) and the cells the scaled weights.
+/// The chunks' constructions advance in lockstep, so that their independent chains of loads
+/// overlap.
 fn build_alias(
-    bounds: &mut [Bound],
+    bounds: &[Bound],
     alias: &mut [AliasCell],
     work: &mut [u32],
     starts: &[usize; CHUNKS + 1],
-) -> [f64; CHUNKS] {
-    let weights: [f64; CHUNKS] = core::array::from_fn(|c| {
-        bounds[starts[c]..starts[c + 1]]
-            .iter()
-            .map(|b| b.frozen)
-            .sum()
-    });
+    weights: &[f64; CHUNKS],
+) {
     let mut small = [0usize; CHUNKS];
     let mut large = [0usize; CHUNKS];
     for c in 0..CHUNKS {
         let (start, end) = (starts[c], starts[c + 1]);
+        // A chunk of weight zero is never drawn; its entries all keep their index.
         let scale = if weights[c] > 0.0 {
             (end - start) as f64 / weights[c]
         } else {
-            // Never drawn (the chunk's weight is zero): every entry keeps its index.
-            0.0
+            f64::INFINITY
         };
         // The comparisons' outcomes are as good as random, so both stacks are written every
         // time and only the counters move: [small, large) is free space, so the write that
         // does not count lands in it and is overwritten later.
         let (mut s, mut l) = (start, end);
-        for (k, b) in bounds.iter_mut().enumerate().take(end).skip(start) {
-            b.total = if scale > 0.0 { b.frozen * scale } else { 1.0 };
-            let is_small = b.total < 1.0;
-            work[s] = k as u32;
-            work[l - 1] = k as u32;
+        for (k, (cell, b)) in alias[start..end]
+            .iter_mut()
+            .zip(&bounds[start..end])
+            .enumerate()
+        {
+            let p = if scale.is_finite() {
+                b.frozen * scale
+            } else {
+                1.0
+            };
+            *cell = AliasCell::holding(p);
+            let index = (start + k) as u32;
+            work[s] = index;
+            work[l - 1] = index;
+            let is_small = p < 1.0;
             s += usize::from(is_small);
             l -= usize::from(!is_small);
         }
@@ -328,22 +405,21 @@ fn build_alias(
     loop {
         let mut busy = false;
         for c in 0..CHUNKS {
-            let (start, end) = (starts[c], starts[c + 1]);
-            if small[c] == start || large[c] == end {
+            if small[c] == starts[c] || large[c] == starts[c + 1] {
                 continue;
             }
             busy = true;
             small[c] -= 1;
             let s = work[small[c]] as usize;
             let l = work[large[c]] as usize;
-            let p = bounds[s].total;
+            let p = alias[s].held();
             // p < 1, so p·2^32 fits; u32::MAX is reserved for "always keep".
             alias[s] = AliasCell {
                 keep: ((p * 4_294_967_296.0) as u32).min(u32::MAX - 1),
                 alias: l as u32,
             };
-            let rest = bounds[l].total + (p - 1.0);
-            bounds[l].total = rest;
+            let rest = alias[l].held() + (p - 1.0);
+            alias[l] = AliasCell::holding(rest);
             // A large entry that fell below 1 moves to the small stack, into the slot just
             // freed.
             let moves = rest < 1.0;
@@ -365,10 +441,6 @@ fn build_alias(
             };
         }
     }
-    for b in bounds.iter_mut() {
-        b.total = b.frozen;
-    }
-    weights
 }
 
 #[cfg(test)]
@@ -447,6 +519,26 @@ mod tests {
                 (got - expected).abs() < 5.0 * sigma + 1e-12,
                 "{p}: {got} vs {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn small_alias_draws_by_weight() {
+        let weights = [0.5, 0.0, 3.0, 1.25, 0.25];
+        let mut table = SmallAlias::default();
+        table.rebuild(weights.iter().copied());
+        let mut counts = [0usize; 5];
+        let n = 200_000;
+        let mut state = 3;
+        for _ in 0..n {
+            counts[table.sample(lcg(&mut state))] += 1;
+        }
+        assert_eq!(counts[1], 0, "a zero weight is never drawn");
+        for (k, w) in weights.iter().enumerate() {
+            let p = w / 5.0;
+            let got = counts[k] as f64 / n as f64;
+            let sigma = (p * (1.0 - p) / n as f64).sqrt();
+            assert!((got - p).abs() < 5.0 * sigma + 1e-12, "{k}: {got} vs {p}");
         }
     }
 

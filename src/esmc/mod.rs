@@ -27,7 +27,7 @@ mod bounds;
 mod config;
 mod rng;
 
-use bounds::EpochBounds;
+use bounds::{EpochBounds, SmallAlias};
 use rng::Xoshiro256PlusPlus;
 
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
@@ -70,17 +70,6 @@ struct PairType {
     rate: f64,
 }
 
-/// Which part of a pair type's bound majorant a proposal category is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Part {
-    /// Velocity part, the weighted particle from species i and the partner uniform in j.
-    WeightedI,
-    /// Velocity part, the weighted particle from species j and the partner uniform in i.
-    WeightedJ,
-    /// Shift part: both particles uniform, the direction uniform.
-    Shift,
-}
-
 /// One proposal category of the bound majorant, with its rate and what
 /// [`Esmc::propose`] needs to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
@@ -99,11 +88,13 @@ struct Category {
     partner_count: usize,
     /// Both particles are of one species (the partner is drawn among the others).
     same: bool,
-    /// The first particle drawn is the pair's second (species j): the part
-    /// [`Part::WeightedJ`].
+    /// The first particle drawn is the pair's second (species j): the velocity part with
+    /// the weighted particle from species j and the partner uniform in i.
     swapped: bool,
     ty: usize,
-    kind: Part,
+    /// A velocity part (the first particle by its bound, thinned by |g|/(b_k + b_ℓ)), or
+    /// else the shift part (both uniform, σ̂ from the shift's law).
+    velocity_part: bool,
 }
 
 /// A candidate of the bound majorant: its time, pair type and particles, and whether it
@@ -305,6 +296,8 @@ where
     bounds: EpochBounds,
     /// Proposal categories of the bound majorant (built at the first epoch).
     categories: Vec<Category>,
+    /// Draws a category by its frozen rate.
+    category_alias: SmallAlias,
     total_rate: f64,
     remainders: Vec<f64>,
     rng: Xoshiro256PlusPlus,
@@ -429,6 +422,7 @@ where
             speed_bounds: vec![0.0; s],
             bounds: EpochBounds::new(&counts),
             categories: Vec::new(),
+            category_alias: SmallAlias::default(),
             total_rate: 0.0,
             remainders: Vec::new(),
             rng,
@@ -895,7 +889,7 @@ where
                 same,
                 swapped: false,
                 ty,
-                kind: Part::WeightedI,
+                velocity_part: true,
             };
             self.categories.push(from_i);
             if !same {
@@ -907,14 +901,14 @@ where
                     partner_offset: oi,
                     partner_count: ni,
                     swapped: true,
-                    kind: Part::WeightedJ,
+                    velocity_part: true,
                     ..from_i
                 });
             }
             if shifted {
                 self.categories.push(Category {
                     coefficient: 0.0,
-                    kind: Part::Shift,
+                    velocity_part: false,
                     ..from_i
                 });
             }
@@ -929,16 +923,17 @@ where
     fn refresh_category_rates(&mut self) {
         let mut total = 0.0;
         for c in &mut self.categories {
-            c.rate = match c.kind {
-                Part::Shift => {
-                    let ty = &self.species_of_type[c.ty];
-                    ty.pairs * ty.kernel * ty.shift_bound
-                }
-                _ => c.coefficient * self.bounds.frozen_weight(c.species),
+            c.rate = if c.velocity_part {
+                c.coefficient * self.bounds.frozen_weight(c.species)
+            } else {
+                let ty = &self.species_of_type[c.ty];
+                ty.pairs * ty.kernel * ty.shift_bound
             };
             total += c.rate;
         }
         self.total_rate = total;
+        self.category_alias
+            .rebuild(self.categories.iter().map(|c| c.rate));
     }
 
     /// The rate of the excess part: the velocity parts' coefficients times the species'
@@ -947,7 +942,7 @@ where
     fn excess_rate(&self) -> f64 {
         self.categories
             .iter()
-            .filter(|c| c.kind != Part::Shift)
+            .filter(|c| c.velocity_part)
             .map(|c| c.coefficient * self.bounds.excess_weight(c.species))
             .sum()
     }
@@ -978,20 +973,10 @@ where
     /// uniformly. It depends on nothing a collision changes.
     #[inline(always)]
     fn draw_frozen(&mut self, time: f64) -> Drawn {
-        let mut target = self.rng.random::<f64>() * self.total_rate;
-        let mut chosen = 0;
-        for (c, cat) in self.categories.iter().enumerate() {
-            if cat.rate > 0.0 {
-                chosen = c;
-                if target < cat.rate {
-                    break;
-                }
-                target -= cat.rate;
-            }
-        }
+        let chosen = self.category_alias.sample(self.rng.next_u64());
         let cat = &self.categories[chosen];
         let x = self.rng.next_u64();
-        let (index, coin) = if cat.kind != Part::Shift {
+        let (index, coin) = if cat.velocity_part {
             let y = self.rng.next_u64();
             let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, y);
             prefetch_read(cell);
@@ -1013,7 +998,7 @@ where
     #[inline(always)]
     fn resolve(&self, drawn: &Drawn) -> Candidate {
         let cat = &self.categories[drawn.category as usize];
-        let velocity_part = cat.kind != Part::Shift;
+        let velocity_part = cat.velocity_part;
         let p = if velocity_part {
             self.bounds
                 .resolve_frozen(cat.species, drawn.index as usize, drawn.coin)
@@ -1033,7 +1018,7 @@ where
         let mut target = self.rng.random::<f64>() * rate;
         let mut chosen = 0;
         for (c, cat) in self.categories.iter().enumerate() {
-            if cat.kind == Part::Shift {
+            if !cat.velocity_part {
                 continue;
             }
             let w = cat.coefficient * self.bounds.excess_weight(cat.species);
