@@ -168,6 +168,9 @@ impl EpochBounds {
                 let s = SpeciesTotals {
                     offset,
                     count,
+                    // Up to every particle of the species can gain an excess in one epoch;
+                    // reserved once, so a push never reallocates.
+                    excess_members: Vec::with_capacity(count),
                     chunk_starts: core::array::from_fn(|c| (c * size).min(count)),
                     ..SpeciesTotals::default()
                 };

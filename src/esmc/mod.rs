@@ -298,6 +298,9 @@ where
     categories: Vec<Category>,
     /// Draws a category by its frozen rate.
     category_alias: SmallAlias,
+    /// Per species, the sum of the coefficients of the velocity parts that draw it by
+    /// weight: the excess rate is Σ_i coefficient_i Σ_(k∈i) E_k.
+    excess_coefficients: Vec<f64>,
     total_rate: f64,
     remainders: Vec<f64>,
     rng: Xoshiro256PlusPlus,
@@ -423,6 +426,7 @@ where
             bounds: EpochBounds::new(&counts),
             categories: Vec::new(),
             category_alias: SmallAlias::default(),
+            excess_coefficients: vec![0.0; s],
             total_rate: 0.0,
             remainders: Vec::new(),
             rng,
@@ -913,6 +917,10 @@ where
                 });
             }
         }
+        self.excess_coefficients.iter_mut().for_each(|c| *c = 0.0);
+        for c in self.categories.iter().filter(|c| c.velocity_part) {
+            self.excess_coefficients[c.species] += c.coefficient;
+        }
     }
 
     /// The frozen category rates of the epoch, and their total. The velocity parts are
@@ -940,10 +948,10 @@ where
     /// sums of excesses Σ E_k.
     #[inline(always)]
     fn excess_rate(&self) -> f64 {
-        self.categories
+        self.excess_coefficients
             .iter()
-            .filter(|c| c.velocity_part)
-            .map(|c| c.coefficient * self.bounds.excess_weight(c.species))
+            .enumerate()
+            .map(|(i, c)| c * self.bounds.excess_weight(i))
             .sum()
     }
 
@@ -976,9 +984,14 @@ where
         let chosen = self.category_alias.sample(self.rng.next_u64());
         let cat = &self.categories[chosen];
         let x = self.rng.next_u64();
+        let partner = self.rng.next_u64();
         let (index, coin) = if cat.velocity_part {
-            let y = self.rng.next_u64();
-            let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, y);
+            // The partner's index takes the high word of its bits times the partner count;
+            // the top half of the low word is uniform and independent of it, and draws the
+            // alias chunk.
+            let choices = cat.partner_count - usize::from(cat.same);
+            let spare = (u128::from(partner) * choices as u128) as u64;
+            let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, spare);
             prefetch_read(cell);
             (index, coin)
         } else {
@@ -989,7 +1002,7 @@ where
             category: chosen as u32,
             index: index as u32,
             coin,
-            partner: self.rng.next_u64(),
+            partner,
         }
     }
 
