@@ -30,8 +30,9 @@ const ABSENT: u32 = u32::MAX;
 /// overlap.
 const CHUNKS: usize = 4;
 
-/// The bounds of one particle.
+/// The bounds of one particle, aligned so that one never straddles two cache lines.
 #[derive(Debug, Clone, Copy, Default)]
+#[repr(align(16))]
 pub(crate) struct Bound {
     /// b_k = max(F_k, current bound): what the thinning uses.
     pub(crate) total: f64,
@@ -214,12 +215,6 @@ impl EpochBounds {
     #[inline(always)]
     pub(crate) fn get(&self, k: usize) -> &Bound {
         &self.bounds[k]
-    }
-
-    /// The excess-list position of particle `k`, for a prefetch.
-    #[inline(always)]
-    pub(crate) fn list_position(&self, k: usize) -> &u32 {
-        &self.slot[k]
     }
 
     /// Sets the frozen bounds of species `species` from the squared speed bounds `bound2(v)`

@@ -166,6 +166,20 @@ fn prefetch_read<T>(value: &T) {
     let _ = value;
 }
 
+/// Asks the cache for the line holding the first byte of `value`, for values that do not
+/// straddle two lines (see [`prefetch_read`]).
+#[inline(always)]
+fn prefetch_line<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch is only a hint; it does not access memory architecturally.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast::<i8>()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
 /// Measurement sums of the current window.
 #[derive(Debug, Clone)]
 struct Accumulators<const D: usize> {
@@ -992,7 +1006,7 @@ where
             let choices = cat.partner_count - usize::from(cat.same);
             let spare = (u128::from(partner) * choices as u128) as u64;
             let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, spare);
-            prefetch_read(cell);
+            prefetch_line(cell);
             (index, coin)
         } else {
             (below(x, cat.count), 0)
@@ -1055,11 +1069,10 @@ where
         let (k, l) = (candidate.k as usize, candidate.l as usize);
         prefetch_read(&self.velocities[k]);
         prefetch_read(&self.velocities[l]);
-        prefetch_read(self.bounds.get(k));
-        prefetch_read(self.bounds.get(l));
-        // Read by the book-keeping if the candidate collides.
-        prefetch_read(self.bounds.list_position(k));
-        prefetch_read(self.bounds.list_position(l));
+        // A bound (16 bytes, aligned to 16) never straddles two cache lines, so its first
+        // byte's line is all of it.
+        prefetch_line(self.bounds.get(k));
+        prefetch_line(self.bounds.get(l));
     }
 
     /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
