@@ -73,6 +73,7 @@ use crate::mixture::{Mixture, PairTable};
 use crate::observe::{
     CollisionRecord, Observer, PressureTensor, ReducedUnits, Rheology, Snapshot, WindowSample,
 };
+use crate::prefetch;
 use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 use crate::shear::{ShearState, UniformShear};
 use crate::solver::{EventDrivenSolver, EventKind, EventRecord};
@@ -120,21 +121,6 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (bool, f
 /// Largest tolerated steady-state energy imbalance |heating/cooling − 1| of a sheared
 /// measurement, beyond three standard errors, before [`Error::NotSteady`].
 const STEADY_TOLERANCE: f64 = 0.05;
-
-/// Asks the processor to bring `value`'s cache line into the cache (a hint; no effect on
-/// the result).
-#[inline(always)]
-fn prefetch<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: a prefetch never faults and reads nothing observable; the pointer comes
-        // from a reference.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast::<i8>()) };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
-}
 
 /// Settings of [`Edmd`]. Every field has a documented default.
 ///
@@ -1464,7 +1450,7 @@ where
             // The partner states are scattered in memory: request them all before the first
             // is needed, so that their loads overlap.
             for &l in partners {
-                prefetch(&pairs.state[l as usize]);
+                prefetch::line(&pairs.state[l as usize]);
             }
             for &l in partners {
                 let li = l as usize;
@@ -1483,7 +1469,7 @@ where
                 // The first particles' states are scattered: request them all before the
                 // first is needed.
                 for &(head, _) in &occupied[..count] {
-                    prefetch(&pairs.state[head as usize]);
+                    prefetch::line(&pairs.state[head as usize]);
                 }
                 for &(head, shift) in &occupied[..count] {
                     grid.for_each_from(head, |l| {
@@ -1499,7 +1485,7 @@ where
                 let mut occupied = [(NIL, VecD::<D>::ZERO, 0.0); 36];
                 let count = grid.occupied(coords, &slide, visit, &mut occupied);
                 for &(head, _, _) in &occupied[..count] {
-                    prefetch(&pairs.state[head as usize]);
+                    prefetch::line(&pairs.state[head as usize]);
                 }
                 for &(head, shift, vshift) in &occupied[..count] {
                     grid.for_each_from(head, |l| {

@@ -44,6 +44,7 @@ use crate::mixture::{Mixture, PairTable};
 use crate::observe::{
     BlockAverager, CollisionRecord, Observer, ReducedUnits, Rheology, Snapshot, WindowSample,
 };
+use crate::prefetch;
 use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage};
 use crate::shear::{ShearState, UniformShear};
 use crate::solver::{EsmcSolver, StepStats};
@@ -145,39 +146,6 @@ fn uniform_partner(x: u64, p: usize, same: bool, n: usize) -> usize {
     } else {
         below(x, n)
     }
-}
-
-/// Asks the cache for the lines holding `value`; a no-op where there is no prefetch
-/// instruction. It never faults and reads nothing.
-#[inline(always)]
-fn prefetch_read<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let first = (value as *const T).cast::<i8>();
-        let last = first.wrapping_add(core::mem::size_of::<T>() - 1);
-        // SAFETY: a prefetch is only a hint; it does not access memory architecturally.
-        unsafe {
-            _mm_prefetch::<_MM_HINT_T0>(first);
-            _mm_prefetch::<_MM_HINT_T0>(last);
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
-}
-
-/// Asks the cache for the line holding the first byte of `value`, for values that do not
-/// straddle two lines (see [`prefetch_read`]).
-#[inline(always)]
-fn prefetch_line<T>(value: &T) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        // SAFETY: a prefetch is only a hint; it does not access memory architecturally.
-        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const T).cast::<i8>()) };
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = value;
 }
 
 /// Measurement sums of the current window.
@@ -1006,7 +974,7 @@ where
             let choices = cat.partner_count - usize::from(cat.same);
             let spare = (u128::from(partner) * choices as u128) as u64;
             let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, spare);
-            prefetch_line(cell);
+            prefetch::line(cell);
             (index, coin)
         } else {
             (below(x, cat.count), 0)
@@ -1067,12 +1035,12 @@ where
     #[inline(always)]
     fn prefetch(&self, candidate: &Candidate) {
         let (k, l) = (candidate.k as usize, candidate.l as usize);
-        prefetch_read(&self.velocities[k]);
-        prefetch_read(&self.velocities[l]);
+        prefetch::object(&self.velocities[k]);
+        prefetch::object(&self.velocities[l]);
         // A bound (16 bytes, aligned to 16) never straddles two cache lines, so its first
         // byte's line is all of it.
-        prefetch_line(self.bounds.get(k));
-        prefetch_line(self.bounds.get(l));
+        prefetch::line(self.bounds.get(k));
+        prefetch::line(self.bounds.get(l));
     }
 
     /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
