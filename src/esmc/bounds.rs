@@ -13,6 +13,11 @@
 //! small process with its own list of particles, drawn by rejection against the largest
 //! excess. A slower particle keeps F_k (b_k = F_k) until the next epoch. Both parts thin with
 //! the same |g|/(b_k + b_ℓ), so together they propose every pair at rate ∝ b_k + b_ℓ.
+//!
+//! References: A. J. Walker, "An efficient method for generating discrete random variables
+//! with general distributions", ACM Trans. Math. Softw. 3, 253 (1977); M. D. Vose, "A linear
+//! algorithm for generating random numbers with a given distribution", IEEE Trans. Softw.
+//! Eng. 17, 972 (1991).
 
 use crate::dim::Vector;
 
