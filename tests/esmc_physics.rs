@@ -217,12 +217,24 @@ where
         .warm_up(warm)
         .measure(measure)
         .windows(8);
+    sheared_run_with::<D>(mix, rate, config, &plan)
+}
+
+fn sheared_run_with<const D: usize>(
+    mix: &DiscreteMixture<D>,
+    rate: f64,
+    config: EsmcConfig,
+    plan: &RunPlan,
+) -> RunReport<D>
+where
+    Dim<D>: Dimension,
+{
     Esmc::<D>::run_replicas(
         mix,
         UniformShear::new(rate).unwrap(),
         SmoothInelastic,
         config,
-        &plan,
+        plan,
     )
     .unwrap()
 }
@@ -424,21 +436,12 @@ fn same_seed_reproduces_bit_for_bit() {
     };
     // Reproducibility is the point here, not steadiness: a warm-up this short at N = 1000
     // can fail the steady-state check by chance, so the check is off.
-    let run = |config| {
-        let plan = RunPlan::steady_state()
-            .warm_up(40.0)
-            .measure(10.0)
-            .windows(8)
-            .require_steady(false);
-        Esmc::<2>::run_replicas(
-            &mix,
-            UniformShear::new(1.0).unwrap(),
-            SmoothInelastic,
-            config,
-            &plan,
-        )
-        .unwrap()
-    };
+    let plan = RunPlan::steady_state()
+        .warm_up(40.0)
+        .measure(10.0)
+        .windows(8)
+        .require_steady(false);
+    let run = |config| sheared_run_with(&mix, 1.0, config, &plan);
     let a = run(config);
     let b = run(config);
     assert_eq!(a.windows, b.windows);

@@ -56,6 +56,15 @@ struct AliasCell {
 }
 
 impl AliasCell {
+    /// The index that the drawn `index` and the 32 random bits `coin` select.
+    #[inline(always)]
+    fn resolve(self, index: usize, coin: u32) -> usize {
+        let keep = coin < self.keep || self.keep == u32::MAX;
+        // A select rather than a branch: the outcome is a coin toss.
+        let alias = self.alias as usize;
+        if keep { index } else { alias }
+    }
+
     #[inline(always)]
     fn holding(weight: f64) -> Self {
         let bits = weight.to_bits();
@@ -75,50 +84,33 @@ impl AliasCell {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SmallAlias {
     cells: Vec<AliasCell>,
+    /// The construction's index stacks.
+    work: Vec<u32>,
 }
 
 impl SmallAlias {
-    /// Rebuilds the table for `weights` (non-negative, not all zero).
+    /// Rebuilds the table for `weights` (non-negative; all zero gives a table that is never
+    /// drawn from).
     pub(crate) fn rebuild(&mut self, weights: impl ExactSizeIterator<Item = f64>) {
+        let weights: Vec<f64> = weights.collect();
         let n = weights.len();
-        let mut scaled: Vec<f64> = weights.collect();
-        let total: f64 = scaled.iter().sum();
-        self.cells.clear();
-        self.cells.extend((0..n as u32).map(|k| AliasCell {
-            keep: u32::MAX,
-            alias: k,
-        }));
-        if total <= 0.0 || total.is_nan() {
-            // Nothing is ever drawn at a zero rate.
-            return;
-        }
-        scaled.iter_mut().for_each(|w| *w *= n as f64 / total);
-        let mut small: Vec<usize> = (0..n).filter(|&k| scaled[k] < 1.0).collect();
-        let mut large: Vec<usize> = (0..n).filter(|&k| scaled[k] >= 1.0).collect();
-        while let (Some(s), Some(&l)) = (small.pop(), large.last()) {
-            self.cells[s] = AliasCell {
-                keep: ((scaled[s] * 4_294_967_296.0) as u32).min(u32::MAX - 1),
-                alias: l as u32,
-            };
-            scaled[l] += scaled[s] - 1.0;
-            if scaled[l] < 1.0 {
-                large.pop();
-                small.push(l);
-            }
-        }
+        self.cells.resize(n, AliasCell::default());
+        self.work.resize(n, 0);
+        let total: f64 = weights.iter().sum();
+        build_alias(
+            |k| weights[k],
+            &mut self.cells,
+            &mut self.work,
+            &[0, n],
+            &[total],
+        );
     }
 
     /// An index drawn with probability ∝ its weight, from 64 random bits.
     #[inline(always)]
     pub(crate) fn sample(&self, x: u64) -> usize {
         let (index, low) = split(x, self.cells.len());
-        let cell = self.cells[index];
-        let coin = (low >> 32) as u32;
-        if coin < cell.keep || cell.keep == u32::MAX {
-            index
-        } else {
-            cell.alias as usize
-        }
+        self.cells[index].resolve(index, (low >> 32) as u32)
     }
 }
 
@@ -253,7 +245,13 @@ impl EpochBounds {
         s.excess_members.clear();
         let alias = &mut self.alias[range.clone()];
         let work = &mut self.slot[range];
-        build_alias(bounds, alias, work, &s.chunk_starts, &chunk_weights);
+        build_alias(
+            |k| bounds[k].frozen,
+            alias,
+            work,
+            &s.chunk_starts,
+            &chunk_weights,
+        );
         let mut below = 0.0;
         for (c, threshold) in s.chunk_thresholds.iter_mut().enumerate() {
             below += chunk_weights[c];
@@ -289,11 +287,7 @@ impl EpochBounds {
     /// `coin` of [`Self::draw_frozen`] select.
     #[inline(always)]
     pub(crate) fn resolve_frozen(&self, species: usize, index: usize, coin: u32) -> usize {
-        let cell = self.alias[self.species[species].offset + index];
-        let keep = coin < cell.keep || cell.keep == u32::MAX;
-        // A select rather than a branch: the outcome is a coin toss.
-        let alias = cell.alias as usize;
-        if keep { index } else { alias }
+        self.alias[self.species[species].offset + index].resolve(index, coin)
     }
 
     /// A particle of species `species` drawn with probability F_k/Σ F from 64 random bits;
@@ -358,18 +352,26 @@ impl EpochBounds {
     }
 }
 
-/// Fills `alias` with one alias table per chunk `starts[c]..starts[c + 1]` of the weights
-/// `bounds[k].frozen`, whose sums are `weights`. `work` holds each chunk's two index stacks
-/// (small from the chunk's front, large from its back) and the cells the scaled weights.
-/// The chunks' constructions advance in lockstep, so that their independent chains of loads
-/// overlap.
+/// Fills `alias` with one alias table per chunk `starts[c]..starts[c + 1]` (at most
+/// [`CHUNKS`] of them) of the weights `weight(k)`, whose sums per chunk are `weights`. `work`
+/// holds each chunk's two index stacks (small from the chunk's front, large from its back)
+/// and the cells the scaled weights. The chunks' constructions advance in lockstep, so that
+/// their independent chains of loads overlap. A chunk of weight zero keeps every index.
+#[inline(never)]
 fn build_alias(
-    bounds: &[Bound],
+    weight: impl Fn(usize) -> f64,
     alias: &mut [AliasCell],
     work: &mut [u32],
-    starts: &[usize; CHUNKS + 1],
-    weights: &[f64; CHUNKS],
+    starts: &[usize],
+    weights: &[f64],
 ) {
+    debug_assert!(weights.len() <= CHUNKS && starts.len() == weights.len() + 1);
+    // Fewer chunks are padded with empty ones, so that every loop below has the constant
+    // trip count the compiler unrolls.
+    let end = starts[weights.len()];
+    let starts: [usize; CHUNKS + 1] =
+        core::array::from_fn(|c| starts.get(c).copied().unwrap_or(end));
+    let weights: [f64; CHUNKS] = core::array::from_fn(|c| weights.get(c).copied().unwrap_or(0.0));
     let mut small = [0usize; CHUNKS];
     let mut large = [0usize; CHUNKS];
     for c in 0..CHUNKS {
@@ -384,18 +386,14 @@ fn build_alias(
         // time and only the counters move: [small, large) is free space, so the write that
         // does not count lands in it and is overwritten later.
         let (mut s, mut l) = (start, end);
-        for (k, (cell, b)) in alias[start..end]
-            .iter_mut()
-            .zip(&bounds[start..end])
-            .enumerate()
-        {
+        for (k, cell) in (start..end).zip(&mut alias[start..end]) {
             let p = if scale.is_finite() {
-                b.frozen * scale
+                weight(k) * scale
             } else {
                 1.0
             };
             *cell = AliasCell::holding(p);
-            let index = (start + k) as u32;
+            let index = k as u32;
             work[s] = index;
             work[l - 1] = index;
             let is_small = p < 1.0;

@@ -940,7 +940,7 @@ where
     /// The pair (k, ℓ) of category `cat` whose first particle, of `cat.species`, has index
     /// `p` in its species, and whose partner comes from the random bits `x`.
     #[inline(always)]
-    fn pair_of(cat: &Category, p: usize, x: u64, time: f64, velocity_part: bool) -> Candidate {
+    fn pair_of(cat: &Category, p: usize, x: u64, time: f64) -> Candidate {
         let q = uniform_partner(x, p, cat.same, cat.partner_count);
         let (first, second) = (cat.offset + p, cat.partner_offset + q);
         let (k, l) = if cat.swapped {
@@ -953,7 +953,7 @@ where
             ty: cat.ty as u32,
             k: k as u32,
             l: l as u32,
-            velocity_part,
+            velocity_part: cat.velocity_part,
         }
     }
 
@@ -993,14 +993,13 @@ where
     #[inline(always)]
     fn resolve(&self, drawn: &Drawn) -> Candidate {
         let cat = &self.categories[drawn.category as usize];
-        let velocity_part = cat.velocity_part;
-        let p = if velocity_part {
+        let p = if cat.velocity_part {
             self.bounds
                 .resolve_frozen(cat.species, drawn.index as usize, drawn.coin)
         } else {
             drawn.index as usize
         };
-        let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time, velocity_part);
+        let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time);
         self.prefetch(&candidate);
         candidate
     }
@@ -1028,7 +1027,13 @@ where
         let cat = self.categories[chosen];
         let rng = &mut self.rng;
         let k = self.bounds.sample_excess(cat.species, || rng.next_u64());
-        Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time, true)
+        Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time)
+    }
+
+    /// A standard exponential variate: the waiting time of a unit-rate Poisson process.
+    #[inline(always)]
+    fn exponential(&mut self) -> f64 {
+        Exp1.sample(&mut self.rng)
     }
 
     /// Hints the cache to load what testing `candidate` reads.
@@ -1080,7 +1085,7 @@ where
         let mut resolved = [Candidate::default(); LOOKAHEAD];
         let mut last = self.time;
         for slot in &mut drawn {
-            last += <Exp1 as Distribution<f64>>::sample(&Exp1, &mut self.rng) * mean_gap;
+            last += self.exponential() * mean_gap;
             *slot = self.draw_frozen(last);
         }
         for a in 0..RESOLVE_AHEAD {
@@ -1103,7 +1108,7 @@ where
                 }
                 let later = (head + RESOLVE_AHEAD) % LOOKAHEAD;
                 resolved[later] = self.resolve(&drawn[later]);
-                last += <Exp1 as Distribution<f64>>::sample(&Exp1, &mut self.rng) * mean_gap;
+                last += self.exponential() * mean_gap;
                 drawn[head] = self.draw_frozen(last);
                 head = (head + 1) % LOOKAHEAD;
                 candidate
@@ -1113,8 +1118,7 @@ where
             self.candidates += 1;
             if from_excess {
                 // The arrival is used up; the next one is a fresh exponential.
-                let tau: f64 = Exp1.sample(&mut self.rng);
-                excess_next = next + tau / excess_rate;
+                excess_next = next + self.exponential() / excess_rate;
             }
             let (ty, k, l) = (
                 candidate.ty as usize,
@@ -1174,8 +1178,7 @@ where
                 } else if excess_rate > 0.0 {
                     next + (excess_next - next) * (excess_rate / rate)
                 } else {
-                    let tau: f64 = Exp1.sample(&mut self.rng);
-                    next + tau / rate
+                    next + self.exponential() / rate
                 };
                 excess_rate = rate;
             }
@@ -1221,8 +1224,7 @@ where
     ) -> StepStats {
         let start = self.work_counters();
         loop {
-            let tau: f64 = Exp1.sample(&mut self.rng);
-            let next = self.time + tau / self.total_rate;
+            let next = self.time + self.exponential() / self.total_rate;
             if next >= end {
                 break;
             }
