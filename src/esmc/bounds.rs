@@ -4,10 +4,18 @@
 //! over the rest of the epoch, accepts about E|g|/E(b_k + b_ℓ) of the candidates (≈ 1/√2 near
 //! a Maxwellian) instead of E|g|/(B_i + B_j) with B the largest speed of each species (≈ 0.2).
 //!
-//! At the epoch start every particle gets its *frozen* bound F_k, the largest speed of its
-//! free flight over the epoch, and each species an alias table (Walker 1977, built as in
-//! Vose 1991) that draws k with probability F_k/Σ F in one random word and one look-up. The
-//! frozen part of the majorant, ∝ F_k + F_ℓ, does not change during the epoch, so its
+//! At the epoch start every particle gets its *frozen* bound F_k: the largest speed c_k of
+//! its free flight over the epoch, rounded up to a fine grid of levels (ℓ + 1)Δ, Δ = max c/L.
+//! A species' particles are grouped by level (a counting sort), so one with probability
+//! F_k/Σ F is a level drawn by its weight (count × value) and a member drawn uniformly in it.
+//! The level draw is one alias table (Walker 1977, built as in Vose 1991) over the cells
+//! (category, level) of all categories, so a single random word and one look-up select the
+//! category and the level together. The rounding costs about max c/(2 L mean c) of the
+//! acceptance (a few tenths of a per cent at L = 1024), and the grouping is two streaming
+//! passes, where an alias table over the particles themselves needs a chain of dependent
+//! loads per particle.
+//!
+//! The frozen part of the majorant, ∝ F_k + F_ℓ, does not change during the epoch, so its
 //! candidates can be drawn ahead of time. A collision that leaves a particle faster than its
 //! frozen bound raises its bound to b_k = F_k + E_k; the *excess* E_k is proposed by a second,
 //! small process with its own list of particles, drawn by rejection against the largest
@@ -26,14 +34,19 @@ use crate::dim::Vector;
 /// b_k + b_ℓ.
 const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
 
+/// A level's value (ℓ + 1)Δ is raised by this factor, so that the rounding of c_k/Δ and of
+/// the product cannot put a bound above the value of its level.
+const LEVEL_MARGIN: f64 = 1.0 + 16.0 * f64::EPSILON;
+
 /// Marks a particle that is not in its species' excess list.
 const ABSENT: u32 = u32::MAX;
 
-/// Each species' alias table is built as this many independent tables over consecutive
-/// chunks of its particles, a chunk drawn by its weight first: the construction is a chain
-/// of dependent loads and comparisons, and interleaving independent chains lets them
-/// overlap.
-const CHUNKS: usize = 4;
+/// The most levels of one species' grid.
+const MAX_LEVELS: usize = 1024;
+
+/// A species of n particles gets n / `PARTICLES_PER_LEVEL` levels (at least one, at most
+/// [`MAX_LEVELS`]): finer grids round less but make the epoch's alias table longer.
+const PARTICLES_PER_LEVEL: usize = 16;
 
 /// The bounds of one particle, aligned so that one never straddles two cache lines.
 #[derive(Debug, Clone, Copy, Default)]
@@ -45,10 +58,9 @@ pub(crate) struct Bound {
     frozen: f64,
 }
 
-/// One cell of an alias table: keep the drawn index with probability `keep`/2^32 (always
-/// when `keep` is `u32::MAX`), else take `alias`. While the table is built, a cell holds
-/// its entry's scaled weight instead (the bits of an f64), so the construction needs no
-/// scratch memory of its own.
+/// One cell of an alias table under construction: keep the drawn index with probability
+/// `keep`/2^32 (always when `keep` is `u32::MAX`), else take `alias`. While the table is
+/// built, a cell holds its entry's scaled weight instead (the bits of an f64).
 #[derive(Debug, Clone, Copy, Default)]
 struct AliasCell {
     keep: u32,
@@ -56,15 +68,6 @@ struct AliasCell {
 }
 
 impl AliasCell {
-    /// The index that the drawn `index` and the 32 random bits `coin` select.
-    #[inline(always)]
-    fn resolve(self, index: usize, coin: u32) -> usize {
-        let keep = coin < self.keep || self.keep == u32::MAX;
-        // A select rather than a branch: the outcome is a coin toss.
-        let alias = self.alias as usize;
-        if keep { index } else { alias }
-    }
-
     #[inline(always)]
     fn holding(weight: f64) -> Self {
         let bits = weight.to_bits();
@@ -80,50 +83,104 @@ impl AliasCell {
     }
 }
 
-/// An alias table over a handful of weights (the majorant's categories), rebuilt each epoch.
+/// What one cell of the frozen sampler selects: a category, and the range of positions
+/// (in the level-ordered member list, or in the species for a uniform draw) of which one is
+/// taken uniformly.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Pick {
+    /// The category's index.
+    pub(crate) category: u32,
+    /// The first position of the range.
+    pub(crate) start: u32,
+    /// The range's length (positive).
+    pub(crate) count: u32,
+}
+
+/// One alias cell with both outcomes written out, so that a draw needs one look-up.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(align(32))]
+struct SamplerCell {
+    /// Keep `kept` when the coin is below this (always at `u32::MAX`), else take `other`.
+    keep: u32,
+    kept: Pick,
+    other: Pick,
+}
+
+/// Draws a [`Pick`] with probability ∝ its weight from one random word: the epoch's frozen
+/// categories and levels together.
 #[derive(Debug, Clone, Default)]
-pub(crate) struct SmallAlias {
-    cells: Vec<AliasCell>,
-    /// The construction's index stacks.
+pub(crate) struct FrozenSampler {
+    picks: Vec<Pick>,
+    weights: Vec<f64>,
+    total: f64,
+    cells: Vec<SamplerCell>,
+    scratch: Vec<AliasCell>,
     work: Vec<u32>,
 }
 
-impl SmallAlias {
-    /// Rebuilds the table for `weights` (non-negative; all zero gives a table that is never
-    /// drawn from).
-    pub(crate) fn rebuild(&mut self, weights: impl ExactSizeIterator<Item = f64>) {
-        let weights: Vec<f64> = weights.collect();
-        let n = weights.len();
-        self.cells.resize(n, AliasCell::default());
-        self.work.resize(n, 0);
-        let total: f64 = weights.iter().sum();
-        build_alias(
-            |k| weights[k],
-            &mut self.cells,
-            &mut self.work,
-            &[0, n],
-            &[total],
-        );
+impl FrozenSampler {
+    /// Forgets every pick.
+    pub(crate) fn clear(&mut self) {
+        self.picks.clear();
+        self.weights.clear();
+        self.total = 0.0;
     }
 
-    /// An index drawn with probability ∝ its weight, from 64 random bits.
+    /// Adds `pick` with weight `weight`; a weight that is not positive is left out, so that
+    /// no empty range is ever drawn.
+    pub(crate) fn push(&mut self, pick: Pick, weight: f64) {
+        if weight > 0.0 {
+            debug_assert!(pick.count > 0);
+            self.picks.push(pick);
+            self.weights.push(weight);
+            self.total += weight;
+        }
+    }
+
+    /// The sum of the weights.
+    pub(crate) fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Builds the table of the picks pushed since [`Self::clear`].
+    pub(crate) fn build(&mut self) {
+        let n = self.picks.len();
+        self.scratch.resize(n, AliasCell::default());
+        self.work.resize(n, 0);
+        build_alias(&self.weights, self.total, &mut self.scratch, &mut self.work);
+        self.cells.clear();
+        self.cells
+            .extend(self.scratch.iter().enumerate().map(|(i, c)| SamplerCell {
+                keep: c.keep,
+                kept: self.picks[i],
+                other: self.picks[c.alias as usize],
+            }));
+    }
+
+    /// A pick drawn with probability ∝ its weight from 64 random bits; there must be at
+    /// least one.
     #[inline(always)]
-    pub(crate) fn sample(&self, x: u64) -> usize {
+    pub(crate) fn sample(&self, x: u64) -> Pick {
         let (index, low) = split(x, self.cells.len());
-        self.cells[index].resolve(index, (low >> 32) as u32)
+        let cell = &self.cells[index];
+        let coin = (low >> 32) as u32;
+        if coin < cell.keep || cell.keep == u32::MAX {
+            cell.kept
+        } else {
+            cell.other
+        }
     }
 }
 
-/// The per-species sums and the excess list.
+/// The per-species grid, sums and excess list.
 #[derive(Debug, Clone, Default)]
 struct SpeciesTotals {
     offset: usize,
     count: usize,
-    /// First index (within the species) of each alias chunk, and the end.
-    chunk_starts: [usize; CHUNKS + 1],
-    /// A chunk is drawn by comparing 32 random bits with these: chunk c ≥ 1 when they are
-    /// at least `chunk_thresholds[c - 1]` = ⌊2^32 Σ_(c′<c) W_c′ / W⌋.
-    chunk_thresholds: [u64; CHUNKS - 1],
+    /// The level width Δ of the epoch.
+    level_width: f64,
+    /// The first member position of each level, and the end (`levels + 1` entries).
+    level_starts: Vec<u32>,
     /// Σ F_k.
     frozen_weight: f64,
     /// Σ E_k over the excess list (exactly zero when the list is empty).
@@ -134,21 +191,38 @@ struct SpeciesTotals {
     excess_members: Vec<u32>,
 }
 
-/// The epoch's bounds of all particles (storage order) and their samplers.
+impl SpeciesTotals {
+    fn levels(&self) -> usize {
+        self.level_starts.len() - 1
+    }
+
+    /// The frozen bound (ℓ + 1)Δ of level ℓ.
+    #[inline(always)]
+    fn level_value(&self, level: usize) -> f64 {
+        (level + 1) as f64 * self.level_width * LEVEL_MARGIN
+    }
+}
+
+/// The epoch's bounds of all particles (storage order) and their level groups.
 #[derive(Debug, Clone)]
 pub(crate) struct EpochBounds {
     bounds: Vec<Bound>,
-    alias: Vec<AliasCell>,
-    /// Position of each particle in its excess list, or [`ABSENT`]. Also the alias
-    /// construction's work list.
+    /// Storage indices of each species' particles, in order of level.
+    members: Vec<u32>,
+    /// Position of each particle in its excess list, or [`ABSENT`]. Also the level of each
+    /// particle while the groups are sorted.
     slot: Vec<u32>,
+    /// The sort's running insertion point per level.
+    cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
 }
 
-/// An index below `n` and 32 further uniform bits from 64 random bits: the high word of x·n
-/// is uniform below n, and the low word is uniform on a grid of spacing n/2^64 given it.
+/// An index below `n` and 64 further bits from 64 random bits: the high word of x·n is
+/// uniform below n, and the low word runs, given it, over an arithmetic progression of step
+/// n through [0, 2^64), so a further index below m drawn from it is off uniform by at most
+/// n m/2^64.
 #[inline(always)]
-fn split(x: u64, n: usize) -> (usize, u64) {
+pub(crate) fn split(x: u64, n: usize) -> (usize, u64) {
     let wide = u128::from(x) * n as u128;
     ((wide >> 64) as usize, wide as u64)
 }
@@ -162,14 +236,14 @@ impl EpochBounds {
         let species = counts
             .iter()
             .map(|&count| {
-                let size = count.div_ceil(CHUNKS);
+                let levels = (count / PARTICLES_PER_LEVEL).clamp(1, MAX_LEVELS);
                 let s = SpeciesTotals {
                     offset,
                     count,
                     // Up to every particle of the species can gain an excess in one epoch;
                     // reserved once, so a push never reallocates.
                     excess_members: Vec::with_capacity(count),
-                    chunk_starts: core::array::from_fn(|c| (c * size).min(count)),
+                    level_starts: vec![offset as u32; levels + 1],
                     ..SpeciesTotals::default()
                 };
                 offset += count;
@@ -178,27 +252,29 @@ impl EpochBounds {
             .collect();
         Self {
             bounds: vec![Bound::default(); total],
-            alias: vec![AliasCell::default(); total],
+            members: (0..total as u32).collect(),
             slot: vec![ABSENT; total],
+            cursor: Vec::with_capacity(MAX_LEVELS),
             species,
         }
     }
 
-    /// Heap bytes held: bounds, alias tables, list positions and the excess lists.
+    /// Heap bytes held: bounds, level groups, list positions and the excess lists.
     pub(crate) fn heap_bytes(&self) -> usize {
         self.bounds.capacity() * core::mem::size_of::<Bound>()
-            + self.alias.capacity() * core::mem::size_of::<AliasCell>()
+            + self.members.capacity() * 4
             + self.slot.capacity() * 4
+            + self.cursor.capacity() * 4
             + self
                 .species
                 .iter()
-                .map(|s| s.excess_members.capacity() * 4)
+                .map(|s| s.excess_members.capacity() * 4 + s.level_starts.capacity() * 4)
                 .sum::<usize>()
     }
 
     /// Σ F_k of species `species`.
-    #[inline(always)]
-    pub(crate) fn frozen_weight(&self, species: usize) -> f64 {
+    #[cfg(test)]
+    fn frozen_weight(&self, species: usize) -> f64 {
         self.species[species].frozen_weight
     }
 
@@ -214,8 +290,37 @@ impl EpochBounds {
         &self.bounds[k]
     }
 
+    /// The storage index at member position `position`.
+    #[inline(always)]
+    pub(crate) fn member(&self, position: usize) -> usize {
+        self.members[position] as usize
+    }
+
+    /// The memory of member position `position`, for a prefetch.
+    #[inline(always)]
+    pub(crate) fn member_slot(&self, position: usize) -> &u32 {
+        &self.members[position]
+    }
+
+    /// The non-empty levels of species `species`: the first member position, the number
+    /// of members and their summed frozen bound.
+    pub(crate) fn levels(&self, species: usize) -> impl Iterator<Item = (u32, u32, f64)> + '_ {
+        let s = &self.species[species];
+        s.level_starts
+            .windows(2)
+            .enumerate()
+            .filter(|(_, w)| w[1] > w[0])
+            .map(|(level, w)| {
+                (
+                    w[0],
+                    w[1] - w[0],
+                    f64::from(w[1] - w[0]) * s.level_value(level),
+                )
+            })
+    }
+
     /// Sets the frozen bounds of species `species` from the squared speed bounds `bound2(v)`
-    /// of its velocities, builds its alias table and empties its excess list.
+    /// of its velocities, groups its particles by level and empties its excess list.
     pub(crate) fn rebuild<V: Vector>(
         &mut self,
         species: usize,
@@ -226,76 +331,58 @@ impl EpochBounds {
         let range = s.offset..s.offset + s.count;
         debug_assert_eq!(velocities.len(), s.count);
         let bounds = &mut self.bounds[range.clone()];
-        let mut chunk_weights = [0.0; CHUNKS];
-        for (c, chunk_weight) in chunk_weights.iter_mut().enumerate() {
-            let chunk = s.chunk_starts[c]..s.chunk_starts[c + 1];
-            for (b, v) in bounds[chunk.clone()].iter_mut().zip(&velocities[chunk]) {
-                let c = bound2(*v).sqrt() * ROUNDING_MARGIN;
-                *b = Bound {
-                    total: c,
-                    frozen: c,
-                };
-                *chunk_weight += c;
-            }
+        let mut largest = 0.0f64;
+        for (b, v) in bounds.iter_mut().zip(velocities) {
+            let c = bound2(*v).sqrt() * ROUNDING_MARGIN;
+            b.total = c;
+            largest = largest.max(c);
         }
-        let weight: f64 = chunk_weights.iter().sum();
+        let levels = s.levels();
+        // All at rest: every bound is zero, in level 0 of width 0.
+        let (width, inverse) = if largest > 0.0 {
+            (largest / levels as f64, levels as f64 / largest)
+        } else {
+            (0.0, 0.0)
+        };
+        s.level_width = width;
+        let starts = &mut s.level_starts;
+        starts.fill(0);
+        let levels_of = &mut self.slot[range.clone()];
+        for (b, level_of) in bounds.iter_mut().zip(levels_of.iter_mut()) {
+            // A NaN bound casts to level 0; the epoch's finiteness check reports it.
+            let level = ((b.total * inverse) as usize).min(levels - 1);
+            let value = (level + 1) as f64 * width * LEVEL_MARGIN;
+            debug_assert!(
+                value >= b.total || b.total.is_nan(),
+                "{value} < {}",
+                b.total
+            );
+            *b = Bound {
+                total: value,
+                frozen: value,
+            };
+            *level_of = level as u32;
+            starts[level + 1] += 1;
+        }
+        starts[0] = s.offset as u32;
+        let mut weight = 0.0;
+        for level in 0..levels {
+            let count = starts[level + 1];
+            weight += f64::from(count) * (level + 1) as f64 * width * LEVEL_MARGIN;
+            starts[level + 1] += starts[level];
+        }
         s.frozen_weight = weight;
         s.excess_weight = 0.0;
         s.excess_envelope = 0.0;
         s.excess_members.clear();
-        let alias = &mut self.alias[range.clone()];
-        let work = &mut self.slot[range];
-        build_alias(
-            |k| bounds[k].frozen,
-            alias,
-            work,
-            &s.chunk_starts,
-            &chunk_weights,
-        );
-        let mut below = 0.0;
-        for (c, threshold) in s.chunk_thresholds.iter_mut().enumerate() {
-            below += chunk_weights[c];
-            // Only trailing chunks can be empty (fewer particles than chunks); the bits never
-            // reach 2^32, so they are never drawn, whatever the rounding of the sums.
-            *threshold = if s.chunk_starts[c + 1] == s.count {
-                1 << 32
-            } else if weight > 0.0 {
-                ((below / weight) * 4_294_967_296.0) as u64
-            } else {
-                0
-            };
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&starts[..levels]);
+        for (k, level_of) in range.zip(levels_of.iter_mut()) {
+            let cursor = &mut self.cursor[*level_of as usize];
+            self.members[*cursor as usize] = k as u32;
+            *cursor += 1;
+            *level_of = ABSENT;
         }
-        work.fill(ABSENT);
-    }
-
-    /// The first half of drawing a particle of species `species` with probability
-    /// F_k/Σ F from 96 random bits (`x` and the high half of `y`): a chunk by weight, a
-    /// uniform index within it and the coin that [`Self::resolve_frozen`] tosses against its
-    /// alias cell (whose memory is returned, for a prefetch).
-    #[inline(always)]
-    pub(crate) fn draw_frozen(&self, species: usize, x: u64, y: u64) -> (usize, u32, &impl Sized) {
-        let s = &self.species[species];
-        let bits = y >> 32;
-        let chunk = s.chunk_thresholds.iter().filter(|&&t| bits >= t).count();
-        let start = s.chunk_starts[chunk];
-        let (within, low) = split(x, s.chunk_starts[chunk + 1] - start);
-        let index = start + within;
-        (index, (low >> 32) as u32, &self.alias[s.offset + index])
-    }
-
-    /// The second half: the particle (index within the species) that the uniform `index` and
-    /// `coin` of [`Self::draw_frozen`] select.
-    #[inline(always)]
-    pub(crate) fn resolve_frozen(&self, species: usize, index: usize, coin: u32) -> usize {
-        self.alias[self.species[species].offset + index].resolve(index, coin)
-    }
-
-    /// A particle of species `species` drawn with probability F_k/Σ F from 64 random bits;
-    /// returns its index within the species. The species' frozen weight must be positive.
-    #[cfg(test)]
-    fn sample_frozen(&self, species: usize, x: u64, y: u64) -> usize {
-        let (index, coin, _) = self.draw_frozen(species, x, y);
-        self.resolve_frozen(species, index, coin)
     }
 
     /// A particle of species `species` drawn with probability E_k/Σ E, by rejection against
@@ -352,95 +439,51 @@ impl EpochBounds {
     }
 }
 
-/// Fills `alias` with one alias table per chunk `starts[c]..starts[c + 1]` (at most
-/// [`CHUNKS`] of them) of the weights `weight(k)`, whose sums per chunk are `weights`. `work`
-/// holds each chunk's two index stacks (small from the chunk's front, large from its back)
-/// and the cells the scaled weights. The chunks' constructions advance in lockstep, so that
-/// their independent chains of loads overlap. A chunk of weight zero keeps every index.
-#[inline(never)]
-fn build_alias(
-    weight: impl Fn(usize) -> f64,
-    alias: &mut [AliasCell],
-    work: &mut [u32],
-    starts: &[usize],
-    weights: &[f64],
-) {
-    debug_assert!(weights.len() <= CHUNKS && starts.len() == weights.len() + 1);
-    // Fewer chunks are padded with empty ones, so that every loop below has the constant
-    // trip count the compiler unrolls.
-    let end = starts[weights.len()];
-    let starts: [usize; CHUNKS + 1] =
-        core::array::from_fn(|c| starts.get(c).copied().unwrap_or(end));
-    let weights: [f64; CHUNKS] = core::array::from_fn(|c| weights.get(c).copied().unwrap_or(0.0));
-    let mut small = [0usize; CHUNKS];
-    let mut large = [0usize; CHUNKS];
-    for c in 0..CHUNKS {
-        let (start, end) = (starts[c], starts[c + 1]);
-        // A chunk of weight zero is never drawn; its entries all keep their index.
-        let scale = if weights[c] > 0.0 {
-            (end - start) as f64 / weights[c]
-        } else {
-            f64::INFINITY
-        };
-        // The comparisons' outcomes are as good as random, so both stacks are written every
-        // time and only the counters move: [small, large) is free space, so the write that
-        // does not count lands in it and is overwritten later.
-        let (mut s, mut l) = (start, end);
-        for (k, cell) in (start..end).zip(&mut alias[start..end]) {
-            let p = if scale.is_finite() {
-                weight(k) * scale
-            } else {
-                1.0
-            };
-            *cell = AliasCell::holding(p);
-            let index = k as u32;
-            work[s] = index;
-            work[l - 1] = index;
-            let is_small = p < 1.0;
-            s += usize::from(is_small);
-            l -= usize::from(!is_small);
-        }
-        small[c] = s;
-        large[c] = l;
+/// Fills `alias` with an alias table of `weights` (non-negative, summing to `total` > 0):
+/// `work` holds the two index stacks, small from the front and large from the back, and the
+/// cells the scaled weights while they are paired off.
+fn build_alias(weights: &[f64], total: f64, alias: &mut [AliasCell], work: &mut [u32]) {
+    let n = weights.len();
+    if n == 0 {
+        return;
     }
-    loop {
-        let mut busy = false;
-        for c in 0..CHUNKS {
-            if small[c] == starts[c] || large[c] == starts[c + 1] {
-                continue;
-            }
-            busy = true;
-            small[c] -= 1;
-            let s = work[small[c]] as usize;
-            let l = work[large[c]] as usize;
-            let p = alias[s].held();
-            // p < 1, so p·2^32 fits; u32::MAX is reserved for "always keep".
-            alias[s] = AliasCell {
-                keep: ((p * 4_294_967_296.0) as u32).min(u32::MAX - 1),
-                alias: l as u32,
-            };
-            let rest = alias[l].held() + (p - 1.0);
-            alias[l] = AliasCell::holding(rest);
-            // A large entry that fell below 1 moves to the small stack, into the slot just
-            // freed.
-            let moves = rest < 1.0;
-            work[small[c]] = l as u32;
-            small[c] += usize::from(moves);
-            large[c] += usize::from(moves);
-        }
-        if !busy {
-            break;
-        }
+    let scale = n as f64 / total;
+    // Both stacks are written every time and only the counters move: [small, large) is free
+    // space, so the write that does not count lands in it and is overwritten later.
+    let (mut small, mut large) = (0, n);
+    for (k, (cell, &w)) in alias.iter_mut().zip(weights).enumerate() {
+        let p = w * scale;
+        *cell = AliasCell::holding(p);
+        work[small] = k as u32;
+        work[large - 1] = k as u32;
+        let is_small = p < 1.0;
+        small += usize::from(is_small);
+        large -= usize::from(!is_small);
+    }
+    while small > 0 && large < n {
+        small -= 1;
+        let s = work[small] as usize;
+        let l = work[large] as usize;
+        let p = alias[s].held();
+        // p < 1, so p·2^32 fits; u32::MAX is reserved for "always keep".
+        alias[s] = AliasCell {
+            keep: ((p * 4_294_967_296.0) as u32).min(u32::MAX - 1),
+            alias: l as u32,
+        };
+        let rest = alias[l].held() + (p - 1.0);
+        alias[l] = AliasCell::holding(rest);
+        // A large entry that fell below 1 moves to the small stack, into the slot just freed.
+        let moves = rest < 1.0;
+        work[small] = l as u32;
+        small += usize::from(moves);
+        large += usize::from(moves);
     }
     // What is left has scaled weight 1 up to rounding.
-    for c in 0..CHUNKS {
-        let (start, end) = (starts[c], starts[c + 1]);
-        for &k in work[start..small[c]].iter().chain(&work[large[c]..end]) {
-            alias[k as usize] = AliasCell {
-                keep: u32::MAX,
-                alias: k,
-            };
-        }
+    for &k in work[..small].iter().chain(&work[large..n]) {
+        alias[k as usize] = AliasCell {
+            keep: u32::MAX,
+            alias: k,
+        };
     }
 }
 
@@ -464,10 +507,13 @@ mod tests {
         let mut bounds = EpochBounds::new(&[5, 1003]);
         bounds.rebuild(1, &velocities, |v| v.length_squared() * 1.21);
         let mut total = 0.0;
+        // The bounds are rounded up to the level grid, by at most one level width.
+        let width = bounds.species[1].level_width;
+        assert_eq!(bounds.species[1].levels(), 1003 / PARTICLES_PER_LEVEL);
         for (p, v) in velocities.iter().enumerate() {
             let c = bounds.get(5 + p).total;
             assert!(c * c >= v.length_squared() * 1.21);
-            assert!(c <= v.length() * 1.1 * (1.0 + 1e-12));
+            assert!(c <= v.length() * 1.1 + width * (1.0 + 1e-12));
             total += c;
         }
         assert!((total - bounds.frozen_weight(1)).abs() < 1e-12 * total);
@@ -485,34 +531,61 @@ mod tests {
         assert_eq!(bounds.get(8).total, frozen);
     }
 
+    /// A sampler over the levels of `species`, as one category.
+    fn level_sampler(bounds: &EpochBounds, species: usize) -> FrozenSampler {
+        let mut sampler = FrozenSampler::default();
+        for (start, count, weight) in bounds.levels(species) {
+            let pick = Pick {
+                category: 0,
+                start,
+                count,
+            };
+            sampler.push(pick, weight);
+        }
+        sampler.build();
+        sampler
+    }
+
+    /// A particle (storage index) drawn by level and then uniformly within it.
+    fn draw(bounds: &EpochBounds, sampler: &FrozenSampler, state: &mut u64) -> usize {
+        let pick = sampler.sample(lcg(state));
+        let (within, _) = split(lcg(state), pick.count as usize);
+        bounds.member(pick.start as usize + within)
+    }
+
     #[test]
     fn frozen_sampling_is_proportional_to_bounds() {
-        // A particle at rest, a dominant one and a spread of others, after another species.
-        let speeds = [1.0, 0.25, 0.0, 0.5, 6.0, 0.1, 0.3, 0.7, 1.5, 0.2, 0.9];
+        // A particle at rest, a dominant one and a spread of others, after another species;
+        // enough particles for several levels.
+        let speeds: Vec<f64> = (0..200)
+            .map(|k| match k {
+                2 => 0.0,
+                4 => 6.0,
+                _ => ((k * 37) % 101) as f64 / 60.0,
+            })
+            .collect();
         let velocities: Vec<DVec2> = speeds.iter().map(|&x| DVec2::new(x, 0.0)).collect();
         let mut bounds = EpochBounds::new(&[2, speeds.len()]);
         bounds.rebuild(1, &velocities, |v| v.length_squared());
-        let mut counts = [0usize; 11];
-        let n = 400_000;
+        assert!(bounds.species[1].levels() > 5);
+        let sampler = level_sampler(&bounds, 1);
+        assert!((sampler.total() - bounds.frozen_weight(1)).abs() < 1e-12 * sampler.total());
+        let mut counts = vec![0usize; 2 + speeds.len()];
+        let n = 2_000_000;
         let mut state = 1;
         for _ in 0..n {
-            let (x, y) = (lcg(&mut state), lcg(&mut state));
-            counts[bounds.sample_frozen(1, x, y)] += 1;
+            counts[draw(&bounds, &sampler, &mut state)] += 1;
         }
-        // A species of two, fewer than the chunks: only its own two particles come out.
-        bounds.rebuild(0, &[DVec2::new(3.0, 0.0), DVec2::new(1.0, 0.0)], |v| {
-            v.length_squared()
-        });
-        let mut pair = [0usize; 2];
-        for _ in 0..40_000 {
-            let (x, y) = (lcg(&mut state), lcg(&mut state));
-            pair[bounds.sample_frozen(0, x, y)] += 1;
-        }
-        let share = pair[0] as f64 / 40_000.0;
-        assert!((share - 0.75).abs() < 0.011, "{share}");
+        // Every particle of the species is in exactly one level.
+        let mut members: Vec<usize> = (0..speeds.len()).map(|p| bounds.member(2 + p)).collect();
+        members.sort_unstable();
+        assert_eq!(members, (2..2 + speeds.len()).collect::<Vec<_>>());
         let total = bounds.frozen_weight(1);
-        assert_eq!(counts[2], 0, "a particle at rest is never drawn");
-        for (p, &count) in counts.iter().enumerate() {
+        // A particle at rest is rounded up to the first level.
+        let width = bounds.species[1].level_width;
+        assert!(bounds.get(2 + 2).total <= width * (1.0 + 1e-12));
+        assert_eq!(counts[0] + counts[1], 0, "only species 1 is drawn");
+        for (p, &count) in counts[2..].iter().enumerate() {
             let expected = bounds.get(2 + p).total / total;
             let got = count as f64 / n as f64;
             let sigma = (expected * (1.0 - expected) / n as f64).sqrt();
@@ -521,18 +594,42 @@ mod tests {
                 "{p}: {got} vs {expected}"
             );
         }
+        // A species of two has one level: both particles get the larger bound.
+        bounds.rebuild(0, &[DVec2::new(3.0, 0.0), DVec2::new(1.0, 0.0)], |v| {
+            v.length_squared()
+        });
+        assert!(bounds.get(1).total >= 3.0 && bounds.get(1).total < 3.0 * (1.0 + 1e-12));
+        let sampler = level_sampler(&bounds, 0);
+        let mut pair = [0usize; 2];
+        for _ in 0..40_000 {
+            pair[draw(&bounds, &sampler, &mut state)] += 1;
+        }
+        let share = pair[0] as f64 / 40_000.0;
+        assert!((share - 0.5).abs() < 0.0125, "{share}");
     }
 
     #[test]
-    fn small_alias_draws_by_weight() {
+    fn frozen_sampler_draws_by_weight() {
         let weights = [0.5, 0.0, 3.0, 1.25, 0.25];
-        let mut table = SmallAlias::default();
-        table.rebuild(weights.iter().copied());
+        let mut sampler = FrozenSampler::default();
+        for (c, &w) in weights.iter().enumerate() {
+            let pick = Pick {
+                category: c as u32,
+                start: 10 * c as u32,
+                count: 1 + c as u32,
+            };
+            sampler.push(pick, w);
+        }
+        sampler.build();
+        assert_eq!(sampler.total(), 5.0);
         let mut counts = [0usize; 5];
         let n = 200_000;
         let mut state = 3;
         for _ in 0..n {
-            counts[table.sample(lcg(&mut state))] += 1;
+            let pick = sampler.sample(lcg(&mut state));
+            let c = pick.category as usize;
+            assert_eq!((pick.start, pick.count), (10 * c as u32, 1 + c as u32));
+            counts[c] += 1;
         }
         assert_eq!(counts[1], 0, "a zero weight is never drawn");
         for (k, w) in weights.iter().enumerate() {

@@ -27,7 +27,7 @@ mod bounds;
 mod config;
 mod rng;
 
-use bounds::{EpochBounds, SmallAlias};
+use bounds::{EpochBounds, FrozenSampler, Pick};
 use rng::Xoshiro256PlusPlus;
 
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
@@ -75,7 +75,6 @@ struct PairType {
 /// [`Esmc::propose`] needs to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
 struct Category {
-    rate: f64,
     /// The velocity part's rate over the weight W = Σ c_k of `species`.
     coefficient: f64,
     /// The species drawn first: by bound in the velocity parts, uniformly in the
@@ -110,19 +109,18 @@ struct Candidate {
 }
 
 /// A frozen-part candidate drawn but not yet resolved to its particles: the category, the
-/// uniform index and coin of the alias draw (the index itself for the shift part), and the
-/// partner's random bits.
+/// member position in the level groups (the index in the species for the shift part), and
+/// the partner's random bits.
 #[derive(Debug, Clone, Copy, Default)]
 struct Drawn {
     time: f64,
     category: u32,
-    index: u32,
-    coin: u32,
+    position: u32,
     partner: u64,
 }
 
 /// How many frozen-part candidates are drawn ahead of the one being tested. A candidate is
-/// drawn (and its alias cell requested from the cache) [`LOOKAHEAD`] candidates before its
+/// drawn (and its member position requested from the cache) [`LOOKAHEAD`] candidates before its
 /// test, resolved to its particles (and their velocities and bounds requested)
 /// [`RESOLVE_AHEAD`] before it: two dependent cache misses, both off the critical path.
 const LOOKAHEAD: usize = 8;
@@ -278,8 +276,8 @@ where
     bounds: EpochBounds,
     /// Proposal categories of the bound majorant (built at the first epoch).
     categories: Vec<Category>,
-    /// Draws a category by its frozen rate.
-    category_alias: SmallAlias,
+    /// Draws a frozen-part category and level by rate.
+    sampler: FrozenSampler,
     /// Per species, the sum of the coefficients of the velocity parts that draw it by
     /// weight: the excess rate is Σ_i coefficient_i Σ_(k∈i) E_k.
     excess_coefficients: Vec<f64>,
@@ -407,7 +405,7 @@ where
             speed_bounds: vec![0.0; s],
             bounds: EpochBounds::new(&counts),
             categories: Vec::new(),
-            category_alias: SmallAlias::default(),
+            sampler: FrozenSampler::default(),
             excess_coefficients: vec![0.0; s],
             total_rate: 0.0,
             remainders: Vec::new(),
@@ -865,7 +863,6 @@ where
                 (nj as f64, ni as f64)
             };
             let from_i = Category {
-                rate: 0.0,
                 coefficient: pt.kernel * b1 * side_i,
                 species: pt.i,
                 offset: oi,
@@ -905,25 +902,37 @@ where
         }
     }
 
-    /// The frozen category rates of the epoch, and their total. The velocity parts are
-    /// kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) F_k; the shift part is
-    /// M_ij · kernel · Q_d |a| σ_ij (set at the epoch start by
-    /// [`Self::refresh_shift_bounds`]).
+    /// The frozen part's sampler and total rate for the epoch. A velocity part has rate
+    /// kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) F_k, split over the levels of
+    /// species i by their weights; the shift part has rate M_ij · kernel · Q_d |a| σ_ij (set
+    /// at the epoch start by [`Self::refresh_shift_bounds`]) over uniform first particles.
     #[inline]
     fn refresh_category_rates(&mut self) {
-        let mut total = 0.0;
-        for c in &mut self.categories {
-            c.rate = if c.velocity_part {
-                c.coefficient * self.bounds.frozen_weight(c.species)
+        self.sampler.clear();
+        for (c, cat) in self.categories.iter().enumerate() {
+            let category = c as u32;
+            if cat.velocity_part {
+                for (start, count, weight) in self.bounds.levels(cat.species) {
+                    let pick = Pick {
+                        category,
+                        start,
+                        count,
+                    };
+                    self.sampler.push(pick, cat.coefficient * weight);
+                }
             } else {
-                let ty = &self.species_of_type[c.ty];
-                ty.pairs * ty.kernel * ty.shift_bound
-            };
-            total += c.rate;
+                let ty = &self.species_of_type[cat.ty];
+                let pick = Pick {
+                    category,
+                    start: 0,
+                    count: cat.count as u32,
+                };
+                self.sampler
+                    .push(pick, ty.pairs * ty.kernel * ty.shift_bound);
+            }
         }
-        self.total_rate = total;
-        self.category_alias
-            .rebuild(self.categories.iter().map(|c| c.rate));
+        self.sampler.build();
+        self.total_rate = self.sampler.total();
     }
 
     /// The rate of the excess part: the velocity parts' coefficients times the species'
@@ -957,33 +966,28 @@ where
         }
     }
 
-    /// Draws a candidate of the frozen part at `time`: a category by its frozen rate, then
-    /// for a velocity part one particle with probability ∝ F_k (an alias draw, resolved by
-    /// [`Self::resolve`]) and its partner uniformly, for the shift part two particles
-    /// uniformly. It depends on nothing a collision changes.
+    /// Draws a candidate of the frozen part at `time`: a category and level by their
+    /// frozen rate, then a member of the level uniformly (for the shift part a particle of
+    /// the species uniformly) and its partner uniformly. It depends on nothing a collision
+    /// changes. The member is read when the candidate is resolved ([`Self::resolve`]); its
+    /// memory is requested from the cache now.
     #[inline(always)]
     fn draw_frozen(&mut self, time: f64) -> Drawn {
-        let chosen = self.category_alias.sample(self.rng.next_u64());
-        let cat = &self.categories[chosen];
-        let x = self.rng.next_u64();
+        let pick = self.sampler.sample(self.rng.next_u64());
+        let cat = &self.categories[pick.category as usize];
         let partner = self.rng.next_u64();
-        let (index, coin) = if cat.velocity_part {
-            // The partner's index takes the high word of its bits times the partner count;
-            // the top half of the low word is uniform and independent of it, and draws the
-            // alias chunk.
-            let choices = cat.partner_count - usize::from(cat.same);
-            let spare = (u128::from(partner) * choices as u128) as u64;
-            let (index, coin, cell) = self.bounds.draw_frozen(cat.species, x, spare);
-            prefetch::line(cell);
-            (index, coin)
-        } else {
-            (below(x, cat.count), 0)
-        };
+        // The partner's index takes the high word of its bits times the partner count; the
+        // low word is uniform given it, and draws the member.
+        let choices = cat.partner_count - usize::from(cat.same);
+        let spare = (u128::from(partner) * choices as u128) as u64;
+        let position = pick.start as usize + below(spare, pick.count as usize);
+        if cat.velocity_part {
+            prefetch::line(self.bounds.member_slot(position));
+        }
         Drawn {
             time,
-            category: chosen as u32,
-            index: index as u32,
-            coin,
+            category: pick.category,
+            position: position as u32,
             partner,
         }
     }
@@ -994,10 +998,9 @@ where
     fn resolve(&self, drawn: &Drawn) -> Candidate {
         let cat = &self.categories[drawn.category as usize];
         let p = if cat.velocity_part {
-            self.bounds
-                .resolve_frozen(cat.species, drawn.index as usize, drawn.coin)
+            self.bounds.member(drawn.position as usize) - cat.offset
         } else {
-            drawn.index as usize
+            drawn.position as usize
         };
         let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time);
         self.prefetch(&candidate);
@@ -1084,12 +1087,17 @@ where
         let mut drawn = [Drawn::default(); LOOKAHEAD];
         let mut resolved = [Candidate::default(); LOOKAHEAD];
         let mut last = self.time;
-        for slot in &mut drawn {
-            last += self.exponential() * mean_gap;
-            *slot = self.draw_frozen(last);
-        }
-        for a in 0..RESOLVE_AHEAD {
-            resolved[a] = self.resolve(&drawn[a]);
+        if self.total_rate > 0.0 {
+            for slot in &mut drawn {
+                last += self.exponential() * mean_gap;
+                *slot = self.draw_frozen(last);
+            }
+            for a in 0..RESOLVE_AHEAD {
+                resolved[a] = self.resolve(&drawn[a]);
+            }
+        } else {
+            // No frozen candidates (every particle at rest): only the excess part proposes.
+            resolved[0].time = f64::INFINITY;
         }
         let mut head = 0;
         let mut excess_rate = 0.0;

@@ -487,7 +487,7 @@ impl MethodSpec {
                     Scheme::Stepped { dt } => format!("stepped:{dt:?}"),
                 };
                 let majorant = match majorant {
-                    Majorant::ParticleBounds => "particle-bounds",
+                    Majorant::ParticleBounds => "particle-level-bounds",
                     Majorant::SpeciesMaximum => "species-maximum",
                 };
                 let control = match temperature_control {
