@@ -179,6 +179,8 @@ struct SpeciesTotals {
     count: usize,
     /// The level width Δ of the epoch.
     level_width: f64,
+    /// Δ raised by [`LEVEL_MARGIN`]: level ℓ's frozen bound is (ℓ + 1) times it.
+    level_step: f64,
     /// The first member position of each level, and the end (`levels + 1` entries).
     level_starts: Vec<u32>,
     /// Σ F_k.
@@ -199,7 +201,7 @@ impl SpeciesTotals {
     /// The frozen bound (ℓ + 1)Δ of level ℓ.
     #[inline(always)]
     fn level_value(&self, level: usize) -> f64 {
-        (level + 1) as f64 * self.level_width * LEVEL_MARGIN
+        level_value(level as u32, self.level_step)
     }
 }
 
@@ -215,6 +217,13 @@ pub(crate) struct EpochBounds {
     /// The sort's running insertion point per level.
     cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
+}
+
+/// The frozen bound (ℓ + 1)Δ of level ℓ on a grid of raised width `step`; levels are below
+/// [`MAX_LEVELS`], so they convert exactly (and cheaply) through i32.
+#[inline(always)]
+fn level_value(level: u32, step: f64) -> f64 {
+    f64::from(level as i32 + 1) * step
 }
 
 /// An index below `n` and 64 further bits from 64 random bits: the high word of x·n is
@@ -344,14 +353,18 @@ impl EpochBounds {
         } else {
             (0.0, 0.0)
         };
+        let step = width * LEVEL_MARGIN;
         s.level_width = width;
+        s.level_step = step;
         let starts = &mut s.level_starts;
         starts.fill(0);
+        let top = (levels - 1) as f64;
         let levels_of = &mut self.slot[range.clone()];
         for (b, level_of) in bounds.iter_mut().zip(levels_of.iter_mut()) {
-            // A NaN bound casts to level 0; the epoch's finiteness check reports it.
-            let level = ((b.total * inverse) as usize).min(levels - 1);
-            let value = (level + 1) as f64 * width * LEVEL_MARGIN;
+            // Clamped in floating point, so that the conversion is a single one to i32; a NaN
+            // bound converts to level 0, and the epoch's finiteness check reports it.
+            let level = (b.total * inverse).min(top) as i32 as u32;
+            let value = level_value(level, step);
             debug_assert!(
                 value >= b.total || b.total.is_nan(),
                 "{value} < {}",
@@ -361,14 +374,14 @@ impl EpochBounds {
                 total: value,
                 frozen: value,
             };
-            *level_of = level as u32;
-            starts[level + 1] += 1;
+            *level_of = level;
+            starts[level as usize + 1] += 1;
         }
         starts[0] = s.offset as u32;
         let mut weight = 0.0;
         for level in 0..levels {
             let count = starts[level + 1];
-            weight += f64::from(count) * (level + 1) as f64 * width * LEVEL_MARGIN;
+            weight += f64::from(count) * level_value(level as u32, step);
             starts[level + 1] += starts[level];
         }
         s.frozen_weight = weight;

@@ -174,9 +174,22 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
-/// Largest shear strain a h of one exact-scheme epoch. The velocities are held at the
-/// epoch's midpoint, so a candidate streams them by at most half of it: a speed stretches
-/// by at most `shear_stretch(1/4)` < 1.13 over the epoch.
+/// Mass-weighted sums of the velocities at a sync point, gathered while they are streamed to
+/// it: enough for the temperature, the momentum and a finiteness check without another pass.
+#[derive(Debug, Clone, Copy)]
+struct SyncSums<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Σ m V.
+    momentum: VecD<D>,
+    /// Σ m |V|².
+    energy: f64,
+}
+
+/// Largest shear strain a h of one exact-scheme epoch. With the species maximum the
+/// velocities are held at the epoch's midpoint, so a candidate streams them by at most half
+/// of it: a speed stretches by at most `shear_stretch(1/4)` < 1.13 over the epoch.
 const MAX_EPOCH_STRAIN: f64 = 0.5;
 
 /// The largest factor by which free streaming over a strain γ = a t can stretch a speed: the
@@ -265,9 +278,10 @@ where
     /// the time since the reference). No per-particle time stamp is needed. At every sync
     /// point `reference_time` is the current time and these are the velocities themselves.
     velocities: Vec<VecD<D>>,
-    /// The time the stored velocities refer to: the current time at a sync point, the
-    /// midpoint of the epoch during a sheared exact-scheme epoch (so that no candidate
-    /// streams a velocity by more than half the epoch, which halves the majorant's stretch).
+    /// The time the stored velocities refer to: the current time at a sync point; during an
+    /// exact-scheme epoch its start (bound majorant) or, under shear with the species
+    /// maximum, its midpoint (so that no candidate streams a velocity by more than half the
+    /// epoch, which halves that majorant's stretch).
     reference_time: f64,
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,
@@ -287,6 +301,9 @@ where
     time: f64,
     reference_temperature: f64,
     rescale: bool,
+    /// The sums of the velocities at the current sync point, where the last epoch gathered
+    /// them; `None` once anything else has changed the velocities.
+    sync_sums: Option<SyncSums<D>>,
     accumulators: Accumulators<D>,
     /// Window sums are being accumulated (measurement, and the warm-up's balance checks).
     measuring: bool,
@@ -413,6 +430,7 @@ where
             time: 0.0,
             reference_temperature: temperature,
             rescale,
+            sync_sums: None,
             accumulators: Accumulators::new(s, 0.0),
             measuring: false,
             observing: false,
@@ -502,8 +520,9 @@ where
         self.offsets[i + 1] - self.offsets[i]
     }
 
+    /// The mean free time at the current sync point.
     fn mean_free_time(&self) -> f64 {
-        1.0 / self.collision_frequency(self.temperature())
+        1.0 / self.collision_frequency(self.sync_temperature())
     }
 
     /// Recomputes speed bounds B_i from the (synchronised) population and the candidate
@@ -557,6 +576,38 @@ where
         self.reference_time = t;
     }
 
+    /// Streams every stored velocity to `t`, which becomes the reference, and gathers their
+    /// sums there.
+    fn synchronise_with_sums(&mut self, t: f64) {
+        let lag = t - self.reference_time;
+        let mut momentum = VecD::<D>::ZERO;
+        let mut energy = 0.0;
+        for i in 0..self.table.species() {
+            let m = self.table.masses()[i];
+            let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
+            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                if S::SHEARED {
+                    *v = self.shear.stream(*v, lag);
+                }
+                sum += *v;
+                sum2 += v.length_squared();
+            }
+            momentum += sum * m;
+            energy += sum2 * m;
+        }
+        self.reference_time = t;
+        self.sync_sums = Some(SyncSums { momentum, energy });
+    }
+
+    /// The temperature at the current sync point, from the gathered sums where they are
+    /// valid.
+    fn sync_temperature(&self) -> f64 {
+        match self.sync_sums {
+            Some(sums) => sums.energy / (D as f64 * self.velocities.len() as f64),
+            None => self.temperature(),
+        }
+    }
+
     /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
     /// `h` ahead, at the epoch start (all particles synchronised). A collision later replaces
     /// the rest of the two flights (see [`Self::perform_collision`]), so the sum is exact.
@@ -603,27 +654,47 @@ where
     /// fell, until after several hundred mean free times the whole population would move
     /// together and almost no candidate would collide.
     fn rescale_temperature(&mut self) {
-        let mut momentum = VecD::<D>::ZERO;
-        let mut mass = 0.0;
-        for i in 0..self.table.species() {
-            let m = self.table.masses()[i];
-            let range = self.offsets[i]..self.offsets[i + 1];
-            mass += m * range.len() as f64;
-            let mut sum = VecD::<D>::ZERO;
-            for v in &self.velocities[range] {
-                sum += *v;
+        let mass: f64 = (0..self.table.species())
+            .map(|i| self.table.masses()[i] * self.species_count(i) as f64)
+            .sum();
+        let Some(sums) = self.sync_sums.take() else {
+            let mut momentum = VecD::<D>::ZERO;
+            for i in 0..self.table.species() {
+                let m = self.table.masses()[i];
+                let mut sum = VecD::<D>::ZERO;
+                for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                    sum += *v;
+                }
+                momentum += sum * m;
             }
-            momentum += sum * m;
-        }
-        let drift = momentum / mass;
-        self.velocities.iter_mut().for_each(|v| *v -= drift);
-        let t = self.temperature();
+            let drift = momentum / mass;
+            self.velocities.iter_mut().for_each(|v| *v -= drift);
+            let t = self.temperature();
+            if !(t > 0.0 && t.is_finite()) {
+                return;
+            }
+            let factor = (self.reference_temperature / t).sqrt();
+            self.velocities.iter_mut().for_each(|v| *v *= factor);
+            self.shear = self.shear.scaled(factor);
+            return;
+        };
+        // Σ m |V − u|² = Σ m |V|² − M |u|² for the drift u = Σ m V / M: one pass, not four.
+        let drift = sums.momentum / mass;
+        let energy = sums.energy - mass * drift.length_squared();
+        let t = energy / (D as f64 * self.velocities.len() as f64);
         if !(t > 0.0 && t.is_finite()) {
+            self.velocities.iter_mut().for_each(|v| *v -= drift);
             return;
         }
         let factor = (self.reference_temperature / t).sqrt();
-        self.velocities.iter_mut().for_each(|v| *v *= factor);
+        self.velocities
+            .iter_mut()
+            .for_each(|v| *v = (*v - drift) * factor);
         self.shear = self.shear.scaled(factor);
+        self.sync_sums = Some(SyncSums {
+            momentum: VecD::<D>::ZERO,
+            energy: energy * factor * factor,
+        });
     }
 
     fn record_moments(&mut self) {
@@ -1191,7 +1262,7 @@ where
                 excess_rate = rate;
             }
         }
-        self.synchronise(end);
+        self.synchronise_with_sums(end);
         self.time = end;
         self.stats_since(start)
     }
@@ -1334,6 +1405,9 @@ where
                 time: self.time,
             });
         }
+        // What follows changes the velocities; only the bound majorant's epoch gathers the
+        // sums again.
+        self.sync_sums = None;
         let shift = S::SHEARED && !self.dilute;
         let stats = match self.config.scheme {
             Scheme::Exact => {
@@ -1346,15 +1420,18 @@ where
                 let end = self.time + h;
                 let start = self.time;
                 self.integrate_epoch(h);
-                // Under shear the velocities are held at the epoch's midpoint: a candidate
-                // streams them by at most h/2 either way.
+                // With the species maximum under shear the velocities are held at the epoch's
+                // midpoint: a candidate streams them by at most h/2 either way. The bound
+                // majorant bounds each flight from wherever the velocities are held.
                 let growth = if S::SHEARED {
-                    self.synchronise(start + 0.5 * h);
                     shear_stretch(0.5 * self.shear.shear_rate() * h)
                 } else {
                     1.0
                 };
                 if self.config.majorant == Majorant::SpeciesMaximum {
+                    if S::SHEARED {
+                        self.synchronise(start + 0.5 * h);
+                    }
                     self.refresh_majorant(growth);
                 }
                 let stats = match (self.config.majorant, S::SHEARED, shift) {
@@ -1391,7 +1468,12 @@ where
                 }
             }
         };
-        if !self.velocities.iter().all(|v| v.is_finite()) {
+        let finite = match self.sync_sums {
+            // A non-finite velocity makes its sums non-finite.
+            Some(sums) => sums.energy.is_finite() && sums.momentum.is_finite(),
+            None => self.velocities.iter().all(|v| v.is_finite()),
+        };
+        if !finite {
             return Err(Error::NonFinite {
                 quantity: "velocity",
                 time: self.time,
@@ -1478,7 +1560,7 @@ where
                         // Clip the epoch at the expected time of the target, so a stage cut
                         // into many pieces still ends each piece close to its share.
                         let remaining = target - self.collisions_per_particle();
-                        let nu = self.collision_frequency(self.temperature());
+                        let nu = self.collision_frequency(self.sync_temperature());
                         let limit = self.time + (remaining / nu).max(1e-3 / nu);
                         self.advance_bounded(limit, observer)?;
                     }
@@ -1765,6 +1847,7 @@ where
                     if ratio.is_finite() {
                         let lambda = ratio.sqrt();
                         me.velocities.iter_mut().for_each(|v| *v *= lambda);
+                        me.sync_sums = None;
                         if me.rescale {
                             me.reference_temperature *= ratio;
                         }
