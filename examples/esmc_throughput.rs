@@ -4,7 +4,8 @@
 //! fixed number of accepted collisions and prints collisions per second.
 //!
 //! `cargo run --release --example esmc_throughput -- [3d|3d-boltzmann|3d-cooling|2d]
-//! [particles] [collisions]`
+//! [particles] [collisions] [epoch]`, the epoch in mean free times (default that of
+//! `EsmcConfig`).
 //!
 //! Where the platform reports it, it also prints the rate per second of CPU time of the
 //! thread, which a shared machine disturbs less than the wall clock.
@@ -22,11 +23,13 @@ fn measure<const D: usize, S: ShearState<D>>(
     shear: S,
     particles: usize,
     collisions: u64,
+    epoch: f64,
 ) where
     Dim<D>: Dimension,
 {
     let config = EsmcConfig {
         particles,
+        epoch,
         ..EsmcConfig::default()
     };
     let mut esmc = Esmc::<D, SmoothInelastic, S>::new(mix, shear, config).unwrap();
@@ -69,6 +72,9 @@ fn main() {
     let state = args.get(1).map_or("3d", String::as_str);
     let particles = args.get(2).map_or(100_000, |s| s.parse().unwrap());
     let collisions = args.get(3).map_or(20_000_000, |s| s.parse().unwrap());
+    let epoch = args
+        .get(4)
+        .map_or(EsmcConfig::default().epoch, |s| s.parse().unwrap());
     let shear = UniformShear::new(1.0).unwrap();
     match state {
         "2d" => {
@@ -78,7 +84,7 @@ fn main() {
                 .packing_fraction(0.2)
                 .build()
                 .unwrap();
-            measure(&mix, shear, particles, collisions);
+            measure(&mix, shear, particles, collisions, epoch);
         }
         _ => {
             let mix = DiscreteMixture::<3>::binary()
@@ -88,11 +94,11 @@ fn main() {
                 .build()
                 .unwrap();
             if state == "3d-cooling" {
-                measure(&mix, HomogeneousCooling, particles, collisions);
+                measure(&mix, HomogeneousCooling, particles, collisions, epoch);
             } else if state == "3d-boltzmann" {
-                measure(&mix.to_dilute(), shear, particles, collisions);
+                measure(&mix.to_dilute(), shear, particles, collisions, epoch);
             } else {
-                measure(&mix, shear, particles, collisions);
+                measure(&mix, shear, particles, collisions, epoch);
             }
         }
     }
