@@ -27,6 +27,7 @@
 //! algorithm for generating random numbers with a given distribution", IEEE Trans. Softw.
 //! Eng. 17, 972 (1991).
 
+use super::larger;
 use crate::dim::Vector;
 
 /// The bounds are raised by this factor, so that the rounding of the square root, of the
@@ -219,6 +220,12 @@ pub(crate) struct EpochBounds {
     species: Vec<SpeciesTotals>,
 }
 
+/// The smaller of `a` and `b` as a single comparison (see [`larger`]).
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
 /// The frozen bound (ℓ + 1)Δ of level ℓ on a grid of raised width `step`; levels are below
 /// [`MAX_LEVELS`], so they convert exactly (and cheaply) through i32.
 #[inline(always)]
@@ -344,7 +351,7 @@ impl EpochBounds {
         for (b, v) in bounds.iter_mut().zip(velocities) {
             let c = bound2(*v).sqrt() * ROUNDING_MARGIN;
             b.total = c;
-            largest = largest.max(c);
+            largest = larger(largest, c);
         }
         let levels = s.levels();
         // All at rest: every bound is zero, in level 0 of width 0.
@@ -363,7 +370,7 @@ impl EpochBounds {
         for (b, level_of) in bounds.iter_mut().zip(levels_of.iter_mut()) {
             // Clamped in floating point, so that the conversion is a single one to i32; a NaN
             // bound converts to level 0, and the epoch's finiteness check reports it.
-            let level = (b.total * inverse).min(top) as i32 as u32;
+            let level = smaller(b.total * inverse, top) as i32 as u32;
             let value = level_value(level, step);
             debug_assert!(
                 value >= b.total || b.total.is_nan(),
@@ -424,7 +431,7 @@ impl EpochBounds {
         let c = bound2.sqrt() * ROUNDING_MARGIN;
         let b = &mut self.bounds[k];
         let old_excess = b.total - b.frozen;
-        let total = c.max(b.frozen);
+        let total = larger(c, b.frozen);
         let excess = total - b.frozen;
         b.total = total;
         if excess == old_excess {
@@ -432,7 +439,7 @@ impl EpochBounds {
         }
         let s = &mut self.species[species];
         s.excess_weight += excess - old_excess;
-        s.excess_envelope = s.excess_envelope.max(excess);
+        s.excess_envelope = larger(s.excess_envelope, excess);
         let position = self.slot[k];
         if excess > 0.0 && position == ABSENT {
             self.slot[k] = s.excess_members.len() as u32;

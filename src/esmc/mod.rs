@@ -127,6 +127,14 @@ const LOOKAHEAD: usize = 8;
 /// See [`LOOKAHEAD`].
 const RESOLVE_AHEAD: usize = 4;
 
+/// The larger of `a` and `b` as a single comparison. `f64::max` also orders NaN, which
+/// costs several instructions in the hot loops; a NaN there comes from a non-finite
+/// velocity, which the epoch's finiteness check reports.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
 /// ⌊x n / 2^64⌋: an index below `n` from 64 random bits (Lemire's multiply; the bias is
 /// below n/2^64).
 #[inline(always)]
@@ -216,7 +224,7 @@ where
     if SHEARED {
         let early = shear.stream(v, lags.0).length_squared();
         let late = shear.stream(v, lags.1).length_squared();
-        early.max(late)
+        larger(early, late)
     } else {
         v.length_squared()
     }
@@ -789,7 +797,7 @@ where
     fn thin_shifted(&mut self, shift_scale: f64, n: VecD<D>, ng: f64) -> Option<f64> {
         let shift = -shift_scale * n[0] * n[1];
         let s = ng + shift;
-        if s <= 0.0 || self.rng.random::<f64>() * (ng.max(0.0) + shift.max(0.0)) >= s {
+        if s <= 0.0 || self.rng.random::<f64>() * (larger(ng, 0.0) + larger(shift, 0.0)) >= s {
             None
         } else {
             Some(s)
