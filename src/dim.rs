@@ -293,11 +293,24 @@ impl Dimension for Dim<3> {
 
     /// The normalised sum of the axis and a uniform unit vector is cosine-distributed
     /// about the axis (Lambert's law by Archimedes' theorem: the sum's polar cosine c has
-    /// density 2c on [0, 1]).
+    /// density 2c on [0, 1]). The unit vector is Marsaglia's, with both coordinates of a
+    /// try from one random word (32 bits each: a grid of 2^-31, far below any statistical
+    /// resolution), since this sampler sits in the collision loop of ESMC.
     #[inline]
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec3, rng: &mut R) -> DVec3 {
+        const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
         loop {
-            let v = axis + Self::random_unit(rng);
+            let unit = loop {
+                let x = rng.next_u64();
+                let u = f64::from((x >> 32) as u32) * SCALE - 1.0;
+                let v = f64::from(x as u32) * SCALE - 1.0;
+                let s = u * u + v * v;
+                if s < 1.0 {
+                    let root = 2.0 * (1.0 - s).sqrt();
+                    break DVec3::new(u * root, v * root, 1.0 - 2.0 * s);
+                }
+            };
+            let v = axis + unit;
             let len2 = v.length_squared();
             if len2 > 1e-20 {
                 // One division instead of three.

@@ -101,8 +101,8 @@ pub(crate) struct Pick {
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(align(32))]
 struct SamplerCell {
-    /// Keep `kept` when the coin is below this (always at `u32::MAX`), else take `other`.
-    keep: u32,
+    /// Keep `kept` when 32 random bits are below this (always at 2^32), else take `other`.
+    keep: u64,
     kept: Pick,
     other: Pick,
 }
@@ -152,7 +152,11 @@ impl FrozenSampler {
         self.cells.clear();
         self.cells
             .extend(self.scratch.iter().enumerate().map(|(i, c)| SamplerCell {
-                keep: c.keep,
+                keep: if c.keep == u32::MAX {
+                    1 << 32
+                } else {
+                    u64::from(c.keep)
+                },
                 kept: self.picks[i],
                 other: self.picks[c.alias as usize],
             }));
@@ -164,8 +168,7 @@ impl FrozenSampler {
     pub(crate) fn sample(&self, x: u64) -> Pick {
         let (index, low) = split(x, self.cells.len());
         let cell = &self.cells[index];
-        let coin = (low >> 32) as u32;
-        if coin < cell.keep || cell.keep == u32::MAX {
+        if (low >> 32) < cell.keep {
             cell.kept
         } else {
             cell.other

@@ -1018,11 +1018,11 @@ where
     /// sums of excesses Σ E_k.
     #[inline(always)]
     fn excess_rate(&self) -> f64 {
-        self.excess_coefficients
-            .iter()
-            .enumerate()
-            .map(|(i, c)| c * self.bounds.excess_weight(i))
-            .sum()
+        let mut rate = 0.0;
+        for (i, c) in self.excess_coefficients.iter().enumerate() {
+            rate += c * self.bounds.excess_weight(i);
+        }
+        rate
     }
 
     /// The pair (k, ℓ) of category `cat` whose first particle, of `cat.species`, has index
