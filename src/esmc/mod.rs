@@ -146,12 +146,11 @@ fn below(x: u64, n: usize) -> usize {
 /// for a pair of one species (`same`), uniform over the n − 1 others than `p`.
 #[inline(always)]
 fn uniform_partner(x: u64, p: usize, same: bool, n: usize) -> usize {
-    if same {
-        let q = below(x, n - 1);
-        q + usize::from(q >= p)
-    } else {
-        below(x, n)
-    }
+    // Without a branch: whether the pair is of one species changes from one candidate to
+    // the next at random.
+    let same = usize::from(same);
+    let q = below(x, n - same);
+    q + (same & usize::from(q >= p))
 }
 
 /// Measurement sums of the current window.
