@@ -49,14 +49,28 @@ const MAX_LEVELS: usize = 1024;
 /// [`MAX_LEVELS`]): finer grids round less but make the epoch's alias table longer.
 const PARTICLES_PER_LEVEL: usize = 16;
 
-/// The bounds of one particle, aligned so that one never straddles two cache lines.
-#[derive(Debug, Clone, Copy, Default)]
+/// The bounds of one particle, aligned so that one never straddles two cache lines, with
+/// its place in the excess list beside them: a collision that updates them finds all of it
+/// in the line the candidate's test has already read.
+#[derive(Debug, Clone, Copy)]
 #[repr(align(16))]
 pub(crate) struct Bound {
     /// b_k = max(F_k, current bound): what the thinning uses.
     pub(crate) total: f64,
-    /// F_k, set at the epoch start.
-    frozen: f64,
+    /// The level of F_k, set at the epoch start: F_k is its value.
+    level: u32,
+    /// Position in the species' excess list, or [`ABSENT`].
+    slot: u32,
+}
+
+impl Default for Bound {
+    fn default() -> Self {
+        Self {
+            total: 0.0,
+            level: 0,
+            slot: ABSENT,
+        }
+    }
 }
 
 /// One cell of an alias table under construction: keep the drawn index with probability
@@ -215,9 +229,6 @@ pub(crate) struct EpochBounds {
     bounds: Vec<Bound>,
     /// Storage indices of each species' particles, in order of level.
     members: Vec<u32>,
-    /// Position of each particle in its excess list, or [`ABSENT`]. Also the level of each
-    /// particle while the groups are sorted.
-    slot: Vec<u32>,
     /// The sort's running insertion point per level.
     cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
@@ -272,23 +283,27 @@ impl EpochBounds {
         Self {
             bounds: vec![Bound::default(); total],
             members: (0..total as u32).collect(),
-            slot: vec![ABSENT; total],
             cursor: Vec::with_capacity(MAX_LEVELS),
             species,
         }
     }
 
-    /// Heap bytes held: bounds, level groups, list positions and the excess lists.
+    /// Heap bytes held: bounds, level groups and the excess lists.
     pub(crate) fn heap_bytes(&self) -> usize {
         self.bounds.capacity() * core::mem::size_of::<Bound>()
             + self.members.capacity() * 4
-            + self.slot.capacity() * 4
             + self.cursor.capacity() * 4
             + self
                 .species
                 .iter()
                 .map(|s| s.excess_members.capacity() * 4 + s.level_starts.capacity() * 4)
                 .sum::<usize>()
+    }
+
+    /// F_k of particle `k` (storage index) of species `species`.
+    #[cfg(test)]
+    fn frozen(&self, species: usize, k: usize) -> f64 {
+        level_value(self.bounds[k].level, self.species[species].level_step)
     }
 
     /// Σ F_k of species `species`.
@@ -369,8 +384,7 @@ impl EpochBounds {
         let starts = &mut s.level_starts;
         starts.fill(0);
         let top = (levels - 1) as f64;
-        let levels_of = &mut self.slot[range.clone()];
-        for (b, level_of) in bounds.iter_mut().zip(levels_of.iter_mut()) {
+        for b in bounds.iter_mut() {
             // Clamped in floating point, so that the conversion is a single one to i32; a NaN
             // bound converts to level 0, and the epoch's finiteness check reports it.
             let level = smaller(b.total * inverse, top) as i32 as u32;
@@ -382,9 +396,9 @@ impl EpochBounds {
             );
             *b = Bound {
                 total: value,
-                frozen: value,
+                level,
+                slot: ABSENT,
             };
-            *level_of = level;
             starts[level as usize + 1] += 1;
         }
         starts[0] = s.offset as u32;
@@ -400,11 +414,10 @@ impl EpochBounds {
         s.excess_members.clear();
         self.cursor.clear();
         self.cursor.extend_from_slice(&starts[..levels]);
-        for (k, level_of) in range.zip(levels_of.iter_mut()) {
-            let cursor = &mut self.cursor[*level_of as usize];
+        for (k, b) in range.zip(bounds.iter()) {
+            let cursor = &mut self.cursor[b.level as usize];
             self.members[*cursor as usize] = k as u32;
             *cursor += 1;
-            *level_of = ABSENT;
         }
     }
 
@@ -420,7 +433,7 @@ impl EpochBounds {
             let k = s.excess_members[m] as usize;
             let b = self.bounds[k];
             let u = (low >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            if u * envelope < b.total - b.frozen {
+            if u * envelope < b.total - level_value(b.level, s.level_step) {
                 return k;
             }
         }
@@ -431,32 +444,36 @@ impl EpochBounds {
     /// excess grew).
     #[inline(always)]
     pub(crate) fn set(&mut self, species: usize, k: usize, bound2: f64) -> bool {
-        let c = bound2.sqrt() * ROUNDING_MARGIN;
-        let b = &mut self.bounds[k];
-        let old_excess = b.total - b.frozen;
-        let total = larger(c, b.frozen);
-        let excess = total - b.frozen;
-        b.total = total;
-        if excess == old_excess {
-            return false;
-        }
         let s = &mut self.species[species];
+        let b = &mut self.bounds[k];
+        let frozen = level_value(b.level, s.level_step);
+        let c = bound2.sqrt() * ROUNDING_MARGIN;
+        let old_excess = b.total - frozen;
+        let total = larger(c, frozen);
+        let excess = total - frozen;
+        b.total = total;
+        // The sums take the change unconditionally (adding zero changes nothing): whether a
+        // collision changed a particle's excess is a coin toss, and a branch on it would be
+        // mispredicted about as often as not. Only joining or leaving the list branches.
         s.excess_weight += excess - old_excess;
         s.excess_envelope = larger(s.excess_envelope, excess);
-        let position = self.slot[k];
-        if excess > 0.0 && position == ABSENT {
-            self.slot[k] = s.excess_members.len() as u32;
-            s.excess_members.push(k as u32);
-        } else if excess == 0.0 && position != ABSENT {
-            s.excess_members.swap_remove(position as usize);
-            if let Some(&moved) = s.excess_members.get(position as usize) {
-                self.slot[moved as usize] = position;
+        let member = b.slot != ABSENT;
+        if member != (excess > 0.0) {
+            if member {
+                let position = b.slot;
+                b.slot = ABSENT;
+                s.excess_members.swap_remove(position as usize);
+                if let Some(&moved) = s.excess_members.get(position as usize) {
+                    self.bounds[moved as usize].slot = position;
+                }
+                if s.excess_members.is_empty() {
+                    // Clears the rounding of the running sum, so an empty list has no rate.
+                    s.excess_weight = 0.0;
+                }
+            } else {
+                b.slot = s.excess_members.len() as u32;
+                s.excess_members.push(k as u32);
             }
-            self.slot[k] = ABSENT;
-        }
-        if s.excess_members.is_empty() {
-            // Clears the rounding of the running sum, so an empty list has no rate.
-            s.excess_weight = 0.0;
         }
         excess > old_excess
     }
@@ -547,7 +564,7 @@ mod tests {
         assert!((bounds.get(8).total - 100.0).abs() < 1e-9);
         assert!((bounds.excess_weight(1) - (100.0 - frozen)).abs() < 1e-9);
         assert!(!bounds.set(1, 9, 0.0));
-        assert_eq!(bounds.get(9).total, bounds.get(9).frozen);
+        assert_eq!(bounds.get(9).total, bounds.frozen(1, 9));
         // Slowing down again removes the excess.
         assert!(!bounds.set(1, 8, 0.0));
         assert_eq!(bounds.excess_weight(1), 0.0);
