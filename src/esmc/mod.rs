@@ -109,8 +109,7 @@ struct Candidate {
 }
 
 /// A frozen-part candidate drawn but not yet resolved to its particles: the category, the
-/// member position in the level groups (the index in the species for the shift part), and
-/// the partner's random bits.
+/// member position in the level groups, and the partner's random bits.
 #[derive(Debug, Clone, Copy, Default)]
 struct Drawn {
     time: f64,
@@ -1000,9 +999,11 @@ where
                 }
             } else {
                 let ty = &self.species_of_type[cat.ty];
+                // The member list is a permutation of the species, so a uniform member
+                // of all of it is a uniform particle, drawn the same way as a level's.
                 let pick = Pick {
                     category,
-                    start: 0,
+                    start: cat.offset as u32,
                     count: cat.count as u32,
                 };
                 self.sampler
@@ -1045,8 +1046,8 @@ where
     }
 
     /// Draws a candidate of the frozen part at `time`: a category and level by their
-    /// frozen rate, then a member of the level uniformly (for the shift part a particle of
-    /// the species uniformly) and its partner uniformly. It depends on nothing a collision
+    /// frozen rate, then a member of the level uniformly (for the shift part a member of the
+    /// whole species) and its partner uniformly. It depends on nothing a collision
     /// changes. The member is read when the candidate is resolved ([`Self::resolve`]); its
     /// memory is requested from the cache now.
     #[inline(always)]
@@ -1059,9 +1060,7 @@ where
         let choices = cat.partner_count - usize::from(cat.same);
         let spare = (u128::from(partner) * choices as u128) as u64;
         let position = pick.start as usize + below(spare, pick.count as usize);
-        if cat.velocity_part {
-            prefetch::line(self.bounds.member_slot(position));
-        }
+        prefetch::line(self.bounds.member_slot(position));
         Drawn {
             time,
             category: pick.category,
@@ -1075,11 +1074,7 @@ where
     #[inline(always)]
     fn resolve(&self, drawn: &Drawn) -> Candidate {
         let cat = &self.categories[drawn.category as usize];
-        let p = if cat.velocity_part {
-            self.bounds.member(drawn.position as usize) - cat.offset
-        } else {
-            drawn.position as usize
-        };
+        let p = self.bounds.member(drawn.position as usize) - cat.offset;
         let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time);
         self.prefetch(&candidate);
         candidate
@@ -1254,9 +1249,7 @@ where
             );
             let raised_k = self.bounds.set(pt.i, k, bk);
             let raised_l = self.bounds.set(pt.j, l, bl);
-            if raised_k || raised_l {
-                self.majorant_raises += 1;
-            }
+            self.majorant_raises += u64::from(raised_k | raised_l);
             let rate = self.excess_rate();
             if rate != excess_rate {
                 excess_next = if rate <= 0.0 {
