@@ -207,6 +207,8 @@ struct SpeciesTotals {
     excess_weight: f64,
     /// An upper bound of every E_k of the epoch so far.
     excess_envelope: f64,
+    /// The excess part's rate per unit of Σ E_k of this species.
+    excess_coefficient: f64,
     /// Storage indices of the particles with E_k > 0.
     excess_members: Vec<u32>,
 }
@@ -232,6 +234,8 @@ pub(crate) struct EpochBounds {
     /// The sort's running insertion point per level.
     cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
+    /// Σ_i coefficient_i Σ_(k∈i) E_k, kept up to date by [`Self::set`].
+    excess_rate: f64,
 }
 
 /// The smaller of `a` and `b` as a single comparison (see [`larger`]).
@@ -285,6 +289,7 @@ impl EpochBounds {
             members: (0..total as u32).collect(),
             cursor: Vec::with_capacity(MAX_LEVELS),
             species,
+            excess_rate: 0.0,
         }
     }
 
@@ -310,6 +315,29 @@ impl EpochBounds {
     #[cfg(test)]
     fn frozen_weight(&self, species: usize) -> f64 {
         self.species[species].frozen_weight
+    }
+
+    /// Sets the excess part's rate per unit of Σ E_k of each species.
+    pub(crate) fn set_excess_coefficients(&mut self, coefficients: &[f64]) {
+        for (s, &c) in self.species.iter_mut().zip(coefficients) {
+            s.excess_coefficient = c;
+        }
+        self.refresh_excess_rate();
+    }
+
+    /// The excess part's rate Σ_i coefficient_i Σ_(k∈i) E_k.
+    #[inline(always)]
+    pub(crate) fn excess_rate(&self) -> f64 {
+        self.excess_rate
+    }
+
+    /// Sums the excess rate afresh, clearing the rounding of its running sum.
+    fn refresh_excess_rate(&mut self) {
+        self.excess_rate = self
+            .species
+            .iter()
+            .map(|s| s.excess_coefficient * s.excess_weight)
+            .sum();
     }
 
     /// Σ E_k of species `species`.
@@ -419,6 +447,7 @@ impl EpochBounds {
             self.members[*cursor as usize] = k as u32;
             *cursor += 1;
         }
+        self.refresh_excess_rate();
     }
 
     /// A particle of species `species` drawn with probability E_k/Σ E, by rejection against
@@ -457,6 +486,7 @@ impl EpochBounds {
         // mispredicted about as often as not. Only joining or leaving the list branches.
         s.excess_weight += excess - old_excess;
         s.excess_envelope = larger(s.excess_envelope, excess);
+        self.excess_rate += s.excess_coefficient * (excess - old_excess);
         let member = b.slot != ABSENT;
         if member != (excess > 0.0) {
             if member {
@@ -467,8 +497,9 @@ impl EpochBounds {
                     self.bounds[moved as usize].slot = position;
                 }
                 if s.excess_members.is_empty() {
-                    // Clears the rounding of the running sum, so an empty list has no rate.
+                    // Clears the rounding of the running sums, so an empty list has no rate.
                     s.excess_weight = 0.0;
+                    self.refresh_excess_rate();
                 }
             } else {
                 b.slot = s.excess_members.len() as u32;

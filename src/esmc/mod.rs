@@ -298,9 +298,6 @@ where
     categories: Vec<Category>,
     /// Draws a frozen-part category and level by rate.
     sampler: FrozenSampler,
-    /// Per species, the sum of the coefficients of the velocity parts that draw it by
-    /// weight: the excess rate is Σ_i coefficient_i Σ_(k∈i) E_k.
-    excess_coefficients: Vec<f64>,
     total_rate: f64,
     remainders: Vec<f64>,
     rng: Xoshiro256PlusPlus,
@@ -429,7 +426,6 @@ where
             bounds: EpochBounds::new(&counts),
             categories: Vec::new(),
             sampler: FrozenSampler::default(),
-            excess_coefficients: vec![0.0; s],
             total_rate: 0.0,
             remainders: Vec::new(),
             rng,
@@ -973,10 +969,13 @@ where
                 });
             }
         }
-        self.excess_coefficients.iter_mut().for_each(|c| *c = 0.0);
+        // Per species, the sum of the coefficients of the velocity parts that draw it by
+        // weight: the excess rate is Σ_i coefficient_i Σ_(k∈i) E_k.
+        let mut coefficients = vec![0.0; self.table.species()];
         for c in self.categories.iter().filter(|c| c.velocity_part) {
-            self.excess_coefficients[c.species] += c.coefficient;
+            coefficients[c.species] += c.coefficient;
         }
+        self.bounds.set_excess_coefficients(&coefficients);
     }
 
     /// The frozen part's sampler and total rate for the epoch. A velocity part has rate
@@ -1018,11 +1017,7 @@ where
     /// sums of excesses Σ E_k.
     #[inline(always)]
     fn excess_rate(&self) -> f64 {
-        let mut rate = 0.0;
-        for (i, c) in self.excess_coefficients.iter().enumerate() {
-            rate += c * self.bounds.excess_weight(i);
-        }
-        rate
+        self.bounds.excess_rate()
     }
 
     /// The pair (k, ℓ) of category `cat` whose first particle, of `cat.species`, has index
