@@ -1210,15 +1210,19 @@ where
             let g = vk - vl;
             let n = if !SHIFT || candidate.velocity_part {
                 let bound = self.bounds.get(k).total + self.bounds.get(l).total;
-                let gabs = g.length();
+                let g2 = g.length_squared();
                 debug_assert!(
-                    gabs <= bound * (1.0 + 1e-9),
-                    "bound majorant violated: |g| = {gabs} > {bound}"
+                    g2.sqrt() <= bound * (1.0 + 1e-9),
+                    "bound majorant violated: |g| = {} > {bound}",
+                    g2.sqrt()
                 );
-                if self.rng.random::<f64>() * bound >= gabs {
+                // u b < |g| compared squared: the test need not wait for the square root,
+                // which only an accepted candidate needs.
+                let threshold = self.rng.random::<f64>() * bound;
+                if threshold * threshold >= g2 {
                     continue;
                 }
-                Dim::<D>::random_cosine_weighted(g * (1.0 / gabs), &mut self.rng)
+                Dim::<D>::random_cosine_weighted(g * (1.0 / g2.sqrt()), &mut self.rng)
             } else {
                 Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
             };
