@@ -803,7 +803,7 @@ where
     /// it; returns the new squared speeds. `lag` is the time since the epoch start (the new
     /// velocities are stored streamed back by it), `rest` the time to the end of the epoch,
     /// over which the flights booked with the old velocities are replaced by the new ones.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn perform_collision<const SHIFT: bool, O: Observer<D>>(
         &mut self,
