@@ -476,9 +476,18 @@ impl EpochBounds {
         let s = &mut self.species[species];
         let b = &mut self.bounds[k];
         let frozen = level_value(b.level, s.level_step);
+        // Whether the particle has an excess is decided squared, so that the branch on it
+        // does not wait for the square root. At the rounding boundary the root may not
+        // exceed F_k; the excess is then made a few ulps, so that every member of the list
+        // has a positive one and its rejection sampling always ends.
+        let above = bound2 * (ROUNDING_MARGIN * ROUNDING_MARGIN) > frozen * frozen;
         let c = bound2.sqrt() * ROUNDING_MARGIN;
         let old_excess = b.total - frozen;
-        let total = larger(c, frozen);
+        let total = if above {
+            larger(c, frozen * (1.0 + f64::EPSILON))
+        } else {
+            frozen
+        };
         let excess = total - frozen;
         b.total = total;
         // The sums take the change unconditionally (adding zero changes nothing): whether a
@@ -488,7 +497,7 @@ impl EpochBounds {
         s.excess_envelope = larger(s.excess_envelope, excess);
         self.excess_rate += s.excess_coefficient * (excess - old_excess);
         let member = b.slot != ABSENT;
-        if member != (excess > 0.0) {
+        if member != above {
             if member {
                 let position = b.slot;
                 b.slot = ABSENT;
