@@ -165,6 +165,15 @@ pub trait Dimension: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
     /// relative velocity. Exact.
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: Self::Vector, rng: &mut R) -> Self::Vector;
 
+    /// A vector w whose direction follows the law of [`Self::random_cosine_weighted`]
+    /// about `g` (of length `g_length` > 0), and its length |w| > 0. The direction is left
+    /// unnormalised, so that a caller can test on it before paying for the division.
+    fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
+        g: Self::Vector,
+        g_length: f64,
+        rng: &mut R,
+    ) -> (Self::Vector, f64);
+
     /// ∫ dσ̂ (σ̂_x σ̂_y)⁺, the shear-plane moment of the uniform-shear contact shift: 1 for
     /// the circle, 4/3 for the sphere. The shift −a σ σ̂_x σ̂_y of the approach speed is
     /// bounded by |a| σ (−sgn(a) σ̂_x σ̂_y)⁺, whose integral over directions is |a| σ times it.
@@ -236,6 +245,18 @@ impl Dimension for Dim<2> {
         let sin = symmetric_unit(rng);
         let cos = (1.0 - sin * sin).sqrt();
         axis * cos + axis.perp() * sin
+    }
+
+    /// The same rotation applied to g itself, which keeps its length.
+    #[inline]
+    fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
+        g: DVec2,
+        g_length: f64,
+        rng: &mut R,
+    ) -> (DVec2, f64) {
+        let sin = symmetric_unit(rng);
+        let cos = (1.0 - sin * sin).sqrt();
+        (g * cos + g.perp() * sin, g_length)
     }
 
     /// ∫ dφ (cos φ sin φ)⁺ = ½ ∫ (sin 2φ)⁺ dφ = 1.
@@ -315,6 +336,31 @@ impl Dimension for Dim<3> {
             if len2 > 1e-20 {
                 // One division instead of three.
                 return v * (1.0 / len2.sqrt());
+            }
+        }
+    }
+
+    /// |g| times the sum of the axis and Marsaglia's unit vector, as in
+    /// [`Self::random_cosine_weighted`]: g + |g| û.
+    #[inline]
+    fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
+        g: DVec3,
+        g_length: f64,
+        rng: &mut R,
+    ) -> (DVec3, f64) {
+        const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
+        loop {
+            let x = rng.next_u64();
+            let u = f64::from((x >> 32) as u32) * SCALE - 1.0;
+            let v = f64::from(x as u32) * SCALE - 1.0;
+            let s = u * u + v * v;
+            if s < 1.0 {
+                let root = 2.0 * (1.0 - s).sqrt() * g_length;
+                let w = g + DVec3::new(u * root, v * root, (1.0 - 2.0 * s) * g_length);
+                let len2 = w.length_squared();
+                if len2 > 1e-20 * g_length * g_length {
+                    return (w, len2.sqrt());
+                }
             }
         }
     }
@@ -497,6 +543,62 @@ mod tests {
             2.0 * PI / 3.0,
             epsilon = 1e-14
         );
+    }
+
+    /// Mean and standard error of `f` over `n` draws.
+    fn moment(n: usize, mut f: impl FnMut() -> f64) -> (f64, f64) {
+        let (mut sum, mut sum2) = (0.0, 0.0);
+        for _ in 0..n {
+            let x = f();
+            sum += x;
+            sum2 += x * x;
+        }
+        let mean = sum / n as f64;
+        (mean, ((sum2 / n as f64 - mean * mean) / n as f64).sqrt())
+    }
+
+    #[test]
+    fn cosine_law_samplers_follow_lambert() {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let n = 200_000;
+        // 3D: the polar cosine c has density 2c on [0, 1], so E c = 2/3 and E c² = 1/2.
+        let g = DVec3::new(0.3, -1.2, 0.7);
+        let axis = g.normalize();
+        for (k, expected) in [(1, 2.0 / 3.0), (2, 0.5)] {
+            let (plain, e1) = moment(n, || {
+                Dim::<3>::random_cosine_weighted(axis, &mut rng)
+                    .dot(axis)
+                    .powi(k)
+            });
+            let (scaled, e2) = moment(n, || {
+                let (w, length) =
+                    Dim::<3>::random_cosine_weighted_unnormalised(g, g.length(), &mut rng);
+                assert_relative_eq!(w.length(), length, max_relative = 1e-12);
+                (w.dot(axis) / length).powi(k)
+            });
+            assert!((plain - expected).abs() < 5.0 * e1, "{k}: {plain}");
+            assert!((scaled - expected).abs() < 5.0 * e2, "{k}: {scaled}");
+        }
+        // 2D: the angle θ to the axis has density cos θ/2, so E cos θ = π/4 and
+        // E sin²θ = 1/3.
+        let g = DVec2::new(-0.4, 0.9);
+        let axis = g.normalize();
+        let (cos, e_cos) = moment(n, || {
+            let (w, length) =
+                Dim::<2>::random_cosine_weighted_unnormalised(g, g.length(), &mut rng);
+            assert_relative_eq!(w.length(), length, max_relative = 1e-12);
+            w.dot(axis) / length
+        });
+        let (sin2, e_sin2) = moment(n, || {
+            let n = Dim::<2>::random_cosine_weighted(axis, &mut rng);
+            n.perp_dot(axis).powi(2)
+        });
+        assert!(
+            (cos - core::f64::consts::FRAC_PI_4).abs() < 5.0 * e_cos,
+            "{cos}"
+        );
+        assert!((sin2 - 1.0 / 3.0).abs() < 5.0 * e_sin2, "{sin2}");
     }
 
     #[test]

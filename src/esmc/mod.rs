@@ -1208,7 +1208,7 @@ where
                 self.current_velocity::<SHEARED>(l, lag),
             );
             let g = vk - vl;
-            let n = if !SHIFT || candidate.velocity_part {
+            let (n, s) = if !SHIFT || candidate.velocity_part {
                 let bound = self.bounds.get(k).total + self.bounds.get(l).total;
                 let g2 = g.length_squared();
                 debug_assert!(
@@ -1222,21 +1222,36 @@ where
                 if threshold * threshold >= g2 {
                     continue;
                 }
-                Dim::<D>::random_cosine_weighted(g * (1.0 / g2.sqrt()), &mut self.rng)
-            } else {
-                Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng)
-            };
-            let ng = n.dot(g);
-            let s = if SHIFT {
-                let Some(s) = self.thin_shifted(pt.shift_scale, n, ng) else {
-                    continue;
+                // σ̂ = w/|w|, with w = A/|w| the approach speed's velocity part and
+                // B/|w|² its shift. The shift's thinning of `thin_shifted`, multiplied
+                // through by |w|², needs no division: s|w|² = A|w| + B > 0 and
+                // u (A⁺|w| + B⁺) < A|w| + B.
+                let (w, length) =
+                    Dim::<D>::random_cosine_weighted_unnormalised(g, g2.sqrt(), &mut self.rng);
+                let a = w.dot(g);
+                let b = if SHIFT {
+                    -pt.shift_scale * w[0] * w[1]
+                } else {
+                    0.0
                 };
-                s
-            } else {
-                if ng <= 0.0 {
+                let scaled = a * length + b;
+                if !(scaled > 0.0) {
                     continue;
                 }
-                ng
+                if SHIFT
+                    && self.rng.random::<f64>() * (larger(a, 0.0) * length + larger(b, 0.0))
+                        >= scaled
+                {
+                    continue;
+                }
+                let inverse = 1.0 / length;
+                (w * inverse, scaled * inverse * inverse)
+            } else {
+                let n = Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng);
+                let Some(s) = self.thin_shifted(pt.shift_scale, n, n.dot(g)) else {
+                    continue;
+                };
+                (n, s)
             };
             let lags = (lag, end - next);
             self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
