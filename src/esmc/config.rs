@@ -21,8 +21,9 @@ pub enum Scheme {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Majorant {
     /// |g| ≤ b_k + b_ℓ with per-particle bounds: b_k is the largest speed of particle k's
-    /// own free flight over the epoch, raised when a collision makes it faster (see
-    /// `docs/esmc.md`). Accepts several times more candidates (the default).
+    /// own free flight over the epoch (rounded up to a fine grid of levels), raised when a
+    /// collision makes it faster (see `docs/esmc.md`). Accepts several times more
+    /// candidates (the default).
     ParticleBounds,
     /// |g| ≤ B_i + B_j with B the largest speed of each species: the classic DSMC bound,
     /// cheaper per candidate but rejecting most. The stepped scheme always uses it.
@@ -101,8 +102,10 @@ pub struct EsmcConfig {
     pub replicas: usize,
     /// Time scheme.
     pub scheme: Scheme,
-    /// Exact scheme: length of a majorant epoch, in mean free times. Longer epochs sync the
-    /// population less often but loosen the majorant under shear by the factor (1 + |a| h).
+    /// Exact scheme: length of a majorant epoch, in mean free times. Longer epochs rebuild
+    /// the frozen bounds less often but loosen them: each bounds a longer flight, and a
+    /// particle that a collision slowed keeps its frozen bound to the epoch's end. Between
+    /// 0.8 and 1.25 the bench states run equally fast (`docs/performance.md`).
     pub epoch: f64,
     /// Majorant policy of the exact scheme.
     pub majorant: Majorant,
