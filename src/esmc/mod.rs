@@ -1235,7 +1235,8 @@ where
                     0.0
                 };
                 let scaled = a * length + b;
-                if !(scaled > 0.0) {
+                // A NaN comes from a non-finite velocity, which the epoch reports.
+                if scaled.is_nan() || scaled <= 0.0 {
                     continue;
                 }
                 if SHIFT
