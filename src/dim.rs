@@ -319,25 +319,9 @@ impl Dimension for Dim<3> {
     /// resolution), since this sampler sits in the collision loop of ESMC.
     #[inline]
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec3, rng: &mut R) -> DVec3 {
-        const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
-        loop {
-            let unit = loop {
-                let x = rng.next_u64();
-                let u = f64::from((x >> 32) as u32) * SCALE - 1.0;
-                let v = f64::from(x as u32) * SCALE - 1.0;
-                let s = u * u + v * v;
-                if s < 1.0 {
-                    let root = 2.0 * (1.0 - s).sqrt();
-                    break DVec3::new(u * root, v * root, 1.0 - 2.0 * s);
-                }
-            };
-            let v = axis + unit;
-            let len2 = v.length_squared();
-            if len2 > 1e-20 {
-                // One division instead of three.
-                return v * (1.0 / len2.sqrt());
-            }
-        }
+        let (w, length) = Self::random_cosine_weighted_unnormalised(axis, 1.0, rng);
+        // One division instead of three.
+        w * (1.0 / length)
     }
 
     /// |g| times the sum of the axis and Marsaglia's unit vector, as in
