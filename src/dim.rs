@@ -242,12 +242,11 @@ impl Dimension for Dim<2> {
     /// sin θ is uniform on (−1, 1).
     #[inline]
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec2, rng: &mut R) -> DVec2 {
-        let sin = symmetric_unit(rng);
-        let cos = (1.0 - sin * sin).sqrt();
-        axis * cos + axis.perp() * sin
+        Self::random_cosine_weighted_unnormalised(axis, 1.0, rng).0
     }
 
-    /// The same rotation applied to g itself, which keeps its length.
+    /// The rotation by θ (sin θ uniform on (−1, 1)) applied to g itself, which keeps its
+    /// length.
     #[inline]
     fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
         g: DVec2,

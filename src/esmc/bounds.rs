@@ -195,8 +195,6 @@ impl FrozenSampler {
 struct SpeciesTotals {
     offset: usize,
     count: usize,
-    /// The level width Δ of the epoch.
-    level_width: f64,
     /// Δ raised by [`LEVEL_MARGIN`]: level ℓ's frozen bound is (ℓ + 1) times it.
     level_step: f64,
     /// The first member position of each level, and the end (`levels + 1` entries).
@@ -220,8 +218,14 @@ impl SpeciesTotals {
 
     /// The frozen bound (ℓ + 1)Δ of level ℓ.
     #[inline(always)]
-    fn level_value(&self, level: usize) -> f64 {
-        level_value(level as u32, self.level_step)
+    fn level_value(&self, level: u32) -> f64 {
+        level_value(level, self.level_step)
+    }
+
+    /// The level width Δ of the epoch.
+    #[cfg(test)]
+    fn level_width(&self) -> f64 {
+        self.level_step / LEVEL_MARGIN
     }
 }
 
@@ -308,7 +312,7 @@ impl EpochBounds {
     /// F_k of particle `k` (storage index) of species `species`.
     #[cfg(test)]
     fn frozen(&self, species: usize, k: usize) -> f64 {
-        level_value(self.bounds[k].level, self.species[species].level_step)
+        self.species[species].level_value(self.bounds[k].level)
     }
 
     /// Σ F_k of species `species`.
@@ -376,7 +380,7 @@ impl EpochBounds {
                 (
                     w[0],
                     w[1] - w[0],
-                    f64::from(w[1] - w[0]) * s.level_value(level),
+                    f64::from(w[1] - w[0]) * s.level_value(level as u32),
                 )
             })
     }
@@ -407,14 +411,13 @@ impl EpochBounds {
             (0.0, 0.0)
         };
         let step = width * LEVEL_MARGIN;
-        s.level_width = width;
         s.level_step = step;
         let starts = &mut s.level_starts;
         starts.fill(0);
         let top = (levels - 1) as f64;
         for b in bounds.iter_mut() {
             // Clamped in floating point, so that the conversion is a single one to i32; a NaN
-            // bound converts to level 0, and the epoch's finiteness check reports it.
+            // bound falls in the top level, and the epoch's finiteness check reports it.
             let level = smaller(b.total * inverse, top) as i32 as u32;
             let value = level_value(level, step);
             debug_assert!(
@@ -462,7 +465,7 @@ impl EpochBounds {
             let k = s.excess_members[m] as usize;
             let b = self.bounds[k];
             let u = (low >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            if u * envelope < b.total - level_value(b.level, s.level_step) {
+            if u * envelope < b.total - s.level_value(b.level) {
                 return k;
             }
         }
@@ -475,7 +478,7 @@ impl EpochBounds {
     pub(crate) fn set(&mut self, species: usize, k: usize, bound2: f64) -> bool {
         let s = &mut self.species[species];
         let b = &mut self.bounds[k];
-        let frozen = level_value(b.level, s.level_step);
+        let frozen = s.level_value(b.level);
         // Whether the particle has an excess is decided squared, so that the branch on it
         // does not wait for the square root. At the rounding boundary the root may not
         // exceed F_k; the excess is then made a few ulps, so that every member of the list
@@ -588,7 +591,7 @@ mod tests {
         bounds.rebuild(1, &velocities, |v| v.length_squared() * 1.21);
         let mut total = 0.0;
         // The bounds are rounded up to the level grid, by at most one level width.
-        let width = bounds.species[1].level_width;
+        let width = bounds.species[1].level_width();
         assert_eq!(bounds.species[1].levels(), 1003 / PARTICLES_PER_LEVEL);
         for (p, v) in velocities.iter().enumerate() {
             let c = bounds.get(5 + p).total;
@@ -662,7 +665,7 @@ mod tests {
         assert_eq!(members, (2..2 + speeds.len()).collect::<Vec<_>>());
         let total = bounds.frozen_weight(1);
         // A particle at rest is rounded up to the first level.
-        let width = bounds.species[1].level_width;
+        let width = bounds.species[1].level_width();
         assert!(bounds.get(2 + 2).total <= width * (1.0 + 1e-12));
         assert_eq!(counts[0] + counts[1], 0, "only species 1 is drawn");
         for (p, &count) in counts[2..].iter().enumerate() {

@@ -67,12 +67,12 @@ struct PairType {
     /// a σ_ij: the contact shift changes the approach speed by −a σ_ij σ̂_x σ̂_y.
     shift_scale: f64,
     /// Candidate rate Λ_ij with the species maximum: M_ij kernel (B_1 speed_bound +
-    /// shift_bound). (The bound majorant keeps its rates in [`Category`].)
+    /// shift_bound). (The bound majorant keeps its rates in its [`FrozenSampler`].)
     rate: f64,
 }
 
-/// One proposal category of the bound majorant, with its rate and what
-/// [`Esmc::propose`] needs to select a pair from it without further look-ups.
+/// One proposal category of the bound majorant, with what [`Esmc::draw_frozen`] and
+/// [`Esmc::resolve`] need to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
 struct Category {
     /// The velocity part's rate over the weight W = Σ c_k of `species`.
@@ -582,13 +582,21 @@ where
     /// sums there.
     fn synchronise_with_sums(&mut self, t: f64) {
         let lag = t - self.reference_time;
+        self.sync_sums = Some(self.gather_sums(lag));
+        self.reference_time = t;
+    }
+
+    /// The sums of the stored velocities streamed by `lag` (stored so, under shear with
+    /// `lag` ≠ 0).
+    fn gather_sums(&mut self, lag: f64) -> SyncSums<D> {
+        let stream = S::SHEARED && lag != 0.0;
         let mut momentum = VecD::<D>::ZERO;
         let mut energy = 0.0;
         for i in 0..self.table.species() {
             let m = self.table.masses()[i];
             let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
             for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                if S::SHEARED {
+                if stream {
                     *v = self.shear.stream(*v, lag);
                 }
                 sum += *v;
@@ -597,8 +605,7 @@ where
             momentum += sum * m;
             energy += sum2 * m;
         }
-        self.reference_time = t;
-        self.sync_sums = Some(SyncSums { momentum, energy });
+        SyncSums { momentum, energy }
     }
 
     /// The temperature at the current sync point, from the gathered sums where they are
@@ -659,28 +666,12 @@ where
         let mass: f64 = (0..self.table.species())
             .map(|i| self.table.masses()[i] * self.species_count(i) as f64)
             .sum();
-        let Some(sums) = self.sync_sums.take() else {
-            let mut momentum = VecD::<D>::ZERO;
-            for i in 0..self.table.species() {
-                let m = self.table.masses()[i];
-                let mut sum = VecD::<D>::ZERO;
-                for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                    sum += *v;
-                }
-                momentum += sum * m;
-            }
-            let drift = momentum / mass;
-            self.velocities.iter_mut().for_each(|v| *v -= drift);
-            let t = self.temperature();
-            if !(t > 0.0 && t.is_finite()) {
-                return;
-            }
-            let factor = (self.reference_temperature / t).sqrt();
-            self.velocities.iter_mut().for_each(|v| *v *= factor);
-            self.shear = self.shear.scaled(factor);
-            return;
+        let sums = match self.sync_sums.take() {
+            Some(sums) => sums,
+            None => self.gather_sums(0.0),
         };
-        // Σ m |V − u|² = Σ m |V|² − M |u|² for the drift u = Σ m V / M: one pass, not four.
+        // Σ m |V − u|² = Σ m |V|² − M |u|² for the drift u = Σ m V / M, so the drift and the
+        // scaling take one pass.
         let drift = sums.momentum / mass;
         let energy = sums.energy - mass * drift.length_squared();
         let t = energy / (D as f64 * self.velocities.len() as f64);
