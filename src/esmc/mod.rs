@@ -252,6 +252,37 @@ fn add_flight<const D: usize, const SHEARED: bool>(
     }
 }
 
+/// What a velocity jump v → v′ at lag 0 of a free flight of length τ changes in the flight
+/// integral of [`add_flight`], booked without its symmetrisation. With Δ = v′ − v and
+/// Σ = v′ + v, v′⊗v′ − v⊗v is the symmetric part of Δ⊗Σ, and streaming is linear, so the
+/// change is m times the symmetric part of ∫₀^τ S(t)Δ ⊗ S(t)Σ dt with S(t)V = V − a V_y t x̂:
+/// τ Δ⊗Σ − (a τ²/2)(Δ_y x̂⊗Σ + Σ_y Δ⊗x̂) + a² Δ_y Σ_y τ³/3 x̂⊗x̂. One bilinear term replaces
+/// the difference of two flights, at half the cost; the window takes the symmetric part.
+#[inline(always)]
+fn add_flight_change<const D: usize>(
+    acc: &mut Tensor<D>,
+    mass: f64,
+    (before, after): (VecD<D>, VecD<D>),
+    tau: f64,
+    rate: f64,
+    sheared: bool,
+) where
+    Dim<D>: Dimension,
+{
+    let jump = (after - before) * (mass * tau);
+    let sum = after + before;
+    acc.add_outer(1.0, jump, sum);
+    if sheared {
+        let half = 0.5 * rate * tau;
+        let (jump_y, sum_y) = (half * jump[1], half * sum[1]);
+        for l in 0..D {
+            acc.0[0][l] -= jump_y * sum[l];
+            acc.0[l][0] -= sum_y * jump[l];
+        }
+        acc.0[0][0] += jump_y * sum_y * (4.0 / 3.0);
+    }
+}
+
 /// Enskog Simulation Monte Carlo solver for one replica.
 ///
 /// ```
@@ -818,21 +849,23 @@ where
         }
         if self.measuring && rest > 0.0 && self.config.observables.exact_kinetic_integrals {
             let a = self.shear.shear_rate();
-            let mut jump_k = Tensor::ZERO;
-            let mut jump_l = Tensor::ZERO;
-            if S::SHEARED {
-                add_flight::<D, true>(&mut jump_k, pair.mass_i, out.v1, rest, a);
-                add_flight::<D, true>(&mut jump_k, -pair.mass_i, vk, rest, a);
-                add_flight::<D, true>(&mut jump_l, pair.mass_j, out.v2, rest, a);
-                add_flight::<D, true>(&mut jump_l, -pair.mass_j, vl, rest, a);
-            } else {
-                add_flight::<D, false>(&mut jump_k, pair.mass_i, out.v1, rest, a);
-                add_flight::<D, false>(&mut jump_k, -pair.mass_i, vk, rest, a);
-                add_flight::<D, false>(&mut jump_l, pair.mass_j, out.v2, rest, a);
-                add_flight::<D, false>(&mut jump_l, -pair.mass_j, vl, rest, a);
-            }
-            self.accumulators.kinetic[pt.i] += jump_k;
-            self.accumulators.kinetic[pt.j] += jump_l;
+            let kinetic = &mut self.accumulators.kinetic;
+            add_flight_change::<D>(
+                &mut kinetic[pt.i],
+                pair.mass_i,
+                (vk, out.v1),
+                rest,
+                a,
+                S::SHEARED,
+            );
+            add_flight_change::<D>(
+                &mut kinetic[pt.j],
+                pair.mass_j,
+                (vl, out.v2),
+                rest,
+                a,
+                S::SHEARED,
+            );
         }
         self.collisions += 1;
         if self.measuring {
@@ -1503,6 +1536,8 @@ where
         for t in &acc.kinetic {
             kinetic += *t;
         }
+        // The collisions book their flight changes unsymmetrised (`add_flight_change`).
+        let kinetic = (kinetic + kinetic.transpose()).scaled(0.5);
         let species = self.table.species();
         let samples = acc.moment_samples.max(1) as f64;
         WindowSample {
@@ -1924,5 +1959,38 @@ where
             },
             stopped,
         })
+    }
+}
+
+#[cfg(test)]
+mod flight_tests {
+    use super::*;
+    use glam::DVec3;
+
+    /// The bilinear flight change, symmetrised, is the difference of the two flights it
+    /// replaces, with and without shear.
+    #[test]
+    fn flight_change_is_the_difference_of_two_flights() {
+        let (before, after) = (DVec3::new(0.3, -1.2, 0.7), DVec3::new(-0.9, 0.4, 1.1));
+        let (mass, tau) = (2.5, 0.37);
+        for (rate, sheared) in [(0.0, false), (1.3, true), (-0.6, true)] {
+            let mut difference = Tensor::<3>::ZERO;
+            if sheared {
+                add_flight::<3, true>(&mut difference, mass, after, tau, rate);
+                add_flight::<3, true>(&mut difference, -mass, before, tau, rate);
+            } else {
+                add_flight::<3, false>(&mut difference, mass, after, tau, rate);
+                add_flight::<3, false>(&mut difference, -mass, before, tau, rate);
+            }
+            let mut change = Tensor::<3>::ZERO;
+            add_flight_change::<3>(&mut change, mass, (before, after), tau, rate, sheared);
+            let change = (change + change.transpose()).scaled(0.5);
+            for k in 0..3 {
+                for l in 0..3 {
+                    let (a, b) = (change.get(k, l), difference.get(k, l));
+                    assert!((a - b).abs() < 1e-13, "({k}, {l}): {a} against {b}");
+                }
+            }
+        }
     }
 }
