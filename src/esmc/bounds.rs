@@ -39,8 +39,9 @@ const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
 /// the product cannot put a bound above the value of its level.
 const LEVEL_MARGIN: f64 = 1.0 + 16.0 * f64::EPSILON;
 
-/// Marks a particle that is not in its species' excess list.
-const ABSENT: u32 = u32::MAX;
+/// The excess-list position of a particle that is not in it: entry 0 of every list is a
+/// sentinel, which absorbs the excess that [`EpochBounds::set`] writes for a non-member.
+const ABSENT: u32 = 0;
 
 /// The most levels of one species' grid.
 const MAX_LEVELS: usize = 1024;
@@ -96,6 +97,14 @@ impl AliasCell {
     fn held(self) -> f64 {
         f64::from_bits(u64::from(self.keep) | (u64::from(self.alias) << 32))
     }
+}
+
+/// One member of a species' excess list: its excess E_k beside its storage index, so that a
+/// rejection try reads one entry of the short list and not the particle's bound.
+#[derive(Debug, Clone, Copy, Default)]
+struct ExcessEntry {
+    excess: f64,
+    particle: u32,
 }
 
 /// What one cell of the frozen sampler selects: a category, and the range of positions
@@ -207,8 +216,8 @@ struct SpeciesTotals {
     excess_envelope: f64,
     /// The excess part's rate per unit of Σ E_k of this species.
     excess_coefficient: f64,
-    /// Storage indices of the particles with E_k > 0.
-    excess_members: Vec<u32>,
+    /// The particles with E_k > 0, from entry 1 on: entry 0 is the sentinel of [`ABSENT`].
+    excess_members: Vec<ExcessEntry>,
 }
 
 impl SpeciesTotals {
@@ -278,9 +287,13 @@ impl EpochBounds {
                 let s = SpeciesTotals {
                     offset,
                     count,
-                    // Up to every particle of the species can gain an excess in one epoch;
-                    // reserved once, so a push never reallocates.
-                    excess_members: Vec::with_capacity(count),
+                    // A few per cent of the particles hold an excess at a time; the list
+                    // grows where more do, and keeps its capacity from epoch to epoch.
+                    excess_members: {
+                        let mut list = Vec::with_capacity(count / 8 + 1);
+                        list.push(ExcessEntry::default());
+                        list
+                    },
                     level_starts: vec![offset as u32; levels + 1],
                     ..SpeciesTotals::default()
                 };
@@ -305,7 +318,10 @@ impl EpochBounds {
             + self
                 .species
                 .iter()
-                .map(|s| s.excess_members.capacity() * 4 + s.level_starts.capacity() * 4)
+                .map(|s| {
+                    s.excess_members.capacity() * core::mem::size_of::<ExcessEntry>()
+                        + s.level_starts.capacity() * 4
+                })
                 .sum::<usize>()
     }
 
@@ -442,7 +458,7 @@ impl EpochBounds {
         s.frozen_weight = weight;
         s.excess_weight = 0.0;
         s.excess_envelope = 0.0;
-        s.excess_members.clear();
+        s.excess_members.truncate(1);
         self.cursor.clear();
         self.cursor.extend_from_slice(&starts[..levels]);
         for (k, b) in range.zip(bounds.iter()) {
@@ -460,13 +476,13 @@ impl EpochBounds {
     pub(crate) fn sample_excess(&self, species: usize, mut next: impl FnMut() -> u64) -> usize {
         let s = &self.species[species];
         let envelope = s.excess_envelope;
+        let members = &s.excess_members[1..];
         loop {
-            let (m, low) = split(next(), s.excess_members.len());
-            let k = s.excess_members[m] as usize;
-            let b = self.bounds[k];
+            let (m, low) = split(next(), members.len());
+            let entry = members[m];
             let u = (low >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            if u * envelope < b.total - s.level_value(b.level) {
-                return k;
+            if u * envelope < entry.excess {
+                return entry.particle as usize;
             }
         }
     }
@@ -499,23 +515,28 @@ impl EpochBounds {
         s.excess_weight += excess - old_excess;
         s.excess_envelope = larger(s.excess_envelope, excess);
         self.excess_rate += s.excess_coefficient * (excess - old_excess);
+        // A member's entry follows its excess; a non-member's write lands in the sentinel.
+        s.excess_members[b.slot as usize].excess = excess;
         let member = b.slot != ABSENT;
         if member != above {
             if member {
                 let position = b.slot;
                 b.slot = ABSENT;
                 s.excess_members.swap_remove(position as usize);
-                if let Some(&moved) = s.excess_members.get(position as usize) {
-                    self.bounds[moved as usize].slot = position;
+                if let Some(moved) = s.excess_members.get(position as usize) {
+                    self.bounds[moved.particle as usize].slot = position;
                 }
-                if s.excess_members.is_empty() {
+                if s.excess_members.len() == 1 {
                     // Clears the rounding of the running sums, so an empty list has no rate.
                     s.excess_weight = 0.0;
                     self.refresh_excess_rate();
                 }
             } else {
                 b.slot = s.excess_members.len() as u32;
-                s.excess_members.push(k as u32);
+                s.excess_members.push(ExcessEntry {
+                    excess,
+                    particle: k as u32,
+                });
             }
         }
         excess > old_excess
