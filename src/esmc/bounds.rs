@@ -185,12 +185,17 @@ impl FrozenSampler {
             }));
     }
 
-    /// A pick drawn with probability ∝ its weight from 64 random bits; there must be at
-    /// least one.
+    /// A pick drawn with probability ∝ its weight from 64 random bits.
+    ///
+    /// # Safety
+    ///
+    /// The table must hold a pick: [`Self::build`] ran after a push of positive weight
+    /// (equivalently, [`Self::total`] is positive).
     #[inline(always)]
-    pub(crate) fn sample(&self, x: u64) -> Pick {
+    pub(crate) unsafe fn sample(&self, x: u64) -> Pick {
         let (index, low) = split(x, self.cells.len());
-        let cell = &self.cells[index];
+        // SAFETY: `split` gives index < len, and len > 0 by the precondition.
+        let cell = unsafe { self.cells.get_unchecked(index) };
         if (low >> 32) < cell.keep {
             cell.kept
         } else {
@@ -367,21 +372,50 @@ impl EpochBounds {
     }
 
     /// The bounds of particle `k` (storage index).
-    #[inline(always)]
-    pub(crate) fn get(&self, k: usize) -> &Bound {
+    #[cfg(test)]
+    fn get(&self, k: usize) -> &Bound {
         &self.bounds[k]
     }
 
-    /// The storage index at member position `position`.
+    /// The bounds of particle `k` (storage index), without a bounds check: the candidate
+    /// loop reads two per candidate.
+    ///
+    /// # Safety
+    ///
+    /// `k` must be below the number of particles.
     #[inline(always)]
-    pub(crate) fn member(&self, position: usize) -> usize {
+    pub(crate) unsafe fn get_unchecked(&self, k: usize) -> &Bound {
+        // SAFETY: the caller's precondition.
+        unsafe { self.bounds.get_unchecked(k) }
+    }
+
+    /// The storage index at member position `position`.
+    #[cfg(test)]
+    fn member(&self, position: usize) -> usize {
         self.members[position] as usize
     }
 
-    /// The memory of member position `position`, for a prefetch.
+    /// The storage index at member position `position`, without a bounds check. Members
+    /// are storage indices of the species' own range, set by [`Self::rebuild`].
+    ///
+    /// # Safety
+    ///
+    /// `position` must be below the number of particles.
     #[inline(always)]
-    pub(crate) fn member_slot(&self, position: usize) -> &u32 {
-        &self.members[position]
+    pub(crate) unsafe fn member_unchecked(&self, position: usize) -> usize {
+        // SAFETY: the caller's precondition; `members` has one entry per particle.
+        unsafe { *self.members.get_unchecked(position) as usize }
+    }
+
+    /// The memory of member position `position`, for a prefetch.
+    ///
+    /// # Safety
+    ///
+    /// `position` must be below the number of particles.
+    #[inline(always)]
+    pub(crate) unsafe fn member_slot_unchecked(&self, position: usize) -> &u32 {
+        // SAFETY: the caller's precondition.
+        unsafe { self.members.get_unchecked(position) }
     }
 
     /// The non-empty levels of species `species`: the first member position, the number
@@ -487,13 +521,30 @@ impl EpochBounds {
         }
     }
 
+    /// [`Self::set_unchecked`] with its indices checked.
+    #[cfg(test)]
+    fn set(&mut self, species: usize, k: usize, bound2: f64) -> bool {
+        assert!(species < self.species.len() && k < self.bounds.len());
+        // SAFETY: just checked.
+        unsafe { self.set_unchecked(species, k, bound2) }
+    }
+
     /// Sets the current squared speed bound of particle `k` (storage index) of species
     /// `species` after a collision; says whether its bound rose above the frozen one (so the
-    /// excess grew).
+    /// excess grew). Twice per collision, so without bounds checks.
+    ///
+    /// # Safety
+    ///
+    /// `species` must be below the number of species and `k` below that of particles.
     #[inline(always)]
-    pub(crate) fn set(&mut self, species: usize, k: usize, bound2: f64) -> bool {
-        let s = &mut self.species[species];
-        let b = &mut self.bounds[k];
+    pub(crate) unsafe fn set_unchecked(&mut self, species: usize, k: usize, bound2: f64) -> bool {
+        // SAFETY: the caller's precondition.
+        let (s, b) = unsafe {
+            (
+                self.species.get_unchecked_mut(species),
+                self.bounds.get_unchecked_mut(k),
+            )
+        };
         let frozen = s.level_value(b.level);
         // Whether the particle has an excess is decided squared, so that the branch on it
         // does not wait for the square root. At the rounding boundary the root may not
@@ -516,7 +567,10 @@ impl EpochBounds {
         s.excess_envelope = larger(s.excess_envelope, excess);
         self.excess_rate += s.excess_coefficient * (excess - old_excess);
         // A member's entry follows its excess; a non-member's write lands in the sentinel.
-        s.excess_members[b.slot as usize].excess = excess;
+        // SAFETY: a slot is ABSENT (the sentinel, entry 0, which `rebuild` keeps) or the
+        // position of the particle's own entry: joining sets it to the entry pushed,
+        // leaving resets it, and a swap-removal moves the last entry's slot with it.
+        unsafe { s.excess_members.get_unchecked_mut(b.slot as usize) }.excess = excess;
         let member = b.slot != ABSENT;
         if member != above {
             if member {
@@ -652,7 +706,8 @@ mod tests {
 
     /// A particle (storage index) drawn by level and then uniformly within it.
     fn draw(bounds: &EpochBounds, sampler: &FrozenSampler, state: &mut u64) -> usize {
-        let pick = sampler.sample(lcg(state));
+        // SAFETY: the sampler holds picks of positive weight.
+        let pick = unsafe { sampler.sample(lcg(state)) };
         let (within, _) = split(lcg(state), pick.count as usize);
         bounds.member(pick.start as usize + within)
     }
@@ -730,7 +785,8 @@ mod tests {
         let n = 200_000;
         let mut state = 3;
         for _ in 0..n {
-            let pick = sampler.sample(lcg(&mut state));
+            // SAFETY: the sampler holds picks of positive weight.
+            let pick = unsafe { sampler.sample(lcg(&mut state)) };
             let c = pick.category as usize;
             assert_eq!((pick.start, pick.count), (10 * c as u32, 1 + c as u32));
             counts[c] += 1;

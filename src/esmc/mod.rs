@@ -97,8 +97,33 @@ struct Category {
     velocity_part: bool,
 }
 
+impl Category {
+    /// Whether every candidate drawn from `pick` of this category has its particles and its
+    /// pair type in range: the pick's member positions lie in the category's species, whose
+    /// range and the partners' lie among the `particles`, a partner other than the first
+    /// exists, and the type is one of `types`. Members are storage indices of their own
+    /// species (see [`EpochBounds::rebuild`]), so a member less the offset is below `count`.
+    fn resolves_in_range(&self, pick: &Pick, particles: usize, types: usize) -> bool {
+        let (start, end) = (
+            pick.start as usize,
+            pick.start as usize + pick.count as usize,
+        );
+        pick.count > 0
+            && self.offset <= start
+            && end <= self.offset + self.count
+            && self.offset + self.count <= particles
+            && self.partner_count > usize::from(self.same)
+            && self.partner_offset + self.partner_count <= particles
+            && self.ty < types
+    }
+}
+
 /// A candidate of the bound majorant: its time, pair type and particles, and whether it
 /// is of a velocity part (thinned by |g|/(b_k + b_ℓ)) or of the shift part.
+///
+/// Drawn from a pick that [`Category::resolves_in_range`], or from the excess part (which
+/// checks its pair), its `k` and `l` are below the number of particles and its `ty` below
+/// that of pair types: the candidate loop reads them without bounds checks.
 #[derive(Debug, Clone, Copy, Default)]
 struct Candidate {
     time: f64,
@@ -588,7 +613,28 @@ where
     /// without storing it: rejected candidates leave the population untouched.
     #[inline(always)]
     fn current_velocity<const SHEARED: bool>(&self, k: usize, lag: f64) -> VecD<D> {
-        let v = self.velocities[k];
+        self.streamed::<SHEARED>(self.velocities[k], lag)
+    }
+
+    /// [`Self::current_velocity`] without a bounds check, for the candidate loop.
+    ///
+    /// # Safety
+    ///
+    /// `k` must be below the number of particles.
+    #[inline(always)]
+    unsafe fn current_velocity_unchecked<const SHEARED: bool>(
+        &self,
+        k: usize,
+        lag: f64,
+    ) -> VecD<D> {
+        // SAFETY: the caller's precondition.
+        let v = unsafe { *self.velocities.get_unchecked(k) };
+        self.streamed::<SHEARED>(v, lag)
+    }
+
+    /// A stored velocity streamed by `lag` (unchanged without shear).
+    #[inline(always)]
+    fn streamed<const SHEARED: bool>(&self, v: VecD<D>, lag: f64) -> VecD<D> {
         if SHEARED {
             self.shear.stream(v, lag)
         } else {
@@ -1006,9 +1052,14 @@ where
     /// kernel · B_1 · (N_j W_i or N_i W_j), W_i = Σ_(k∈i) F_k, split over the levels of
     /// species i by their weights; the shift part has rate M_ij · kernel · Q_d |a| σ_ij (set
     /// at the epoch start by [`Self::refresh_shift_bounds`]) over uniform first particles.
+    ///
+    /// Every pick it lets the sampler draw is checked to resolve to particles in range
+    /// ([`Category::resolves_in_range`]): the candidate loop reads them without bounds
+    /// checks.
     #[inline]
     fn refresh_category_rates(&mut self) {
         self.sampler.clear();
+        let (particles, types) = (self.velocities.len(), self.species_of_type.len());
         for (c, cat) in self.categories.iter().enumerate() {
             let category = c as u32;
             if cat.velocity_part {
@@ -1018,7 +1069,9 @@ where
                         start,
                         count,
                     };
-                    self.sampler.push(pick, cat.coefficient * weight);
+                    let weight = cat.coefficient * weight;
+                    assert!(weight <= 0.0 || cat.resolves_in_range(&pick, particles, types));
+                    self.sampler.push(pick, weight);
                 }
             } else {
                 let ty = &self.species_of_type[cat.ty];
@@ -1029,8 +1082,9 @@ where
                     start: cat.offset as u32,
                     count: cat.count as u32,
                 };
-                self.sampler
-                    .push(pick, ty.pairs * ty.kernel * ty.shift_bound);
+                let weight = ty.pairs * ty.kernel * ty.shift_bound;
+                assert!(weight <= 0.0 || cat.resolves_in_range(&pick, particles, types));
+                self.sampler.push(pick, weight);
             }
         }
         self.sampler.build();
@@ -1070,16 +1124,22 @@ where
     /// changes. The member is read when the candidate is resolved ([`Self::resolve`]); its
     /// memory is requested from the cache now.
     #[inline(always)]
+    ///
+    /// Only called while the frozen part's rate is positive, so the sampler holds a pick.
     fn draw_frozen(&mut self, time: f64) -> Drawn {
-        let pick = self.sampler.sample(self.rng.next_u64());
-        let cat = &self.categories[pick.category as usize];
+        // SAFETY: the frozen rate is the sampler's total, positive by the precondition.
+        let pick = unsafe { self.sampler.sample(self.rng.next_u64()) };
+        // SAFETY: a pick holds the index of the category it was pushed for, and the
+        // categories do not change once built.
+        let cat = unsafe { self.categories.get_unchecked(pick.category as usize) };
         let partner = self.rng.next_u64();
         // The partner's index takes the high word of its bits times the partner count; the
         // low word is uniform given it, and draws the member.
         let choices = cat.partner_count - usize::from(cat.same);
         let spare = (u128::from(partner) * choices as u128) as u64;
         let position = pick.start as usize + below(spare, pick.count as usize);
-        prefetch::line(self.bounds.member_slot(position));
+        // SAFETY: the pick resolves in range, and the position is below its end.
+        prefetch::line(unsafe { self.bounds.member_slot_unchecked(position) });
         Drawn {
             time,
             category: pick.category,
@@ -1092,8 +1152,9 @@ where
     /// the cache.
     #[inline(always)]
     fn resolve(&self, drawn: &Drawn) -> Candidate {
-        let cat = &self.categories[drawn.category as usize];
-        let p = self.bounds.member(drawn.position as usize) - cat.offset;
+        // SAFETY: as in `draw_frozen`, which drew the category and the position.
+        let cat = unsafe { self.categories.get_unchecked(drawn.category as usize) };
+        let p = unsafe { self.bounds.member_unchecked(drawn.position as usize) } - cat.offset;
         let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time);
         self.prefetch(&candidate);
         candidate
@@ -1122,7 +1183,12 @@ where
         let cat = self.categories[chosen];
         let rng = &mut self.rng;
         let k = self.bounds.sample_excess(cat.species, || rng.next_u64());
-        Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time)
+        let candidate = Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time);
+        // The loop reads the pair without bounds checks (see `Candidate`); this part is
+        // rare enough to check it.
+        let n = self.velocities.len() as u32;
+        assert!(candidate.k < n && candidate.l < n);
+        candidate
     }
 
     /// A standard exponential variate: the waiting time of a unit-rate Poisson process.
@@ -1135,12 +1201,15 @@ where
     #[inline(always)]
     fn prefetch(&self, candidate: &Candidate) {
         let (k, l) = (candidate.k as usize, candidate.l as usize);
-        prefetch::object(&self.velocities[k]);
-        prefetch::object(&self.velocities[l]);
-        // A bound (16 bytes, aligned to 16) never straddles two cache lines, so its first
-        // byte's line is all of it.
-        prefetch::line(self.bounds.get(k));
-        prefetch::line(self.bounds.get(l));
+        // SAFETY: a candidate's particles are in range (see `Candidate`).
+        unsafe {
+            prefetch::object(self.velocities.get_unchecked(k));
+            prefetch::object(self.velocities.get_unchecked(l));
+            // A bound (16 bytes, aligned to 16) never straddles two cache lines, so its
+            // first byte's line is all of it.
+            prefetch::line(self.bounds.get_unchecked(k));
+            prefetch::line(self.bounds.get_unchecked(l));
+        }
     }
 
     /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
@@ -1225,15 +1294,21 @@ where
                 candidate.k as usize,
                 candidate.l as usize,
             );
-            let pt = self.species_of_type[ty];
+            // SAFETY: a candidate's type and particles are in range (see `Candidate`).
+            let pt = unsafe { *self.species_of_type.get_unchecked(ty) };
             let lag = next - self.reference_time;
-            let (vk, vl) = (
-                self.current_velocity::<SHEARED>(k, lag),
-                self.current_velocity::<SHEARED>(l, lag),
-            );
+            let (vk, vl) = unsafe {
+                (
+                    self.current_velocity_unchecked::<SHEARED>(k, lag),
+                    self.current_velocity_unchecked::<SHEARED>(l, lag),
+                )
+            };
             let g = vk - vl;
             let (n, s) = if !SHIFT || candidate.velocity_part {
-                let bound = self.bounds.get(k).total + self.bounds.get(l).total;
+                // SAFETY: as above.
+                let bound = unsafe {
+                    self.bounds.get_unchecked(k).total + self.bounds.get_unchecked(l).total
+                };
                 let g2 = g.length_squared();
                 debug_assert!(
                     g2.sqrt() <= bound * (1.0 + 1e-9),
@@ -1286,8 +1361,14 @@ where
                 flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[k], rest),
                 flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[l], rest),
             );
-            let raised_k = self.bounds.set(pt.i, k, bk);
-            let raised_l = self.bounds.set(pt.j, l, bl);
+            // SAFETY: the species of a pair type, and a candidate's particles (see
+            // `Candidate`), are in range.
+            let (raised_k, raised_l) = unsafe {
+                (
+                    self.bounds.set_unchecked(pt.i, k, bk),
+                    self.bounds.set_unchecked(pt.j, l, bl),
+                )
+            };
             self.majorant_raises += u64::from(raised_k | raised_l);
             let rate = self.excess_rate();
             if rate != excess_rate {
