@@ -205,9 +205,10 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
-/// Mass-weighted sums of the velocities at a sync point, gathered while they are streamed to
-/// it: enough for the temperature, the momentum and a finiteness check without another pass.
-#[derive(Debug, Clone, Copy)]
+/// Sums of the velocities at a sync point, gathered while they are streamed to it: enough
+/// for the temperature, the momentum and a finiteness check, and per species for the next
+/// epoch's kinetic integral and the speed moments, without another pass.
+#[derive(Debug, Clone)]
 struct SyncSums<const D: usize>
 where
     Dim<D>: Dimension,
@@ -216,12 +217,18 @@ where
     momentum: VecD<D>,
     /// Σ m |V|².
     energy: f64,
+    /// Per species Σ V⊗V and Σ |V|⁴, gathered only while measuring (empty otherwise).
+    species: Vec<(Tensor<D>, f64)>,
 }
 
 /// Largest shear strain a h of one exact-scheme epoch. With the species maximum the
 /// velocities are held at the epoch's midpoint, so a candidate streams them by at most half
 /// of it: a speed stretches by at most `shear_stretch(1/4)` < 1.13 over the epoch.
 const MAX_EPOCH_STRAIN: f64 = 0.5;
+
+/// The shortest stretch, in epochs, that a stage measured in collisions per particle runs
+/// to reach its target (see [`Esmc::run_stage`]).
+const MIN_TAIL_EPOCH: f64 = 0.25;
 
 /// The largest factor by which free streaming over a strain γ = a t can stretch a speed: the
 /// operator norm |γ|/2 + √(1 + γ²/4) of V ↦ V − γ V_y x̂ (tighter than 1 + |γ|).
@@ -275,6 +282,22 @@ fn add_flight<const D: usize, const SHEARED: bool>(
         }
         acc.0[0][0] += mass * e * e * tau * tau * tau / 3.0;
     }
+}
+
+/// [`add_flight`] summed over a population from its Σ V⊗V: the flight integral is linear in
+/// V⊗V, so Σ_k ∫₀^τ S(t)V_k ⊗ S(t)V_k dt = τ M − (a τ²/2)(x̂⊗M_y + M_y⊗x̂) + a² M_yy τ³/3
+/// x̂⊗x̂ with M = Σ V⊗V and M_y its row (and column) y.
+fn second_moment_flight<const D: usize>(second: &Tensor<D>, tau: f64, rate: f64) -> Tensor<D> {
+    let mut flight = second.scaled(tau);
+    if rate != 0.0 {
+        let half = 0.5 * rate * tau * tau;
+        for l in 0..D {
+            flight.0[0][l] -= half * second.0[1][l];
+            flight.0[l][0] -= half * second.0[l][1];
+        }
+        flight.0[0][0] += rate * rate * tau * tau * tau / 3.0 * second.0[1][1];
+    }
+    flight
 }
 
 /// What a velocity jump v → v′ at lag 0 of a free flight of length τ changes in the flight
@@ -666,6 +689,40 @@ where
     /// The sums of the stored velocities streamed by `lag` (stored so, under shear with
     /// `lag` ≠ 0).
     fn gather_sums(&mut self, lag: f64) -> SyncSums<D> {
+        if !self.measuring {
+            return self.gather_sums_only(lag);
+        }
+        let stream = S::SHEARED && lag != 0.0;
+        let mut momentum = VecD::<D>::ZERO;
+        let mut energy = 0.0;
+        let mut species = Vec::with_capacity(self.table.species());
+        for i in 0..self.table.species() {
+            let m = self.table.masses()[i];
+            let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
+            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
+            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                if stream {
+                    *v = self.shear.stream(*v, lag);
+                }
+                sum += *v;
+                let v2 = v.length_squared();
+                sum2 += v2;
+                second.add_outer(1.0, *v, *v);
+                fourth += v2 * v2;
+            }
+            momentum += sum * m;
+            energy += sum2 * m;
+            species.push((second, fourth));
+        }
+        SyncSums {
+            momentum,
+            energy,
+            species,
+        }
+    }
+
+    /// [`Self::gather_sums`] without the species' sums, which only a measurement uses.
+    fn gather_sums_only(&mut self, lag: f64) -> SyncSums<D> {
         let stream = S::SHEARED && lag != 0.0;
         let mut momentum = VecD::<D>::ZERO;
         let mut energy = 0.0;
@@ -682,13 +739,17 @@ where
             momentum += sum * m;
             energy += sum2 * m;
         }
-        SyncSums { momentum, energy }
+        SyncSums {
+            momentum,
+            energy,
+            species: Vec::new(),
+        }
     }
 
     /// The temperature at the current sync point, from the gathered sums where they are
     /// valid.
     fn sync_temperature(&self) -> f64 {
-        match self.sync_sums {
+        match &self.sync_sums {
             Some(sums) => sums.energy / (D as f64 * self.velocities.len() as f64),
             None => self.temperature(),
         }
@@ -697,15 +758,30 @@ where
     /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
     /// `h` ahead, at the epoch start (all particles synchronised). A collision later replaces
     /// the rest of the two flights (see [`Self::perform_collision`]), so the sum is exact.
-    fn integrate_epoch(&mut self, h: f64) {
+    ///
+    /// The flight integral is linear in V⊗V, so the species' sums Σ V⊗V at the sync point,
+    /// where the closing pass gathered them, give it without a pass.
+    fn integrate_epoch(&mut self, h: f64, sums: Option<&SyncSums<D>>) {
         if !self.measuring || h <= 0.0 {
+            return;
+        }
+        let a = self.shear.shear_rate();
+        if let Some(sums) = sums.filter(|s| !s.species.is_empty()) {
+            for (i, (second, _)) in sums.species.iter().enumerate() {
+                let m = self.table.masses()[i];
+                let flight = if self.config.observables.exact_kinetic_integrals {
+                    second_moment_flight::<D>(second, h, if S::SHEARED { a } else { 0.0 })
+                } else {
+                    second.scaled(h)
+                };
+                self.accumulators.kinetic[i] += flight.scaled(m);
+            }
             return;
         }
         if !self.config.observables.exact_kinetic_integrals {
             self.sample_kinetic(h);
             return;
         }
-        let a = self.shear.shear_rate();
         for i in 0..self.table.species() {
             let m = self.table.masses()[i];
             let mut acc = Tensor::ZERO;
@@ -757,18 +833,44 @@ where
             return;
         }
         let factor = (self.reference_temperature / t).sqrt();
-        self.velocities
-            .iter_mut()
-            .for_each(|v| *v = (*v - drift) * factor);
+        // The species' sums of the rescaled velocities come with the rescaling, where a
+        // measurement uses them.
+        let mut species = sums.species;
+        if !self.measuring {
+            species.clear();
+            self.velocities
+                .iter_mut()
+                .for_each(|v| *v = (*v - drift) * factor);
+        }
+        for (i, entry) in species.iter_mut().enumerate() {
+            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
+            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                *v = (*v - drift) * factor;
+                second.add_outer(1.0, *v, *v);
+                let v2 = v.length_squared();
+                fourth += v2 * v2;
+            }
+            *entry = (second, fourth);
+        }
         self.shear = self.shear.scaled(factor);
         self.sync_sums = Some(SyncSums {
             momentum: VecD::<D>::ZERO,
             energy: energy * factor * factor,
+            species,
         });
     }
 
     fn record_moments(&mut self) {
         if !self.measuring || !self.config.observables.velocity_moments {
+            return;
+        }
+        if let Some(sums) = self.sync_sums.as_ref().filter(|s| !s.species.is_empty()) {
+            for (i, (second, fourth)) in sums.species.iter().enumerate() {
+                let count = self.species_count(i) as f64;
+                self.accumulators.moments[i][0] += second.trace() / count;
+                self.accumulators.moments[i][1] += fourth / count;
+            }
+            self.accumulators.moment_samples += 1;
             return;
         }
         for i in 0..self.table.species() {
@@ -1527,19 +1629,28 @@ where
         }
         // What follows changes the velocities; only the bound majorant's epoch gathers the
         // sums again.
-        self.sync_sums = None;
+        let start_sums = self.sync_sums.take();
         let shift = S::SHEARED && !self.dilute;
         let stats = match self.config.scheme {
             Scheme::Exact => {
                 // Under shear the epoch is also capped at a strain of 1/2, so the speed
                 // stretch factor of the majorant stays below 1.13 however large a* is.
-                let mut h = (self.config.epoch * tau_mf).min(limit - self.time);
+                let mut h = self.config.epoch * tau_mf;
                 if S::SHEARED && self.shear.shear_rate() != 0.0 {
                     h = h.min(MAX_EPOCH_STRAIN / self.shear.shear_rate().abs());
                 }
+                // The span to the limit is cut into equal epochs, none longer than h: an
+                // epoch costs passes over the particles however short it is, so a span of
+                // 1.1 h takes two epochs of 0.55 h and not one of h and one of 0.1 h.
+                let span = limit - self.time;
+                if span <= h {
+                    h = span;
+                } else if span.is_finite() {
+                    h = span / (span / h).ceil();
+                }
                 let end = self.time + h;
                 let start = self.time;
-                self.integrate_epoch(h);
+                self.integrate_epoch(h, start_sums.as_ref());
                 // With the species maximum under shear the velocities are held at the epoch's
                 // midpoint: a candidate streams them by at most h/2 either way. The bound
                 // majorant bounds each flight from wherever the velocities are held.
@@ -1588,7 +1699,7 @@ where
                 }
             }
         };
-        let finite = match self.sync_sums {
+        let finite = match &self.sync_sums {
             // A non-finite velocity makes its sums non-finite.
             Some(sums) => sums.energy.is_finite() && sums.momentum.is_finite(),
             None => self.velocities.iter().all(|v| v.is_finite()),
@@ -1680,10 +1791,13 @@ where
                     let target = start_c + total * fraction;
                     while self.collisions_per_particle() < target {
                         // Clip the epoch at the expected time of the target, so a stage cut
-                        // into many pieces still ends each piece close to its share.
+                        // into many pieces still ends each piece close to its share. A piece
+                        // that falls short by less than a quarter epoch overshoots instead:
+                        // every epoch costs a pass over the particles, however short.
                         let remaining = target - self.collisions_per_particle();
                         let nu = self.collision_frequency(self.sync_temperature());
-                        let limit = self.time + (remaining / nu).max(1e-3 / nu);
+                        let shortest = MIN_TAIL_EPOCH * self.config.epoch;
+                        let limit = self.time + remaining.max(shortest) / nu;
                         self.advance_bounded(limit, observer)?;
                     }
                 }
