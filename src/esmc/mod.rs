@@ -689,14 +689,22 @@ where
     /// The sums of the stored velocities streamed by `lag` (stored so, under shear with
     /// `lag` ≠ 0).
     fn gather_sums(&mut self, lag: f64) -> SyncSums<D> {
-        if !self.measuring {
-            return self.gather_sums_only(lag);
+        if self.measuring {
+            self.gather::<true>(lag)
+        } else {
+            self.gather::<false>(lag)
         }
+    }
+
+    /// [`Self::gather_sums`], with the species' moment sums where `MOMENTS`: only a
+    /// measurement uses them.
+    fn gather<const MOMENTS: bool>(&mut self, lag: f64) -> SyncSums<D> {
         let stream = S::SHEARED && lag != 0.0;
         let mut momentum = VecD::<D>::ZERO;
         let mut energy = 0.0;
-        let mut species = Vec::with_capacity(self.table.species());
-        for i in 0..self.table.species() {
+        let species_count = self.table.species();
+        let mut species = Vec::with_capacity(if MOMENTS { species_count } else { 0 });
+        for i in 0..species_count {
             let m = self.table.masses()[i];
             let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
             let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
@@ -707,42 +715,21 @@ where
                 sum += *v;
                 let v2 = v.length_squared();
                 sum2 += v2;
-                second.add_outer(1.0, *v, *v);
-                fourth += v2 * v2;
+                if MOMENTS {
+                    second.add_outer(1.0, *v, *v);
+                    fourth += v2 * v2;
+                }
             }
             momentum += sum * m;
             energy += sum2 * m;
-            species.push((second, fourth));
+            if MOMENTS {
+                species.push((second, fourth));
+            }
         }
         SyncSums {
             momentum,
             energy,
             species,
-        }
-    }
-
-    /// [`Self::gather_sums`] without the species' sums, which only a measurement uses.
-    fn gather_sums_only(&mut self, lag: f64) -> SyncSums<D> {
-        let stream = S::SHEARED && lag != 0.0;
-        let mut momentum = VecD::<D>::ZERO;
-        let mut energy = 0.0;
-        for i in 0..self.table.species() {
-            let m = self.table.masses()[i];
-            let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
-            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                if stream {
-                    *v = self.shear.stream(*v, lag);
-                }
-                sum += *v;
-                sum2 += v.length_squared();
-            }
-            momentum += sum * m;
-            energy += sum2 * m;
-        }
-        SyncSums {
-            momentum,
-            energy,
-            species: Vec::new(),
         }
     }
 
@@ -833,31 +820,45 @@ where
             return;
         }
         let factor = (self.reference_temperature / t).sqrt();
-        // The species' sums of the rescaled velocities come with the rescaling, where a
-        // measurement uses them.
-        let mut species = sums.species;
-        if !self.measuring {
-            species.clear();
-            self.velocities
-                .iter_mut()
-                .for_each(|v| *v = (*v - drift) * factor);
-        }
-        for (i, entry) in species.iter_mut().enumerate() {
-            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
-            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                *v = (*v - drift) * factor;
-                second.add_outer(1.0, *v, *v);
-                let v2 = v.length_squared();
-                fourth += v2 * v2;
-            }
-            *entry = (second, fourth);
-        }
+        // Where a measurement uses them, the species' sums of the rescaled velocities come
+        // with the rescaling.
+        let species = if self.measuring {
+            self.rescale_pass::<true>(drift, factor)
+        } else {
+            self.rescale_pass::<false>(drift, factor)
+        };
         self.shear = self.shear.scaled(factor);
         self.sync_sums = Some(SyncSums {
             momentum: VecD::<D>::ZERO,
             energy: energy * factor * factor,
             species,
         });
+    }
+
+    /// Sets every velocity V to (V − `drift`) `factor`; where `MOMENTS`, returns the
+    /// species' Σ V⊗V and Σ |V|⁴ of the new velocities (else nothing).
+    fn rescale_pass<const MOMENTS: bool>(
+        &mut self,
+        drift: VecD<D>,
+        factor: f64,
+    ) -> Vec<(Tensor<D>, f64)> {
+        let species_count = self.table.species();
+        let mut species = Vec::with_capacity(if MOMENTS { species_count } else { 0 });
+        for i in 0..species_count {
+            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
+            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                *v = (*v - drift) * factor;
+                if MOMENTS {
+                    second.add_outer(1.0, *v, *v);
+                    let v2 = v.length_squared();
+                    fourth += v2 * v2;
+                }
+            }
+            if MOMENTS {
+                species.push((second, fourth));
+            }
+        }
+        species
     }
 
     fn record_moments(&mut self) {
