@@ -281,7 +281,7 @@ fn seeds_and_fingerprints_are_stable() {
     // Pinned values: a change here (of the hash, the key format, or of a default setting the
     // tiny sweep inherits) invalidates every sweep file written so far.
     assert_eq!(sweep.task_seed(key), 0x4bdd_2a5b_ee6a_8e74);
-    assert_eq!(sweep.fingerprint(), "0a597a305d6181a45389850b90afd288");
+    assert_eq!(sweep.fingerprint(), "a8c8acab6a61c16af8b27fa5bf898616");
     let mut seeds: Vec<u64> = tasks.iter().map(|t| t.seed).collect();
     seeds.sort();
     seeds.dedup();

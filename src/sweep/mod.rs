@@ -482,8 +482,10 @@ impl MethodSpec {
                     seed: _,
                     observables,
                 } = s.config;
+                // The exact scheme's label changes with its random stream, so that files of
+                // an earlier stream neither merge nor resume with new ones.
                 let scheme = match scheme {
-                    Scheme::Exact => "exact".to_string(),
+                    Scheme::Exact => "exact-equal-epochs".to_string(),
                     Scheme::Stepped { dt } => format!("stepped:{dt:?}"),
                 };
                 let majorant = match majorant {
