@@ -40,7 +40,8 @@ const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
 const LEVEL_MARGIN: f64 = 1.0 + 16.0 * f64::EPSILON;
 
 /// The excess-list position of a particle that is not in it: entry 0 of every list is a
-/// sentinel, which absorbs the excess that [`EpochBounds::set`] writes for a non-member.
+/// sentinel, which absorbs the excess that [`EpochBounds::set_unchecked`] writes for a
+/// non-member.
 const ABSENT: u32 = 0;
 
 /// The most levels of one species' grid.
@@ -292,8 +293,9 @@ impl EpochBounds {
                 let s = SpeciesTotals {
                     offset,
                     count,
-                    // A few per cent of the particles hold an excess at a time; the list
-                    // grows where more do, and keeps its capacity from epoch to epoch.
+                    // Late in an epoch up to about a fifth of the particles hold an excess;
+                    // the list starts at an eighth, grows where more do, and keeps its
+                    // capacity from epoch to epoch.
                     excess_members: {
                         let mut list = Vec::with_capacity(count / 8 + 1);
                         list.push(ExcessEntry::default());

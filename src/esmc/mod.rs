@@ -116,6 +116,22 @@ impl Category {
             && self.partner_offset + self.partner_count <= particles
             && self.ty < types
     }
+
+    /// Pushes `pick` of this category with `weight` to `sampler`, asserting first that a
+    /// pick the sampler keeps (a positive weight) [resolves in range](Self::resolves_in_range)
+    /// of `(particles, types)`.
+    fn push_checked(
+        &self,
+        sampler: &mut FrozenSampler,
+        pick: Pick,
+        weight: f64,
+        (particles, types): (usize, usize),
+    ) {
+        if weight > 0.0 {
+            assert!(self.resolves_in_range(&pick, particles, types));
+        }
+        sampler.push(pick, weight);
+    }
 }
 
 /// A candidate of the bound majorant: its time, pair type and particles, and whether it
@@ -1162,7 +1178,7 @@ where
     #[inline]
     fn refresh_category_rates(&mut self) {
         self.sampler.clear();
-        let (particles, types) = (self.velocities.len(), self.species_of_type.len());
+        let range = (self.velocities.len(), self.species_of_type.len());
         for (c, cat) in self.categories.iter().enumerate() {
             let category = c as u32;
             if cat.velocity_part {
@@ -1172,9 +1188,7 @@ where
                         start,
                         count,
                     };
-                    let weight = cat.coefficient * weight;
-                    assert!(weight <= 0.0 || cat.resolves_in_range(&pick, particles, types));
-                    self.sampler.push(pick, weight);
+                    cat.push_checked(&mut self.sampler, pick, cat.coefficient * weight, range);
                 }
             } else {
                 let ty = &self.species_of_type[cat.ty];
@@ -1186,8 +1200,7 @@ where
                     count: cat.count as u32,
                 };
                 let weight = ty.pairs * ty.kernel * ty.shift_bound;
-                assert!(weight <= 0.0 || cat.resolves_in_range(&pick, particles, types));
-                self.sampler.push(pick, weight);
+                cat.push_checked(&mut self.sampler, pick, weight, range);
             }
         }
         self.sampler.build();
@@ -1291,6 +1304,7 @@ where
         // rare enough to check it.
         let n = self.velocities.len() as u32;
         assert!(candidate.k < n && candidate.l < n);
+        assert!((candidate.ty as usize) < self.species_of_type.len());
         candidate
     }
 
@@ -2159,9 +2173,51 @@ where
 }
 
 #[cfg(test)]
-mod flight_tests {
+mod tests {
     use super::*;
     use glam::DVec3;
+
+    /// The once-per-epoch check that lets the candidate loop skip its bounds checks refuses
+    /// every pick that could resolve outside the particles or the pair types.
+    #[test]
+    fn a_pick_resolves_in_range_only_within_its_species() {
+        // Species 0 holds particles 0..4, species 1 the one particle 4.
+        let cat = Category {
+            coefficient: 1.0,
+            species: 0,
+            offset: 0,
+            count: 4,
+            partner_offset: 4,
+            partner_count: 1,
+            same: false,
+            swapped: false,
+            ty: 1,
+            velocity_part: true,
+        };
+        let pick = |start, count| Pick {
+            category: 0,
+            start,
+            count,
+        };
+        assert!(cat.resolves_in_range(&pick(0, 4), 5, 3));
+        assert!(cat.resolves_in_range(&pick(2, 1), 5, 3));
+        // Beyond the species, empty, beyond the particles, or an unknown type.
+        assert!(!cat.resolves_in_range(&pick(3, 2), 5, 3));
+        assert!(!cat.resolves_in_range(&pick(1, 0), 5, 3));
+        assert!(!cat.resolves_in_range(&pick(0, 4), 4, 3));
+        assert!(!cat.resolves_in_range(&pick(0, 4), 5, 1));
+        // A pair within a species of one particle has no partner.
+        let alone = Category {
+            species: 1,
+            offset: 4,
+            count: 1,
+            partner_offset: 4,
+            partner_count: 1,
+            same: true,
+            ..cat
+        };
+        assert!(!alone.resolves_in_range(&pick(4, 1), 5, 3));
+    }
 
     /// The bilinear flight change, symmetrised, is the difference of the two flights it
     /// replaces, with and without shear.
