@@ -52,8 +52,8 @@ pub struct Observables {
     /// Exact time integrals of the kinetic tensor over every free flight (default true).
     /// When false, the kinetic tensor and the partial temperatures are sampled from the
     /// population at the start of every epoch or step, weighted by its length: unbiased in
-    /// a steady or rescaled state and a little noisier, and it saves four flight integrals
-    /// per accepted collision. In a freely cooling run (no rescaling) the samples lag the
+    /// a steady or rescaled state and a little noisier, and it saves the two flights'
+    /// corrections of every accepted collision. In a freely cooling run (no rescaling) the samples lag the
     /// decaying temperature by half an epoch, a relative bias of about ζ h / 2.
     pub exact_kinetic_integrals: bool,
     /// Second and fourth speed moments of every species at every epoch start, for the
