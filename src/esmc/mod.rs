@@ -276,33 +276,10 @@ where
     }
 }
 
-/// Exact time integral of m V⊗V over a free flight of length τ from V under shear rate a:
-/// m[VV τ − (a V_y τ²/2)(x̂⊗V + V⊗x̂) + (a V_y)² τ³/3 x̂⊗x̂].
-#[inline]
-fn add_flight<const D: usize, const SHEARED: bool>(
-    acc: &mut Tensor<D>,
-    mass: f64,
-    v: VecD<D>,
-    tau: f64,
-    rate: f64,
-) where
-    Dim<D>: Dimension,
-{
-    acc.add_outer(mass * tau, v, v);
-    if SHEARED {
-        let e = rate * v[1];
-        let half = 0.5 * mass * e * tau * tau;
-        for l in 0..D {
-            acc.0[0][l] -= half * v[l];
-            acc.0[l][0] -= half * v[l];
-        }
-        acc.0[0][0] += mass * e * e * tau * tau * tau / 3.0;
-    }
-}
-
-/// [`add_flight`] summed over a population from its Σ V⊗V: the flight integral is linear in
-/// V⊗V, so Σ_k ∫₀^τ S(t)V_k ⊗ S(t)V_k dt = τ M − (a τ²/2)(x̂⊗M_y + M_y⊗x̂) + a² M_yy τ³/3
-/// x̂⊗x̂ with M = Σ V⊗V and M_y its row (and column) y.
+/// The exact time integral of Σ_k V_k⊗V_k over free flights of length τ under shear rate a,
+/// from M = Σ_k V_k⊗V_k at their start. Streaming is S(t)V = V − a V_y t x̂, so the integral
+/// is linear in V⊗V: τ M − (a τ²/2)(x̂⊗M_y + M_y⊗x̂) + a² M_yy τ³/3 x̂⊗x̂, M_y the row (and
+/// column) y of M.
 fn second_moment_flight<const D: usize>(second: &Tensor<D>, tau: f64, rate: f64) -> Tensor<D> {
     let mut flight = second.scaled(tau);
     if rate != 0.0 {
@@ -317,7 +294,7 @@ fn second_moment_flight<const D: usize>(second: &Tensor<D>, tau: f64, rate: f64)
 }
 
 /// What a velocity jump v → v′ at lag 0 of a free flight of length τ changes in the flight
-/// integral of [`add_flight`], booked without its symmetrisation. With Δ = v′ − v and
+/// integral m∫S(t)v ⊗ S(t)v dt, booked without its symmetrisation. With Δ = v′ − v and
 /// Σ = v′ + v, v′⊗v′ − v⊗v is the symmetric part of Δ⊗Σ, and streaming is linear, so the
 /// change is m times the symmetric part of ∫₀^τ S(t)Δ ⊗ S(t)Σ dt with S(t)V = V − a V_y t x̂:
 /// τ Δ⊗Σ − (a τ²/2)(Δ_y x̂⊗Σ + Σ_y Δ⊗x̂) + a² Δ_y Σ_y τ³/3 x̂⊗x̂. One bilinear term replaces
@@ -682,7 +659,7 @@ where
     }
 
     /// Streams every stored velocity from the reference time to `t`, which becomes the
-    /// reference. The kinetic tensor is not integrated here: [`Self::integrate_epoch`]
+    /// reference. The kinetic tensor is not integrated here: [`Self::book_flights`]
     /// booked each flight up front.
     fn synchronise(&mut self, t: f64) {
         if S::SHEARED {
@@ -758,56 +735,27 @@ where
         }
     }
 
-    /// Books the kinetic-tensor integral of every particle's free flight to the epoch end
-    /// `h` ahead, at the epoch start (all particles synchronised). A collision later replaces
-    /// the rest of the two flights (see [`Self::perform_collision`]), so the sum is exact.
-    ///
-    /// The flight integral is linear in V⊗V, so the species' sums Σ V⊗V at the sync point,
-    /// where the closing pass gathered them, give it without a pass.
-    fn integrate_epoch(&mut self, h: f64, sums: Option<&SyncSums<D>>) {
-        if !self.measuring || h <= 0.0 {
+    /// Books the kinetic-tensor integral of every particle's free flight over `tau` from the
+    /// species' Σ V⊗V at its start (`seconds`): the exact integral, or with sampled
+    /// observables V⊗V weighted by `tau`. In the exact scheme this books the whole epoch at
+    /// its start, and a collision later replaces the rest of its two flights (see
+    /// [`Self::perform_collision`]), so the sum is exact.
+    fn book_flights(&mut self, seconds: impl IntoIterator<Item = Tensor<D>>, tau: f64) {
+        if !self.measuring || tau <= 0.0 {
             return;
         }
-        let a = self.shear.shear_rate();
-        if let Some(sums) = sums.filter(|s| !s.species.is_empty()) {
-            for (i, (second, _)) in sums.species.iter().enumerate() {
-                let m = self.table.masses()[i];
-                let flight = if self.config.observables.exact_kinetic_integrals {
-                    second_moment_flight::<D>(second, h, if S::SHEARED { a } else { 0.0 })
-                } else {
-                    second.scaled(h)
-                };
-                self.accumulators.kinetic[i] += flight.scaled(m);
-            }
-            return;
-        }
-        if !self.config.observables.exact_kinetic_integrals {
-            self.sample_kinetic(h);
-            return;
-        }
-        for i in 0..self.table.species() {
-            let m = self.table.masses()[i];
-            let mut acc = Tensor::ZERO;
-            for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                if S::SHEARED {
-                    add_flight::<D, true>(&mut acc, 1.0, *v, h, a);
-                } else {
-                    add_flight::<D, false>(&mut acc, 1.0, *v, h, a);
-                }
-            }
-            self.accumulators.kinetic[i] += acc.scaled(m);
-        }
-    }
-
-    /// The sampled kinetic estimator: the population's m V⊗V now, weighted by the `h` it
-    /// stands for (all particles synchronised).
-    fn sample_kinetic(&mut self, h: f64) {
-        for i in 0..self.table.species() {
-            let mut acc = Tensor::ZERO;
-            for v in &self.velocities[self.offsets[i]..self.offsets[i + 1]] {
-                acc.add_outer(1.0, *v, *v);
-            }
-            self.accumulators.kinetic[i] += acc.scaled(self.table.masses()[i] * h);
+        let a = if S::SHEARED {
+            self.shear.shear_rate()
+        } else {
+            0.0
+        };
+        for (i, second) in seconds.into_iter().enumerate() {
+            let flight = if self.config.observables.exact_kinetic_integrals {
+                second_moment_flight::<D>(&second, tau, a)
+            } else {
+                second.scaled(tau)
+            };
+            self.accumulators.kinetic[i] += flight.scaled(self.table.masses()[i]);
         }
     }
 
@@ -877,30 +825,15 @@ where
         species
     }
 
-    fn record_moments(&mut self) {
+    /// Samples the species' second and fourth speed moments from their sums at a sync point.
+    fn record_moments(&mut self, sums: &SyncSums<D>) {
         if !self.measuring || !self.config.observables.velocity_moments {
             return;
         }
-        if let Some(sums) = self.sync_sums.as_ref().filter(|s| !s.species.is_empty()) {
-            for (i, (second, fourth)) in sums.species.iter().enumerate() {
-                let count = self.species_count(i) as f64;
-                self.accumulators.moments[i][0] += second.trace() / count;
-                self.accumulators.moments[i][1] += fourth / count;
-            }
-            self.accumulators.moment_samples += 1;
-            return;
-        }
-        for i in 0..self.table.species() {
-            let range = self.offsets[i]..self.offsets[i + 1];
-            let count = range.len() as f64;
-            let (mut v2, mut v4) = (0.0, 0.0);
-            for v in &self.velocities[range] {
-                let s = v.length_squared();
-                v2 += s;
-                v4 += s * s;
-            }
-            self.accumulators.moments[i][0] += v2 / count;
-            self.accumulators.moments[i][1] += v4 / count;
+        for (i, (second, fourth)) in sums.species.iter().enumerate() {
+            let count = self.species_count(i) as f64;
+            self.accumulators.moments[i][0] += second.trace() / count;
+            self.accumulators.moments[i][1] += fourth / count;
         }
         self.accumulators.moment_samples += 1;
     }
@@ -1014,23 +947,13 @@ where
         }
         if self.measuring && rest > 0.0 && self.config.observables.exact_kinetic_integrals {
             let a = self.shear.shear_rate();
-            let kinetic = &mut self.accumulators.kinetic;
-            add_flight_change::<D>(
-                &mut kinetic[pt.i],
-                pair.mass_i,
-                (vk, out.v1),
-                rest,
-                a,
-                S::SHEARED,
-            );
-            add_flight_change::<D>(
-                &mut kinetic[pt.j],
-                pair.mass_j,
-                (vl, out.v2),
-                rest,
-                a,
-                S::SHEARED,
-            );
+            for (species, mass, jump) in [
+                (pt.i, pair.mass_i, (vk, out.v1)),
+                (pt.j, pair.mass_j, (vl, out.v2)),
+            ] {
+                let kinetic = &mut self.accumulators.kinetic[species];
+                add_flight_change::<D>(kinetic, mass, jump, rest, a, S::SHEARED);
+            }
         }
         self.collisions += 1;
         if self.measuring {
@@ -1562,29 +1485,29 @@ where
         self.stats_since(start)
     }
 
-    /// Streams every particle over `tau` (stepped scheme), integrating the kinetic tensor.
+    /// Streams every particle over `tau` (stepped scheme), integrating the kinetic tensor
+    /// from the species' Σ V⊗V gathered on the way.
     fn stream_all(&mut self, tau: f64) {
-        if self.measuring && !self.config.observables.exact_kinetic_integrals {
-            self.sample_kinetic(tau);
-        }
-        let integrate = self.measuring && self.config.observables.exact_kinetic_integrals;
+        let mut seconds = Vec::with_capacity(if self.measuring {
+            self.table.species()
+        } else {
+            0
+        });
         for i in 0..self.table.species() {
-            let m = self.table.masses()[i];
-            let a = self.shear.shear_rate();
-            for k in self.offsets[i]..self.offsets[i + 1] {
-                let v = self.velocities[k];
-                if integrate {
-                    if S::SHEARED {
-                        add_flight::<D, true>(&mut self.accumulators.kinetic[i], m, v, tau, a);
-                    } else {
-                        add_flight::<D, false>(&mut self.accumulators.kinetic[i], m, v, tau, a);
-                    }
+            let mut second = Tensor::ZERO;
+            for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
+                if self.measuring {
+                    second.add_outer(1.0, *v, *v);
                 }
                 if S::SHEARED {
-                    self.velocities[k] = self.shear.stream(v, tau);
+                    *v = self.shear.stream(*v, tau);
                 }
             }
+            if self.measuring {
+                seconds.push(second);
+            }
         }
+        self.book_flights(seconds, tau);
         if self.measuring {
             self.accumulators.shear_integral += self.shear.shear_rate() * tau;
         }
@@ -1634,7 +1557,6 @@ where
         if self.rescale {
             self.rescale_temperature();
         }
-        self.record_moments();
         let tau_mf = self.mean_free_time();
         if !(tau_mf.is_finite() && tau_mf > 0.0) {
             return Err(Error::NonFinite {
@@ -1643,8 +1565,20 @@ where
             });
         }
         // What follows changes the velocities; only the bound majorant's epoch gathers the
-        // sums again.
-        let start_sums = self.sync_sums.take();
+        // sums again. A measurement uses the species' moment sums here (the speed moments,
+        // and the exact scheme's kinetic integral): the closing pass or the rescaling
+        // gathered them, or one pass does now.
+        let sums = self.sync_sums.take();
+        let needs_moments =
+            self.config.observables.velocity_moments || matches!(self.config.scheme, Scheme::Exact);
+        let start_sums = match sums {
+            Some(sums) if !sums.species.is_empty() => Some(sums),
+            _ if self.measuring && needs_moments => Some(self.gather::<true>(0.0)),
+            sums => sums,
+        };
+        if let Some(sums) = &start_sums {
+            self.record_moments(sums);
+        }
         let shift = S::SHEARED && !self.dilute;
         let stats = match self.config.scheme {
             Scheme::Exact => {
@@ -1665,7 +1599,9 @@ where
                 }
                 let end = self.time + h;
                 let start = self.time;
-                self.integrate_epoch(h, start_sums.as_ref());
+                if let Some(sums) = &start_sums {
+                    self.book_flights(sums.species.iter().map(|&(second, _)| second), h);
+                }
                 // With the species maximum under shear the velocities are held at the epoch's
                 // midpoint: a candidate streams them by at most h/2 either way. The bound
                 // majorant bounds each flight from wherever the velocities are held.
@@ -2226,14 +2162,9 @@ mod tests {
         let (before, after) = (DVec3::new(0.3, -1.2, 0.7), DVec3::new(-0.9, 0.4, 1.1));
         let (mass, tau) = (2.5, 0.37);
         for (rate, sheared) in [(0.0, false), (1.3, true), (-0.6, true)] {
-            let mut difference = Tensor::<3>::ZERO;
-            if sheared {
-                add_flight::<3, true>(&mut difference, mass, after, tau, rate);
-                add_flight::<3, true>(&mut difference, -mass, before, tau, rate);
-            } else {
-                add_flight::<3, false>(&mut difference, mass, after, tau, rate);
-                add_flight::<3, false>(&mut difference, -mass, before, tau, rate);
-            }
+            let flight =
+                |v: DVec3| second_moment_flight::<3>(&Tensor::outer(v, v), tau, rate).scaled(mass);
+            let difference = flight(after) - flight(before);
             let mut change = Tensor::<3>::ZERO;
             add_flight_change::<3>(&mut change, mass, (before, after), tau, rate, sheared);
             let change = (change + change.transpose()).scaled(0.5);
