@@ -281,7 +281,7 @@ fn seeds_and_fingerprints_are_stable() {
     // Pinned values: a change here (of the hash, the key format, or of a default setting the
     // tiny sweep inherits) invalidates every sweep file written so far.
     assert_eq!(sweep.task_seed(key), 0x4bdd_2a5b_ee6a_8e74);
-    assert_eq!(sweep.fingerprint(), "a8c8acab6a61c16af8b27fa5bf898616");
+    assert_eq!(sweep.fingerprint(), "1ed5df47e753c2bd6f6b3a6f497c64d0");
     let mut seeds: Vec<u64> = tasks.iter().map(|t| t.seed).collect();
     seeds.sort();
     seeds.dedup();

@@ -19,7 +19,8 @@
 //! candidates can be drawn ahead of time. A collision that leaves a particle faster than its
 //! frozen bound raises its bound to b_k = F_k + E_k; the *excess* E_k is proposed by a second,
 //! small process with its own list of particles, drawn by rejection against the largest
-//! excess. A slower particle keeps F_k (b_k = F_k) until the next epoch. Both parts thin with
+//! excess. A particle stays in the list until the epoch ends, at zero excess once a later
+//! collision slows it again. A slower particle keeps F_k (b_k = F_k) until the next epoch. Both parts thin with
 //! the same |g|/(b_k + b_ℓ), so together they propose every pair at rate ∝ b_k + b_ℓ.
 //!
 //! References: A. J. Walker, "An efficient method for generating discrete random variables
@@ -222,7 +223,8 @@ struct SpeciesTotals {
     excess_envelope: f64,
     /// The excess part's rate per unit of Σ E_k of this species.
     excess_coefficient: f64,
-    /// The particles with E_k > 0, from entry 1 on: entry 0 is the sentinel of [`ABSENT`].
+    /// The particles that held an excess this epoch, from entry 1 on (entry 0 is the sentinel
+    /// of [`ABSENT`]), each with its current excess, zero where it has gone.
     excess_members: Vec<ExcessEntry>,
 }
 
@@ -506,19 +508,34 @@ impl EpochBounds {
     }
 
     /// A particle of species `species` drawn with probability E_k/Σ E, by rejection against
-    /// the largest excess; `next` supplies 64 random bits per try. The species' excess weight
-    /// must be positive. Returns its storage index.
+    /// the largest excess; `next` supplies 64 random bits per try. Returns its storage index,
+    /// or `None` where no member holds an excess: the species' running sum Σ E is then only
+    /// rounding, and a candidate of it has no pair to propose.
     #[inline]
-    pub(crate) fn sample_excess(&self, species: usize, mut next: impl FnMut() -> u64) -> usize {
+    pub(crate) fn sample_excess(
+        &self,
+        species: usize,
+        mut next: impl FnMut() -> u64,
+    ) -> Option<usize> {
         let s = &self.species[species];
         let envelope = s.excess_envelope;
         let members = &s.excess_members[1..];
+        if members.is_empty() {
+            return None;
+        }
+        // A draw takes about eight tries; after many more, the list is checked once for a
+        // positive excess, which decides whether the loop can end.
+        let mut tries = 0u32;
         loop {
             let (m, low) = split(next(), members.len());
             let entry = members[m];
             let u = (low >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
             if u * envelope < entry.excess {
-                return entry.particle as usize;
+                return Some(entry.particle as usize);
+            }
+            tries += 1;
+            if tries == 1024 && !members.iter().any(|e| e.excess > 0.0) {
+                return None;
             }
         }
     }
@@ -548,53 +565,51 @@ impl EpochBounds {
             )
         };
         let frozen = s.level_value(b.level);
-        // Whether the particle has an excess is decided squared, so that the branch on it
-        // does not wait for the square root. At the rounding boundary the root may not
-        // exceed F_k; the excess is then made a few ulps, so that every member of the list
-        // has a positive one and its rejection sampling always ends.
+        // Whether the particle has an excess is decided squared, so that nothing waits for
+        // the square root. At the rounding boundary the root may not exceed F_k; the excess
+        // is then made a few ulps, so that a particle found above holds a positive one.
         let above = bound2 * (ROUNDING_MARGIN * ROUNDING_MARGIN) > frozen * frozen;
         let c = bound2.sqrt() * ROUNDING_MARGIN;
         let old_excess = b.total - frozen;
-        let total = if above {
-            larger(c, frozen * (1.0 + f64::EPSILON))
-        } else {
-            frozen
-        };
+        // Whether a collision leaves a particle above its frozen bound is close to a coin
+        // toss (a third of the updates join the list), and a branch on it would be
+        // mispredicted about as often, so nothing below branches on it. The raise is taken
+        // by a product with 0 or 1, which the compiler cannot turn back into a branch (it is
+        // no select for a NaN or an infinity). The sum's rounding takes at most an ulp off
+        // the raised bound, far within the margin; the excess is read off the total, as
+        // `old_excess` will be, so that the running sums take back exactly what they got.
+        let raise = larger(c, frozen * (1.0 + f64::EPSILON)) - frozen;
+        let total = frozen + raise * f64::from(u8::from(above));
         let excess = total - frozen;
         b.total = total;
-        // The sums take the change unconditionally (adding zero changes nothing): whether a
-        // collision changed a particle's excess is a coin toss, and a branch on it would be
-        // mispredicted about as often as not. Only joining or leaving the list branches.
+        // The sums take the change unconditionally (adding zero changes nothing).
         s.excess_weight += excess - old_excess;
         s.excess_envelope = larger(s.excess_envelope, excess);
         self.excess_rate += s.excess_coefficient * (excess - old_excess);
-        // A member's entry follows its excess; a non-member's write lands in the sentinel.
-        // SAFETY: a slot is ABSENT (the sentinel, entry 0, which `rebuild` keeps) or the
-        // position of the particle's own entry: joining sets it to the entry pushed,
-        // leaving resets it, and a swap-removal moves the last entry's slot with it.
-        unsafe { s.excess_members.get_unchecked_mut(b.slot as usize) }.excess = excess;
-        let member = b.slot != ABSENT;
-        if member != above {
-            if member {
-                let position = b.slot;
-                b.slot = ABSENT;
-                s.excess_members.swap_remove(position as usize);
-                if let Some(moved) = s.excess_members.get(position as usize) {
-                    self.bounds[moved.particle as usize].slot = position;
-                }
-                if s.excess_members.len() == 1 {
-                    // Clears the rounding of the running sums, so an empty list has no rate.
-                    s.excess_weight = 0.0;
-                    self.refresh_excess_rate();
-                }
-            } else {
-                b.slot = s.excess_members.len() as u32;
-                s.excess_members.push(ExcessEntry {
+        // A particle keeps its entry until the epoch ends, with an excess of zero while it has
+        // none, so that an entry is never removed: joining, staying and the sentinel's write
+        // are one store at a slot chosen without a branch. The entries left at zero (about
+        // one in seven) only cost the rejection sampling a few tries.
+        let len = s.excess_members.len();
+        if len == s.excess_members.capacity() {
+            s.excess_members.reserve(len);
+        }
+        let joins = above & (b.slot == ABSENT);
+        let slot = if joins { len as u32 } else { b.slot };
+        // SAFETY: `slot` is the sentinel (entry 0, which `rebuild` keeps), the particle's own
+        // entry (below `len`), or `len` itself when it joins, within the capacity just
+        // reserved; the length then covers the entry written.
+        unsafe {
+            s.excess_members
+                .as_mut_ptr()
+                .add(slot as usize)
+                .write(ExcessEntry {
                     excess,
                     particle: k as u32,
                 });
-            }
+            s.excess_members.set_len(len + usize::from(joins));
         }
+        b.slot = slot;
         excess > old_excess
     }
 }
@@ -817,14 +832,26 @@ mod tests {
         let n = 200_000;
         let mut state = 7;
         for _ in 0..n {
-            counts[bounds.sample_excess(0, || lcg(&mut state))] += 1;
+            counts[bounds.sample_excess(0, || lcg(&mut state)).unwrap()] += 1;
         }
         assert!((bounds.excess_weight(0) - 4.5).abs() < 1e-12);
+        // Particle 4 keeps its entry, at zero excess, until the epoch ends.
+        assert_eq!(bounds.species[0].excess_members.len(), 5);
         for (k, expected) in [0.0, 1.0, 0.0, 3.0, 0.0, 0.5].iter().enumerate() {
             let p = expected / 4.5;
             let got = counts[k] as f64 / n as f64;
             let sigma = (p * (1.0 - p) / n as f64).sqrt();
             assert!((got - p).abs() < 5.0 * sigma + 1e-12, "{k}: {got} vs {p}");
         }
+        // Once every excess has gone, the list holds entries but proposes no particle.
+        for k in [1, 3, 5] {
+            bounds.set(0, k, 0.25);
+        }
+        assert!(bounds.excess_weight(0).abs() < 1e-12);
+        assert_eq!(bounds.sample_excess(0, || lcg(&mut state)), None);
+        // A new epoch empties the list.
+        bounds.rebuild(0, &velocities, |v| v.length_squared());
+        assert_eq!(bounds.species[0].excess_members.len(), 1);
+        assert_eq!(bounds.sample_excess(0, || lcg(&mut state)), None);
     }
 }

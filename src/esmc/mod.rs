@@ -1201,34 +1201,35 @@ where
 
     /// A candidate of the excess part at `time`, whose rate `rate` must be positive: a
     /// velocity category by its excess rate, one particle with probability ∝ E_k and its
-    /// partner uniformly.
+    /// partner uniformly. `None` where the rate is only the rounding of its running sums
+    /// (every excess of the epoch gone again): such a candidate proposes no pair.
     #[inline]
-    fn excess_candidate(&mut self, time: f64, rate: f64) -> Candidate {
+    fn excess_candidate(&mut self, time: f64, rate: f64) -> Option<Candidate> {
         let mut target = self.rng.random::<f64>() * rate;
-        let mut chosen = 0;
+        let mut chosen = None;
         for (c, cat) in self.categories.iter().enumerate() {
             if !cat.velocity_part {
                 continue;
             }
             let w = cat.coefficient * self.bounds.excess_weight(cat.species);
             if w > 0.0 {
-                chosen = c;
+                chosen = Some(c);
                 if target < w {
                     break;
                 }
                 target -= w;
             }
         }
-        let cat = self.categories[chosen];
+        let cat = self.categories[chosen?];
         let rng = &mut self.rng;
-        let k = self.bounds.sample_excess(cat.species, || rng.next_u64());
+        let k = self.bounds.sample_excess(cat.species, || rng.next_u64())?;
         let candidate = Self::pair_of(&cat, k - cat.offset, self.rng.next_u64(), time);
         // The loop reads the pair without bounds checks (see `Candidate`); this part is
         // rare enough to check it.
         let n = self.velocities.len() as u32;
         assert!(candidate.k < n && candidate.l < n);
         assert!((candidate.ty as usize) < self.species_of_type.len());
-        candidate
+        Some(candidate)
     }
 
     /// A standard exponential variate: the waiting time of a unit-rate Poisson process.
@@ -1309,7 +1310,11 @@ where
                 if excess_next >= end {
                     break;
                 }
-                self.excess_candidate(excess_next, excess_rate)
+                let Some(candidate) = self.excess_candidate(excess_next, excess_rate) else {
+                    excess_next += self.exponential() / excess_rate;
+                    continue;
+                };
+                candidate
             } else {
                 let candidate = resolved[head];
                 if candidate.time >= end {

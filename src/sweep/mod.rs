@@ -485,7 +485,7 @@ impl MethodSpec {
                 // The exact scheme's label changes with its random stream, so that files of
                 // an earlier stream neither merge nor resume with new ones.
                 let scheme = match scheme {
-                    Scheme::Exact => "exact-equal-epochs".to_string(),
+                    Scheme::Exact => "exact-kept-excess-entries".to_string(),
                     Scheme::Stepped { dt } => format!("stepped:{dt:?}"),
                 };
                 let majorant = match majorant {
