@@ -1416,16 +1416,19 @@ where
             };
             self.majorant_raises += u64::from(raised_k | raised_l);
             let rate = self.excess_rate();
-            if rate != excess_rate {
+            // Most collisions change the rate, but about three in ten leave it as it was,
+            // so that a branch on the change would be mispredicted often: while the rate
+            // stays positive the time left is rescaled whether it changed or not.
+            if excess_rate > 0.0 && rate > 0.0 {
+                excess_next = next + (excess_next - next) * (excess_rate / rate);
+            } else if rate != excess_rate {
                 excess_next = if rate <= 0.0 {
                     f64::INFINITY
-                } else if excess_rate > 0.0 {
-                    next + (excess_next - next) * (excess_rate / rate)
                 } else {
                     next + self.exponential() / rate
                 };
-                excess_rate = rate;
             }
+            excess_rate = rate;
         }
         self.synchronise_with_sums(end);
         self.time = end;
