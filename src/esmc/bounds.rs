@@ -255,8 +255,6 @@ pub(crate) struct EpochBounds {
     /// The sort's running insertion point per level.
     cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
-    /// Σ_i coefficient_i Σ_(k∈i) E_k, kept up to date by [`Self::set`].
-    excess_rate: f64,
 }
 
 /// The smaller of `a` and `b` as a single comparison (see [`larger`]).
@@ -315,7 +313,6 @@ impl EpochBounds {
             members: (0..total as u32).collect(),
             cursor: Vec::with_capacity(MAX_LEVELS),
             species,
-            excess_rate: 0.0,
         }
     }
 
@@ -351,22 +348,16 @@ impl EpochBounds {
         for (s, &c) in self.species.iter_mut().zip(coefficients) {
             s.excess_coefficient = c;
         }
-        self.refresh_excess_rate();
     }
 
-    /// The excess part's rate Σ_i coefficient_i Σ_(k∈i) E_k.
-    #[inline(always)]
-    pub(crate) fn excess_rate(&self) -> f64 {
-        self.excess_rate
-    }
-
-    /// Sums the excess rate afresh, clearing the rounding of its running sum.
-    fn refresh_excess_rate(&mut self) {
-        self.excess_rate = self
-            .species
+    /// The excess part's rate Σ_i coefficient_i Σ_(k∈i) E_k, summed afresh. The candidate
+    /// loop keeps its own running sum from the changes [`Self::set_unchecked`] returns.
+    #[cfg(test)]
+    fn excess_rate(&self) -> f64 {
+        self.species
             .iter()
             .map(|s| s.excess_coefficient * s.excess_weight)
-            .sum();
+            .sum()
     }
 
     /// Σ E_k of species `species`.
@@ -504,7 +495,6 @@ impl EpochBounds {
             self.members[*cursor as usize] = k as u32;
             *cursor += 1;
         }
-        self.refresh_excess_rate();
     }
 
     /// A particle of species `species` drawn with probability E_k/Σ E, by rejection against
@@ -545,18 +535,25 @@ impl EpochBounds {
     fn set(&mut self, species: usize, k: usize, bound2: f64) -> bool {
         assert!(species < self.species.len() && k < self.bounds.len());
         // SAFETY: just checked.
-        unsafe { self.set_unchecked(species, k, bound2) }
+        unsafe { self.set_unchecked(species, k, bound2) }.0
     }
 
     /// Sets the current squared speed bound of particle `k` (storage index) of species
-    /// `species` after a collision; says whether its bound rose above the frozen one (so the
-    /// excess grew). Twice per collision, so without bounds checks.
+    /// `species` after a collision. Returns whether its excess grew, and the change of the
+    /// excess part's rate, coefficient × ΔE_k, which the candidate loop adds to a running
+    /// sum of its own: a sum kept here would be read and written through memory twice per
+    /// collision. Twice per collision, so without bounds checks.
     ///
     /// # Safety
     ///
     /// `species` must be below the number of species and `k` below that of particles.
     #[inline(always)]
-    pub(crate) unsafe fn set_unchecked(&mut self, species: usize, k: usize, bound2: f64) -> bool {
+    pub(crate) unsafe fn set_unchecked(
+        &mut self,
+        species: usize,
+        k: usize,
+        bound2: f64,
+    ) -> (bool, f64) {
         // SAFETY: the caller's precondition.
         let (s, b) = unsafe {
             (
@@ -585,7 +582,6 @@ impl EpochBounds {
         // The sums take the change unconditionally (adding zero changes nothing).
         s.excess_weight += excess - old_excess;
         s.excess_envelope = larger(s.excess_envelope, excess);
-        self.excess_rate += s.excess_coefficient * (excess - old_excess);
         // A particle keeps its entry until the epoch ends, with an excess of zero while it has
         // none, so that an entry is never removed: joining, staying and the sentinel's write
         // are one store at a slot chosen without a branch. The entries left at zero (about
@@ -610,7 +606,10 @@ impl EpochBounds {
             s.excess_members.set_len(len + usize::from(joins));
         }
         b.slot = slot;
-        excess > old_excess
+        (
+            excess > old_excess,
+            s.excess_coefficient * (excess - old_excess),
+        )
     }
 }
 
@@ -693,16 +692,30 @@ mod tests {
         }
         assert!((total - bounds.frozen_weight(1)).abs() < 1e-12 * total);
         assert_eq!(bounds.excess_weight(1), 0.0);
-        // A faster particle gets an excess; a slower one keeps its frozen bound.
+        // A faster particle gets an excess; a slower one keeps its frozen bound. The rate
+        // changes returned add up to the excess rate, here 2 Σ E_k.
+        bounds.set_excess_coefficients(&[0.0, 2.0]);
+        let mut rate = 0.0;
+        let mut set = |bounds: &mut EpochBounds, k, bound2| {
+            // SAFETY: species 1 and its particles 5..1008 exist.
+            let (raised, change) = unsafe { bounds.set_unchecked(1, k, bound2) };
+            rate += change;
+            (raised, rate)
+        };
         let frozen = bounds.get(8).total;
-        assert!(bounds.set(1, 8, 1e4));
+        let (raised, rate_now) = set(&mut bounds, 8, 1e4);
+        assert!(raised);
         assert!((bounds.get(8).total - 100.0).abs() < 1e-9);
         assert!((bounds.excess_weight(1) - (100.0 - frozen)).abs() < 1e-9);
-        assert!(!bounds.set(1, 9, 0.0));
+        assert_eq!(rate_now, bounds.excess_rate());
+        assert!((rate_now - 2.0 * (100.0 - frozen)).abs() < 1e-9);
+        assert!(!set(&mut bounds, 9, 0.0).0);
         assert_eq!(bounds.get(9).total, bounds.frozen(1, 9));
         // Slowing down again removes the excess.
-        assert!(!bounds.set(1, 8, 0.0));
+        let (raised, rate_now) = set(&mut bounds, 8, 0.0);
+        assert!(!raised);
         assert_eq!(bounds.excess_weight(1), 0.0);
+        assert_eq!(rate_now, 0.0);
         assert_eq!(bounds.get(8).total, frozen);
     }
 

@@ -1130,13 +1130,6 @@ where
         self.total_rate = self.sampler.total();
     }
 
-    /// The rate of the excess part: the velocity parts' coefficients times the species'
-    /// sums of excesses Σ E_k.
-    #[inline(always)]
-    fn excess_rate(&self) -> f64 {
-        self.bounds.excess_rate()
-    }
-
     /// The pair (k, ℓ) of category `cat` whose first particle, of `cat.species`, has index
     /// `p` in its species, and whose partner comes from the random bits `x`.
     #[inline(always)]
@@ -1408,14 +1401,15 @@ where
             );
             // SAFETY: the species of a pair type, and a candidate's particles (see
             // `Candidate`), are in range.
-            let (raised_k, raised_l) = unsafe {
+            let ((raised_k, change_k), (raised_l, change_l)) = unsafe {
                 (
                     self.bounds.set_unchecked(pt.i, k, bk),
                     self.bounds.set_unchecked(pt.j, l, bl),
                 )
             };
             self.majorant_raises += u64::from(raised_k | raised_l);
-            let rate = self.excess_rate();
+            // The excess rate's running sum, in the loop's own variable.
+            let rate = excess_rate + (change_k + change_l);
             // Most collisions change the rate, but about three in ten leave it as it was,
             // so that a branch on the change would be mispredicted often: while the rate
             // stays positive the time left is rescaled whether it changed or not.
