@@ -28,7 +28,7 @@
 //! algorithm for generating random numbers with a given distribution", IEEE Trans. Softw.
 //! Eng. 17, 972 (1991).
 
-use super::larger;
+use super::{larger, smaller};
 use crate::dim::Vector;
 
 /// The bounds are raised by this factor, so that the rounding of the square root, of the
@@ -255,12 +255,6 @@ pub(crate) struct EpochBounds {
     /// The sort's running insertion point per level.
     cursor: Vec<u32>,
     species: Vec<SpeciesTotals>,
-}
-
-/// The smaller of `a` and `b` as a single comparison (see [`larger`]).
-#[inline(always)]
-fn smaller(a: f64, b: f64) -> f64 {
-    if a < b { a } else { b }
 }
 
 /// The frozen bound (ℓ + 1)Δ of level ℓ on a grid of raised width `step`; levels are below

@@ -175,6 +175,12 @@ fn larger(a: f64, b: f64) -> f64 {
     if a > b { a } else { b }
 }
 
+/// The smaller of `a` and `b` as a single comparison (see [`larger`]).
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
 /// ⌊x n / 2^64⌋: an index below `n` from 64 random bits (Lemire's multiply; the bias is
 /// below n/2^64).
 #[inline(always)]
@@ -1295,16 +1301,33 @@ where
             resolved[0].time = f64::INFINITY;
         }
         let mut head = 0;
+        // The excess part's clock: its rate, the time it last changed, and what is left of
+        // the standard exponential that ends its current waiting time, in units of the
+        // integrated rate. The next frozen candidate comes first unless the rate over the
+        // time to it uses that up: a product and a comparison, where a deadline in time
+        // would need a division after every collision, at the end of its chain of dependent
+        // operations.
         let mut excess_rate = 0.0;
-        let mut excess_next = f64::INFINITY;
+        let mut excess_since = self.time;
+        let mut excess_left = self.exponential();
         loop {
-            let from_excess = excess_next < resolved[head].time;
+            let frozen_next = resolved[head].time;
+            // Without frozen candidates the time is infinite, and 0 × ∞ is NaN: no arrival.
+            let from_excess = excess_rate * (frozen_next - excess_since) >= excess_left;
             let candidate = if from_excess {
-                if excess_next >= end {
+                // The arrival time, which rounding could put a few ulps after the frozen
+                // candidate's.
+                let arrival = smaller(
+                    excess_since + larger(excess_left, 0.0) / excess_rate,
+                    frozen_next,
+                );
+                if arrival >= end {
                     break;
                 }
-                let Some(candidate) = self.excess_candidate(excess_next, excess_rate) else {
-                    excess_next += self.exponential() / excess_rate;
+                // The waiting time is used up; the next one is a fresh exponential.
+                excess_since = arrival;
+                excess_left = self.exponential();
+                let Some(candidate) = self.excess_candidate(arrival, excess_rate) else {
                     continue;
                 };
                 candidate
@@ -1323,10 +1346,6 @@ where
             let next = candidate.time;
             self.time = next;
             self.candidates += 1;
-            if from_excess {
-                // The arrival is used up; the next one is a fresh exponential.
-                excess_next = next + self.exponential() / excess_rate;
-            }
             let (ty, k, l) = (
                 candidate.ty as usize,
                 candidate.k as usize,
@@ -1408,21 +1427,12 @@ where
                 )
             };
             self.majorant_raises += u64::from(raised_k | raised_l);
-            // The excess rate's running sum, in the loop's own variable.
-            let rate = excess_rate + (change_k + change_l);
-            // Most collisions change the rate, but about three in ten leave it as it was,
-            // so that a branch on the change would be mispredicted often: while the rate
-            // stays positive the time left is rescaled whether it changed or not.
-            if excess_rate > 0.0 && rate > 0.0 {
-                excess_next = next + (excess_next - next) * (excess_rate / rate);
-            } else if rate != excess_rate {
-                excess_next = if rate <= 0.0 {
-                    f64::INFINITY
-                } else {
-                    next + self.exponential() / rate
-                };
-            }
-            excess_rate = rate;
+            // The clock spends what the old rate used up to now; the rest waits at the new
+            // rate (exact for a Poisson process with piecewise-constant rate). The rate is
+            // a running sum in the loop's own variable.
+            excess_left -= excess_rate * (next - excess_since);
+            excess_since = next;
+            excess_rate += change_k + change_l;
         }
         self.synchronise_with_sums(end);
         self.time = end;
