@@ -1258,10 +1258,9 @@ where
     ///
     /// The frozen part (and the shift part), whose rates are fixed for the epoch, is drawn
     /// [`LOOKAHEAD`] candidates ahead, their particles prefetched; the excess part runs as a
-    /// second Poisson process whose rate changes at collisions. Its next arrival is kept as
-    /// an integrated-rate deadline: when a collision changes the rate from r to r′ the time
-    /// left is scaled by r/r′, which is exact for a Poisson process with piecewise-constant
-    /// rate.
+    /// second Poisson process whose rate changes at collisions. Its clock holds what is left
+    /// of a standard exponential in units of the integrated rate, which each collision
+    /// spends at the old rate: exact for a Poisson process with piecewise-constant rate.
     fn exact_bounds_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
         &mut self,
         end: f64,
