@@ -166,13 +166,16 @@ pub trait Dimension: sealed::Sealed + Copy + Debug + Send + Sync + 'static {
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: Self::Vector, rng: &mut R) -> Self::Vector;
 
     /// A vector w whose direction follows the law of [`Self::random_cosine_weighted`]
-    /// about `g` (of length `g_length` > 0), and its length |w| > 0. The direction is left
-    /// unnormalised, so that a caller can test on it before paying for the division.
+    /// about `g` (of length `g_length` > 0 and squared length `g_length_squared`), its
+    /// length |w| > 0 and its squared length. The direction is left unnormalised, so that a
+    /// caller can test on it before paying for the division, and can divide by |w|² in
+    /// parallel with the square root.
     fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
         g: Self::Vector,
         g_length: f64,
+        g_length_squared: f64,
         rng: &mut R,
-    ) -> (Self::Vector, f64);
+    ) -> (Self::Vector, f64, f64);
 
     /// ∫ dσ̂ (σ̂_x σ̂_y)⁺, the shear-plane moment of the uniform-shear contact shift: 1 for
     /// the circle, 4/3 for the sphere. The shift −a σ σ̂_x σ̂_y of the approach speed is
@@ -242,7 +245,7 @@ impl Dimension for Dim<2> {
     /// sin θ is uniform on (−1, 1).
     #[inline]
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec2, rng: &mut R) -> DVec2 {
-        Self::random_cosine_weighted_unnormalised(axis, 1.0, rng).0
+        Self::random_cosine_weighted_unnormalised(axis, 1.0, 1.0, rng).0
     }
 
     /// The rotation by θ (sin θ uniform on (−1, 1)) applied to g itself, which keeps its
@@ -251,11 +254,12 @@ impl Dimension for Dim<2> {
     fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
         g: DVec2,
         g_length: f64,
+        g_length_squared: f64,
         rng: &mut R,
-    ) -> (DVec2, f64) {
+    ) -> (DVec2, f64, f64) {
         let sin = symmetric_unit(rng);
         let cos = (1.0 - sin * sin).sqrt();
-        (g * cos + g.perp() * sin, g_length)
+        (g * cos + g.perp() * sin, g_length, g_length_squared)
     }
 
     /// ∫ dφ (cos φ sin φ)⁺ = ½ ∫ (sin 2φ)⁺ dφ = 1.
@@ -318,7 +322,7 @@ impl Dimension for Dim<3> {
     /// resolution), since this sampler sits in the collision loop of ESMC.
     #[inline]
     fn random_cosine_weighted<R: Rng + ?Sized>(axis: DVec3, rng: &mut R) -> DVec3 {
-        let (w, length) = Self::random_cosine_weighted_unnormalised(axis, 1.0, rng);
+        let (w, length, _) = Self::random_cosine_weighted_unnormalised(axis, 1.0, 1.0, rng);
         // One division instead of three.
         w * (1.0 / length)
     }
@@ -329,8 +333,9 @@ impl Dimension for Dim<3> {
     fn random_cosine_weighted_unnormalised<R: Rng + ?Sized>(
         g: DVec3,
         g_length: f64,
+        _g_length_squared: f64,
         rng: &mut R,
-    ) -> (DVec3, f64) {
+    ) -> (DVec3, f64, f64) {
         const SCALE: f64 = 1.0 / (1u64 << 31) as f64;
         loop {
             let x = rng.next_u64();
@@ -342,7 +347,7 @@ impl Dimension for Dim<3> {
                 let w = g + DVec3::new(u * root, v * root, (1.0 - 2.0 * s) * g_length);
                 let len2 = w.length_squared();
                 if len2 > 1e-20 * g_length * g_length {
-                    return (w, len2.sqrt());
+                    return (w, len2.sqrt(), len2);
                 }
             }
         }
@@ -555,9 +560,14 @@ mod tests {
                     .powi(k)
             });
             let (scaled, e2) = moment(n, || {
-                let (w, length) =
-                    Dim::<3>::random_cosine_weighted_unnormalised(g, g.length(), &mut rng);
+                let (w, length, length2) = Dim::<3>::random_cosine_weighted_unnormalised(
+                    g,
+                    g.length(),
+                    g.length_squared(),
+                    &mut rng,
+                );
                 assert_relative_eq!(w.length(), length, max_relative = 1e-12);
+                assert_relative_eq!(w.length_squared(), length2, max_relative = 1e-12);
                 (w.dot(axis) / length).powi(k)
             });
             assert!((plain - expected).abs() < 5.0 * e1, "{k}: {plain}");
@@ -568,9 +578,14 @@ mod tests {
         let g = DVec2::new(-0.4, 0.9);
         let axis = g.normalize();
         let (cos, e_cos) = moment(n, || {
-            let (w, length) =
-                Dim::<2>::random_cosine_weighted_unnormalised(g, g.length(), &mut rng);
+            let (w, length, length2) = Dim::<2>::random_cosine_weighted_unnormalised(
+                g,
+                g.length(),
+                g.length_squared(),
+                &mut rng,
+            );
             assert_relative_eq!(w.length(), length, max_relative = 1e-12);
+            assert_relative_eq!(w.length_squared(), length2, max_relative = 1e-12);
             w.dot(axis) / length
         });
         let (sin2, e_sin2) = moment(n, || {

@@ -556,25 +556,17 @@ impl EpochBounds {
             )
         };
         let frozen = s.level_value(b.level);
-        // Whether the particle has an excess is decided squared, so that nothing waits for
-        // the square root. At the rounding boundary the root may not exceed F_k; the excess
-        // is then made a few ulps, so that a particle found above holds a positive one.
-        let above = bound2 * (ROUNDING_MARGIN * ROUNDING_MARGIN) > frozen * frozen;
-        let c = bound2.sqrt() * ROUNDING_MARGIN;
-        let old_excess = b.total - frozen;
+        let old_total = b.total;
         // Whether a collision leaves a particle above its frozen bound is close to a coin
         // toss (a third of the updates join the list), and a branch on it would be
-        // mispredicted about as often, so nothing below branches on it. The raise is taken
-        // by a product with 0 or 1, which the compiler cannot turn back into a branch (it is
-        // no select for a NaN or an infinity). The sum's rounding takes at most an ulp off
-        // the raised bound, far within the margin; the excess is read off the total, as
-        // `old_excess` will be, so that the running sums take back exactly what they got.
-        let raise = larger(c, frozen * (1.0 + f64::EPSILON)) - frozen;
-        let total = frozen + raise * f64::from(u8::from(above));
+        // mispredicted about as often, so nothing below branches on it: the bound is the
+        // larger of the two, and the excess is positive exactly where the flight's is.
+        let total = larger(bound2.sqrt() * ROUNDING_MARGIN, frozen);
         let excess = total - frozen;
+        let above = excess > 0.0;
         b.total = total;
         // The sums take the change unconditionally (adding zero changes nothing).
-        s.excess_weight += excess - old_excess;
+        s.excess_weight += total - old_total;
         s.excess_envelope = larger(s.excess_envelope, excess);
         // A particle keeps its entry until the epoch ends, with an excess of zero while it has
         // none, so that an entry is never removed: joining, staying and the sentinel's write
@@ -601,8 +593,8 @@ impl EpochBounds {
         }
         b.slot = slot;
         (
-            excess > old_excess,
-            s.excess_coefficient * (excess - old_excess),
+            total > old_total,
+            s.excess_coefficient * (total - old_total),
         )
     }
 }

@@ -1381,8 +1381,8 @@ where
                 // B/|w|² its shift. The shift's thinning of `thin_shifted`, multiplied
                 // through by |w|², needs no division: s|w|² = A|w| + B > 0 and
                 // u (A⁺|w| + B⁺) < A|w| + B.
-                let (w, length) =
-                    Dim::<D>::random_cosine_weighted_unnormalised(g, g2.sqrt(), &mut self.rng);
+                let (w, length, length2) =
+                    Dim::<D>::random_cosine_weighted_unnormalised(g, g2.sqrt(), g2, &mut self.rng);
                 let a = w.dot(g);
                 let b = if SHIFT {
                     -pt.shift_scale * w[0] * w[1]
@@ -1400,8 +1400,10 @@ where
                 {
                     continue;
                 }
-                let inverse = 1.0 / length;
-                (w * inverse, scaled * inverse * inverse)
+                // 1/|w|² runs beside the square root, not after it: the collision and the
+                // bounds after it form one long chain of dependent operations.
+                let inverse2 = 1.0 / length2;
+                (w * (length * inverse2), scaled * inverse2)
             } else {
                 let n = Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng);
                 let Some(s) = self.thin_shifted(pt.shift_scale, n, n.dot(g)) else {
