@@ -33,8 +33,11 @@ use crate::dim::Vector;
 
 /// The bounds are raised by this factor, so that the rounding of the square root, of the
 /// streamed speeds and of |V_k − V_ℓ| cannot leave a relative speed a few ulps above
-/// b_k + b_ℓ.
-const ROUNDING_MARGIN: f64 = 1.0 + 8.0 * f64::EPSILON;
+/// b_k + b_ℓ. A collision bounds the new velocity from its value at the collision, which
+/// differs from the stored one streamed forward again by the rounding of two streams (a
+/// few ulps of the speed, with strains below one), so the margin is twice what the other
+/// sources need.
+const ROUNDING_MARGIN: f64 = 1.0 + 16.0 * f64::EPSILON;
 
 /// A level's value (ℓ + 1)Δ is raised by this factor, so that the rounding of c_k/Δ and of
 /// the product cannot put a bound above the value of its level.

@@ -926,7 +926,7 @@ where
 
     /// Applies the collision rule to the pair (k, ℓ) of type `ty`, whose velocities at the
     /// current time are given, with contact normal `n` and approach speed `s`, and records
-    /// it; returns the new squared speeds. `lag` is the time since the epoch start (the new
+    /// it; returns the new velocities at the current time. `lag` is the time since the epoch start (the new
     /// velocities are stored streamed back by it), `rest` the time to the end of the epoch,
     /// over which the flights booked with the old velocities are replaced by the new ones.
     #[inline(always)]
@@ -940,7 +940,7 @@ where
         s: f64,
         (lag, rest): (f64, f64),
         observer: &mut O,
-    ) -> (f64, f64) {
+    ) -> (VecD<D>, VecD<D>) {
         let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
         let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
@@ -984,7 +984,7 @@ where
                 });
             }
         }
-        (out.v1.length_squared(), out.v2.length_squared())
+        (out.v1, out.v2)
     }
 
     /// Candidates, collisions and majorant raises so far.
@@ -1412,12 +1412,16 @@ where
                 (n, s)
             };
             let lags = (lag, end - next);
-            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
-            // The new velocities only need to be bounded for the rest of the epoch.
-            let rest = (lag, end - self.reference_time);
+            let (new_k, new_l) =
+                self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
+            // The new velocities only need to be bounded for the rest of the epoch. They are
+            // bounded from their values now, not from the stored ones streamed back: the
+            // bound ends a long chain of dependent operations, and the two differ only by
+            // the rounding of a stream, far within the bounds' margin.
+            let rest = (0.0, end - next);
             let (bk, bl) = (
-                flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[k], rest),
-                flight_bound2::<D, SHEARED, S>(&self.shear, self.velocities[l], rest),
+                flight_bound2::<D, SHEARED, S>(&self.shear, new_k, rest),
+                flight_bound2::<D, SHEARED, S>(&self.shear, new_l, rest),
             );
             // SAFETY: the species of a pair type, and a candidate's particles (see
             // `Candidate`), are in range.
