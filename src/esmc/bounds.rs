@@ -20,8 +20,9 @@
 //! frozen bound raises its bound to b_k = F_k + E_k; the *excess* E_k is proposed by a second,
 //! small process with its own list of particles, drawn by rejection against the largest
 //! excess. A particle stays in the list until the epoch ends, at zero excess once a later
-//! collision slows it again. A slower particle keeps F_k (b_k = F_k) until the next epoch. Both parts thin with
-//! the same |g|/(b_k + b_ℓ), so together they propose every pair at rate ∝ b_k + b_ℓ.
+//! collision slows it again. A slower particle keeps F_k (b_k = F_k) until the next epoch.
+//! Both parts thin with the same |g|/(b_k + b_ℓ), so together they propose every pair at
+//! rate ∝ b_k + b_ℓ.
 //!
 //! References: A. J. Walker, "An efficient method for generating discrete random variables
 //! with general distributions", ACM Trans. Math. Softw. 3, 253 (1977); M. D. Vose, "A linear

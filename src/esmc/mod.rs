@@ -926,9 +926,10 @@ where
 
     /// Applies the collision rule to the pair (k, ℓ) of type `ty`, whose velocities at the
     /// current time are given, with contact normal `n` and approach speed `s`, and records
-    /// it; returns the new velocities at the current time. `lag` is the time since the epoch start (the new
-    /// velocities are stored streamed back by it), `rest` the time to the end of the epoch,
-    /// over which the flights booked with the old velocities are replaced by the new ones.
+    /// it; returns the new velocities at the current time. `lag` is the time since the
+    /// epoch start (the new velocities are stored streamed back by it), `rest` the time to
+    /// the end of the epoch, over which the flights booked with the old velocities are
+    /// replaced by the new ones.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn perform_collision<const SHIFT: bool, O: Observer<D>>(
@@ -1417,7 +1418,7 @@ where
             // The new velocities only need to be bounded for the rest of the epoch. They are
             // bounded from their values now, not from the stored ones streamed back: the
             // bound ends a long chain of dependent operations, and the two differ only by
-            // the rounding of a stream, far within the bounds' margin.
+            // the rounding of two streams, within the bounds' margin.
             let rest = (0.0, end - next);
             let (bk, bl) = (
                 flight_bound2::<D, SHEARED, S>(&self.shear, new_k, rest),
