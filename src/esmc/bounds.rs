@@ -664,6 +664,51 @@ mod tests {
     }
 
     #[test]
+    fn a_bound_from_the_velocity_at_a_collision_covers_the_stored_flight() {
+        use crate::shear::{ShearState, UniformShear};
+        use glam::DVec3;
+        // A collision bounds the new velocity v from its value at the collision, lag after
+        // the epoch start; later candidates read the stored S(−lag) v streamed forward by
+        // their own lag. With the margin, the first must cover the second over the rest of
+        // the epoch (strain at most 1/2), also where the stream cancels v_x.
+        let mut state = 17u64;
+        let mut uniform = move || (lcg(&mut state) >> 11) as f64 / (1u64 << 53) as f64;
+        let mut worst = 0.0f64;
+        for case in 0..200_000 {
+            let a = (2.0 * uniform() - 1.0) * 10f64.powf(4.0 * uniform() - 2.0);
+            let shear = UniformShear::new(a).unwrap();
+            let epoch = 0.5 / a.abs();
+            let lag = uniform() * epoch;
+            let rest = uniform() * (epoch - lag);
+            let scale = 10f64.powf(6.0 * uniform() - 3.0);
+            let vy = (2.0 * uniform() - 1.0) * scale;
+            let vz = (2.0 * uniform() - 1.0) * scale * uniform();
+            // Half the cases put v_x where the stream back cancels it, or the one forward.
+            let vx = match case % 4 {
+                0 => -a * lag * vy * (1.0 + 1e-9 * (uniform() - 0.5)),
+                1 => a * rest * vy * (1.0 + 1e-9 * (uniform() - 0.5)),
+                _ => (2.0 * uniform() - 1.0) * scale,
+            };
+            let v = DVec3::new(vx, vy, vz);
+            let stored = ShearState::<3>::stream(&shear, v, -lag);
+            let bound =
+                super::super::flight_bound2::<3, true, UniformShear>(&shear, v, (0.0, rest)).sqrt()
+                    * ROUNDING_MARGIN;
+            for f in [0.0, 0.5, 1.0] {
+                let later = ShearState::<3>::stream(&shear, stored, lag + f * rest);
+                let speed = later.length();
+                assert!(
+                    speed <= bound,
+                    "case {case}: {speed} > {bound} (a {a}, lag {lag}, rest {rest}, v {v})"
+                );
+                worst = worst.max(speed / bound);
+            }
+        }
+        // The margin is used, but not nearly exhausted.
+        assert!(worst < 1.0 && worst > 1.0 - 1e-12, "{worst}");
+    }
+
+    #[test]
     fn bounds_cover_speeds_and_excess_follows_collisions() {
         let velocities: Vec<DVec2> = (0..1003)
             .map(|k| DVec2::new((k as f64 * 0.37).sin() * 3.0, (k as f64 * 0.11).cos()))
