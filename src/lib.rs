@@ -57,6 +57,7 @@ pub mod mixture;
 pub mod observe;
 #[cfg(feature = "plot")]
 pub mod plot;
+mod huge_pages;
 mod prefetch;
 pub mod preset;
 pub mod run;

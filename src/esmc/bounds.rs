@@ -307,8 +307,12 @@ impl EpochBounds {
             })
             .collect();
         Self {
-            bounds: vec![Bound::default(); total],
-            members: (0..total as u32).collect(),
+            bounds: crate::huge_pages::filled(total, Bound::default()),
+            members: {
+                let mut members = crate::huge_pages::filled(total, 0u32);
+                members.iter_mut().zip(0u32..).for_each(|(m, k)| *m = k);
+                members
+            },
             cursor: Vec::with_capacity(MAX_LEVELS),
             species,
         }

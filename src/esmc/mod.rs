@@ -472,6 +472,7 @@ where
         };
         let mut rng = Xoshiro256PlusPlus::new(config.seed, replica);
         let mut velocities = Vec::with_capacity(n);
+        crate::huge_pages::advise(&mut velocities);
         for (&m, &count) in table.masses().iter().zip(&counts) {
             let width = (temperature / m).sqrt();
             for _ in 0..count {
