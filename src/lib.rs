@@ -53,11 +53,11 @@ pub mod dim;
 pub mod edmd;
 pub mod error;
 pub mod esmc;
+mod huge_pages;
 pub mod mixture;
 pub mod observe;
 #[cfg(feature = "plot")]
 pub mod plot;
-mod huge_pages;
 mod prefetch;
 pub mod preset;
 pub mod run;
