@@ -309,8 +309,9 @@ impl EpochBounds {
         Self {
             bounds: crate::huge_pages::filled(total, Bound::default()),
             members: {
-                let mut members = crate::huge_pages::filled(total, 0u32);
-                members.iter_mut().zip(0u32..).for_each(|(m, k)| *m = k);
+                let mut members = Vec::with_capacity(total);
+                crate::huge_pages::advise(&mut members);
+                members.extend(0..total as u32);
                 members
             },
             cursor: Vec::with_capacity(MAX_LEVELS),

@@ -243,6 +243,17 @@ where
     species: Vec<(Tensor<D>, f64)>,
 }
 
+/// Adds v's share to a species' moment sums (Σ V⊗V, Σ |V|⁴).
+#[inline(always)]
+fn add_moments<const D: usize>(sums: &mut (Tensor<D>, f64), v: VecD<D>)
+where
+    Dim<D>: Dimension,
+{
+    sums.0.add_outer(1.0, v, v);
+    let v2 = v.length_squared();
+    sums.1 += v2 * v2;
+}
+
 /// Largest shear strain a h of one exact-scheme epoch. With the species maximum the
 /// velocities are held at the epoch's midpoint, so a candidate streams them by at most half
 /// of it: a speed stretches by at most `shear_stretch(1/4)` < 1.13 over the epoch.
@@ -274,7 +285,12 @@ where
     Dim<D>: Dimension,
 {
     if SHEARED {
-        let early = shear.stream(v, lags.0).length_squared();
+        // From lag 0 (a collision's new velocity, or an epoch start) the flight starts at v.
+        let early = if lags.0 == 0.0 {
+            v.length_squared()
+        } else {
+            shear.stream(v, lags.0).length_squared()
+        };
         let late = shear.stream(v, lags.1).length_squared();
         larger(early, late)
     } else {
@@ -707,23 +723,21 @@ where
         for i in 0..species_count {
             let m = self.table.masses()[i];
             let (mut sum, mut sum2) = (VecD::<D>::ZERO, 0.0);
-            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
+            let mut moments = (Tensor::ZERO, 0.0);
             for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
                 if stream {
                     *v = self.shear.stream(*v, lag);
                 }
                 sum += *v;
-                let v2 = v.length_squared();
-                sum2 += v2;
+                sum2 += v.length_squared();
                 if MOMENTS {
-                    second.add_outer(1.0, *v, *v);
-                    fourth += v2 * v2;
+                    add_moments(&mut moments, *v);
                 }
             }
             momentum += sum * m;
             energy += sum2 * m;
             if MOMENTS {
-                species.push((second, fourth));
+                species.push(moments);
             }
         }
         SyncSums {
@@ -816,17 +830,15 @@ where
         let species_count = self.table.species();
         let mut species = Vec::with_capacity(if MOMENTS { species_count } else { 0 });
         for i in 0..species_count {
-            let (mut second, mut fourth) = (Tensor::ZERO, 0.0);
+            let mut moments = (Tensor::ZERO, 0.0);
             for v in &mut self.velocities[self.offsets[i]..self.offsets[i + 1]] {
                 *v = (*v - drift) * factor;
                 if MOMENTS {
-                    second.add_outer(1.0, *v, *v);
-                    let v2 = v.length_squared();
-                    fourth += v2 * v2;
+                    add_moments(&mut moments, *v);
                 }
             }
             if MOMENTS {
-                species.push((second, fourth));
+                species.push(moments);
             }
         }
         species
