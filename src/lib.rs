@@ -78,8 +78,8 @@ pub use mixture::{
     PairTable,
 };
 pub use observe::{
-    BlockAverager, CollisionRecord, Estimate, Observer, PressureTensor, ReducedUnits, Rheology,
-    Snapshot, WindowSample,
+    Autocorrelation, BlockAverager, CollisionRecord, Estimate, Observer, PressureTensor,
+    ReducedUnits, Rheology, Snapshot, WindowSample,
 };
 pub use preset::Preset;
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};

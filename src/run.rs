@@ -99,8 +99,9 @@ pub struct RunPlan {
     pub warm_up: RunLength,
     /// Length of the measurement.
     pub measure: RunLength,
-    /// Number of measurement windows (blocks) the measurement is cut into; their scatter
-    /// gives the error bars.
+    /// Number of measurement windows the measurement is cut into; their scatter, corrected
+    /// for the correlation between neighbouring windows (the Γ-method of
+    /// [`crate::observe::gamma_method`]), gives the error bars.
     pub windows: usize,
     /// Reject runs whose temperature still drifts at the end of the warm-up (the
     /// [`crate::Error::NotSteady`] check). On by default for sheared runs.

@@ -2257,7 +2257,7 @@ where
         }
         self.measuring = false;
         let measure_seconds = wall.elapsed().as_secs_f64();
-        let rheology = Rheology::from_samples(&self.units, &windows)?;
+        let rheology = Rheology::from_series(&self.units, &[&windows])?;
         if sheared && plan.require_steady && !stopped && windows.len() >= 2 {
             // The heating −a P_xy must balance the cooling (Eq. (2)) within 5 % and three
             // standard errors, or the measurement holds a transient (a warm-up too short for

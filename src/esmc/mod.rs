@@ -41,9 +41,7 @@ use crate::collision::{EnskogCollision, SmoothInelastic};
 use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
 use crate::error::{Error, Result};
 use crate::mixture::{Mixture, PairTable};
-use crate::observe::{
-    BlockAverager, CollisionRecord, Observer, ReducedUnits, Rheology, Snapshot, WindowSample,
-};
+use crate::observe::{CollisionRecord, Observer, ReducedUnits, Rheology, Snapshot, WindowSample};
 use crate::prefetch;
 use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage};
 use crate::shear::{ShearState, UniformShear};
@@ -1871,34 +1869,6 @@ where
     }
 }
 
-/// Merges consecutive windows into blocks at the Flyvbjerg–Petersen level chosen for the
-/// temperature and the shear stress series (the larger of the two), so the blocks are close to
-/// independent.
-fn blocked_windows<const D: usize>(windows: &[WindowSample<D>]) -> Vec<WindowSample<D>>
-where
-    Dim<D>: Dimension,
-{
-    let mut block = 1;
-    for key in [
-        |w: &WindowSample<D>| w.temperature(),
-        |w: &WindowSample<D>| w.pressure.shear_stress(),
-    ] {
-        let mut b = BlockAverager::new();
-        windows.iter().for_each(|w| b.push(key(w)));
-        if let Some(level) = b.optimal_level() {
-            block = block.max(level.block_size);
-        }
-    }
-    windows
-        .chunks(block)
-        .map(|c| {
-            let weighted: Vec<(f64, &WindowSample<D>)> =
-                c.iter().map(|w| (w.duration, w)).collect();
-            WindowSample::weighted_average(&weighted)
-        })
-        .collect()
-}
-
 /// Combines independent replica reports: one duration-weighted sample per replica, errors
 /// from their scatter; counters add up (wall times are the slowest replica's, the wall time
 /// of replicas that ran side by side; [`Esmc::run_replicas`] replaces them by the measured
@@ -1921,16 +1891,14 @@ where
             WindowSample::weighted_average(&w)
         })
         .collect();
-    // Error bars from the scatter of the replica means, and from the pooled blocks of all
-    // replicas; few replicas make the first unreliable and correlated blocks the second,
-    // so the larger of the two is reported.
+    // Error bars from the scatter of the replica means, and from the autocorrelation of all
+    // replicas' window series; few replicas make the first unreliable, and a transient
+    // that differs from replica to replica shows only in it, so the larger of the two is
+    // reported.
     let from_replicas = Rheology::from_samples(units, &per_replica)?;
-    let pooled: Vec<WindowSample<D>> = reports
-        .iter()
-        .flat_map(|r| blocked_windows(&r.windows))
-        .collect();
-    let from_blocks = Rheology::from_samples(units, &pooled)?;
-    let rheology = from_replicas.with_larger_errors(&from_blocks);
+    let series: Vec<&[WindowSample<D>]> = reports.iter().map(|r| r.windows.as_slice()).collect();
+    let from_windows = Rheology::from_series(units, &series)?;
+    let rheology = from_replicas.with_larger_errors(&from_windows);
     let all: Vec<(f64, &WindowSample<D>)> = per_replica.iter().map(|w| (w.duration, w)).collect();
     let mean = WindowSample::weighted_average(&all);
     let mut counters = RunCounters::default();
@@ -2117,8 +2085,7 @@ where
                 found: 0,
             });
         }
-        let blocks = blocked_windows(&windows);
-        let rheology = Rheology::from_samples(&self.units, &blocks)?;
+        let rheology = Rheology::from_series(&self.units, &[&windows])?;
         let all: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
         let mean = WindowSample::weighted_average(&all);
         Ok(RunReport {

@@ -1,6 +1,15 @@
 //! Statistical estimates: means with standard errors from independent replicas, from
-//! Flyvbjerg–Petersen blocking of correlated series, and from the jackknife for ratios of
-//! averages.
+//! Flyvbjerg–Petersen blocking of correlated series, from the jackknife for ratios of
+//! averages, and from the Γ-method for ratios of averages over correlated series.
+//!
+//! The Γ-method follows U. Wolff, Comput. Phys. Commun. 156, 143 (2004), Sec. 3: a ratio of
+//! averages is linearised (here by its jackknife pseudo-values), the autocorrelation
+//! function Γ(t) of the linearised series is summed up to a window W chosen automatically
+//! (the first W at which exp(−W/τ) falls below the noise τ/√(WN) of the sum, τ from
+//! τ_int(W) with the stiffness S = 1.5 of his Eq. (52)), and the sum is corrected for the
+//! bias of the estimated mean (his Eq. (49)). Unlike blocking it needs no block much longer
+//! than the correlation time, so it stays unbiased for series of a few tens of windows with
+//! correlations over a few of them, where blocking underestimates the error.
 //!
 //! Blocking follows Flyvbjerg & Petersen, J. Chem. Phys. 91, 461 (1989): pairwise averaging of
 //! a series halves its length and, once blocks are longer than the correlation time, the naive
@@ -18,8 +27,8 @@ pub struct Estimate {
     pub mean: f64,
     /// Standard error of `mean`.
     pub std_error: f64,
-    /// Number of independent samples (replicas or blocks) behind the error; 0 for exact
-    /// values.
+    /// Number of independent samples behind the error: replicas, blocks, or for a
+    /// correlated series its effective number N/(2τ_int); 0 for exact values.
     pub samples: usize,
 }
 
@@ -266,6 +275,195 @@ where
     }
 }
 
+/// Wolff's stiffness S of the automatic window (Comput. Phys. Commun. 156, 143, Eq. (52)): the
+/// window ends where S/τ exponential autocorrelation times have passed, balanced against the
+/// statistical noise of the sum. His tests show the result insensitive to S between 1 and 2.
+const WINDOW_STIFFNESS: f64 = 1.5;
+
+/// The Γ-method's analysis of one quantity over one or more correlated series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Autocorrelation {
+    /// Mean over all series.
+    pub mean: f64,
+    /// Standard error of `mean`, corrected for the autocorrelation.
+    pub std_error: f64,
+    /// Integrated autocorrelation time τ_int in units of the series' spacing: 1/2 for
+    /// uncorrelated values, and not below it (see [`gamma_method`]).
+    pub tau_int: f64,
+    /// Statistical error of `tau_int` (Wolff's Eq. (42)).
+    pub tau_int_error: f64,
+    /// The summation window W chosen.
+    pub window: usize,
+    /// The number of values, all series together.
+    pub values: usize,
+}
+
+impl Autocorrelation {
+    /// The analysis as an [`Estimate`], whose `samples` are the effective number of
+    /// independent values N/(2τ_int).
+    pub fn estimate(&self) -> Estimate {
+        let effective = if self.tau_int > 0.0 {
+            (self.values as f64 / (2.0 * self.tau_int)).round() as usize
+        } else {
+            self.values
+        };
+        Estimate {
+            mean: self.mean,
+            std_error: self.std_error,
+            samples: effective.clamp(1, self.values.max(1)),
+        }
+    }
+}
+
+/// Mean and standard error of one quantity sampled as several series (replicas), each
+/// correlated along itself and independent of the others, by Wolff's Γ-method (see the
+/// module notes): Γ(t) is averaged over all pairs at lag t within each series, about the
+/// mean of all of them.
+///
+/// The error is never below the naive one √(Γ(0)/N) (τ_int is at least 1/2): from a few tens
+/// of values a sum of Γ that noise drove negative would claim an error several times too
+/// small, and for a truly anticorrelated series the naive error is an upper bound.
+///
+/// With fewer than two values the error is infinite. Where no window up to half the longest
+/// series satisfies the criterion, the series are too short for their correlation time and
+/// the error at that window, a lower bound, is returned.
+pub fn gamma_method(series: &[&[f64]]) -> Autocorrelation {
+    let n: usize = series.iter().map(|s| s.len()).sum();
+    let mean = series.iter().flat_map(|s| s.iter()).sum::<f64>() / n as f64;
+    if n < 2 {
+        return Autocorrelation {
+            mean: if n == 1 { mean } else { f64::NAN },
+            std_error: f64::INFINITY,
+            tau_int: f64::NAN,
+            tau_int_error: f64::NAN,
+            window: 0,
+            values: n,
+        };
+    }
+    let longest = series.iter().map(|s| s.len()).max().unwrap_or(0);
+    let gamma = |t: usize| -> f64 {
+        let (mut sum, mut pairs) = (0.0, 0usize);
+        for s in series {
+            if s.len() > t {
+                sum += s
+                    .iter()
+                    .zip(&s[t..])
+                    .map(|(a, b)| (a - mean) * (b - mean))
+                    .sum::<f64>();
+                pairs += s.len() - t;
+            }
+        }
+        sum / pairs as f64
+    };
+    let gamma0 = gamma(0);
+    if gamma0 <= 0.0 || !gamma0.is_finite() {
+        // A constant series (or a non-finite value): no fluctuation to analyse.
+        return Autocorrelation {
+            mean,
+            std_error: if gamma0 == 0.0 { 0.0 } else { f64::NAN },
+            tau_int: 0.5,
+            tau_int_error: 0.0,
+            window: 0,
+            values: n,
+        };
+    }
+    let nf = n as f64;
+    let last = (longest / 2).max(1);
+    let mut sum = 0.0;
+    let mut window = last;
+    let mut sum_at_window = None;
+    for w in 1..=last {
+        sum += gamma(w);
+        let tau_int = 0.5 + sum / gamma0;
+        // τ from τ_int as for a single exponential (Wolff's Eq. (51)); an anticorrelated or
+        // uncorrelated sum has no decay to wait for, and the window ends at once.
+        let g = if tau_int > 0.5 {
+            let tau = WINDOW_STIFFNESS / ((2.0 * tau_int + 1.0) / (2.0 * tau_int - 1.0)).ln();
+            (-(w as f64) / tau).exp() - tau / (w as f64 * nf).sqrt()
+        } else {
+            -1.0
+        };
+        if g < 0.0 {
+            window = w;
+            sum_at_window = Some(sum);
+            break;
+        }
+    }
+    let sum = sum_at_window.unwrap_or(sum);
+    // Wolff's Eq. (49): the estimated mean biases C_F by a factor 1 − (2W + 1)/N.
+    let bias = 1.0 + (2 * window + 1) as f64 / nf;
+    let c_f = (gamma0 + 2.0 * sum).max(gamma0) * bias;
+    let tau_int = c_f / (2.0 * gamma0 * bias);
+    Autocorrelation {
+        mean,
+        std_error: (c_f / nf).sqrt(),
+        tau_int,
+        tau_int_error: 2.0 * tau_int * ((window as f64 + 0.5 - tau_int).max(0.0) / nf).sqrt(),
+        window,
+        values: n,
+    }
+}
+
+/// Estimate of `f` applied to the weighted average of correlated series of samples (each
+/// series one replica, its samples consecutive windows), with the error by the Γ-method.
+///
+/// The series analysed are the jackknife pseudo-values M f̄ − (M − 1) f₍ₖ₎ of the M samples
+/// of all series together, which linearise `f` about the full average; for uncorrelated
+/// samples the error agrees with that of [`jackknife`] to within the noise of Γ at the
+/// shortest window. `combine` must be the weighted mean of
+/// its samples with weights normalised to their sum, linear in them (negative weights
+/// included): each leave-one-out average is then formed from the full one in constant time,
+/// as (W f̄ − w_k s_k)/(W − w_k).
+pub fn jackknife_series<S, F>(
+    series: &[&[(f64, S)]],
+    combine: impl Fn(&[(f64, &S)]) -> S,
+    f: F,
+) -> Estimate
+where
+    F: Fn(&S) -> f64,
+{
+    let all: Vec<(f64, &S)> = series
+        .iter()
+        .flat_map(|s| s.iter().map(|(w, x)| (*w, x)))
+        .collect();
+    let m = all.len();
+    if m == 0 {
+        return Estimate {
+            mean: f64::NAN,
+            std_error: f64::INFINITY,
+            samples: 0,
+        };
+    }
+    let average = combine(&all);
+    let full = f(&average);
+    if m < 2 {
+        return Estimate {
+            mean: full,
+            std_error: f64::INFINITY,
+            samples: m,
+        };
+    }
+    let total: f64 = all.iter().map(|(w, _)| w).sum();
+    let mf = m as f64;
+    let pseudo: Vec<Vec<f64>> = series
+        .iter()
+        .map(|s| {
+            s.iter()
+                .map(|(w, x)| {
+                    let rest = total - w;
+                    let left_out = f(&combine(&[(total / rest, &average), (-w / rest, x)]));
+                    mf * full - (mf - 1.0) * left_out
+                })
+                .collect()
+        })
+        .collect();
+    let views: Vec<&[f64]> = pseudo.iter().map(Vec::as_slice).collect();
+    Estimate {
+        mean: full,
+        ..gamma_method(&views).estimate()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,6 +483,144 @@ mod tests {
         let e = b.estimate();
         let naive = 1.0 / (n as f64).sqrt();
         assert!((e.std_error / naive - 1.0).abs() < 0.2, "{e:?}");
+    }
+
+    /// An AR(1) series x_t = ρ x_(t−1) + √(1 − ρ²) ε_t of unit variance, whose integrated
+    /// autocorrelation time is (1 + ρ)/(2(1 − ρ)) in closed form.
+    fn ar1(rng: &mut rand_pcg::Pcg64, rho: f64, n: usize) -> Vec<f64> {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut x: f64 = StandardNormal.sample(rng);
+        (0..n)
+            .map(|_| {
+                let e: f64 = StandardNormal.sample(rng);
+                x = rho * x + (1.0 - rho * rho).sqrt() * e;
+                x
+            })
+            .collect()
+    }
+
+    fn tau_of(rho: f64) -> f64 {
+        (1.0 + rho) / (2.0 * (1.0 - rho))
+    }
+
+    #[test]
+    fn gamma_method_recovers_the_autocorrelation_time_of_a_long_series() {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        for rho in [0.0, 0.5, 0.8] {
+            let x = ar1(&mut rng, rho, 100_000);
+            let a = gamma_method(&[&x]);
+            let tau = tau_of(rho);
+            // The method's own error, plus a floor for the shortest windows, where Wolff's
+            // formula for it vanishes with W − τ_int.
+            let tolerance = 4.0 * a.tau_int_error + 0.02;
+            assert!(
+                (a.tau_int - tau).abs() < tolerance,
+                "ρ = {rho}: τ_int = {} ± {} against {tau}",
+                a.tau_int,
+                a.tau_int_error
+            );
+            // The error of the mean is √(2τ_int/N) for unit variance.
+            let expected = (2.0 * tau / 1e5).sqrt();
+            assert!(
+                (a.std_error / expected - 1.0).abs() < 0.1,
+                "ρ = {rho}: {a:?}"
+            );
+        }
+        // Anticorrelated (τ_int = 1/6): the naive error, an upper bound, √3 times the true one.
+        let x = ar1(&mut rng, -0.5, 100_000);
+        let a = gamma_method(&[&x]);
+        assert_eq!(a.tau_int, 0.5);
+        assert!(
+            (a.std_error / (1.0f64 / 1e5).sqrt() - 1.0).abs() < 0.05,
+            "{a:?}"
+        );
+    }
+
+    /// Scatter of the means of many independent short series over the root mean square of
+    /// their estimated errors, and the same with the naive error √(Γ(0)/N).
+    fn calibration(rho: f64, length: usize, series: usize) -> (f64, f64) {
+        use rand::SeedableRng;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let (mut means, mut errors2, mut naive2) = (Vec::new(), 0.0, 0.0);
+        for _ in 0..series {
+            let x = ar1(&mut rng, rho, length);
+            let a = gamma_method(&[&x]);
+            means.push(a.mean);
+            errors2 += a.std_error.powi(2);
+            naive2 += Estimate::from_independent(&x).std_error.powi(2);
+        }
+        let scatter = Estimate::from_independent(&means).std_error * (series as f64).sqrt();
+        let n = series as f64;
+        (
+            scatter / (errors2 / n).sqrt(),
+            scatter / (naive2 / n).sqrt(),
+        )
+    }
+
+    #[test]
+    fn gamma_method_errors_are_calibrated_for_short_correlated_series() {
+        // 400 series of 40 values with τ_int = 1.5 (the window series of a default run are
+        // of this kind): the ratio's statistical error is 1/√800 ≈ 3.5 %, so ±12 % is over
+        // three of it. The naive error is √3 too small here, which the test must see.
+        let (ratio, naive) = calibration(0.5, 40, 400);
+        assert!((ratio - 1.0).abs() < 0.12, "scatter/error = {ratio}");
+        assert!(naive > 1.5, "naive scatter/error = {naive}");
+        let (ratio, _) = calibration(0.0, 40, 400);
+        assert!(
+            (ratio - 1.0).abs() < 0.12,
+            "uncorrelated: scatter/error = {ratio}"
+        );
+    }
+
+    #[test]
+    fn ratio_of_correlated_averages_is_calibrated_and_matches_the_jackknife_when_uncorrelated() {
+        use rand::SeedableRng;
+        let combine = |samples: &[(f64, &[f64; 2])]| {
+            let total: f64 = samples.iter().map(|(w, _)| w).sum();
+            samples.iter().fold([0.0; 2], |acc, (w, s)| {
+                [acc[0] + w / total * s[0], acc[1] + w / total * s[1]]
+            })
+        };
+        let ratio = |s: &[f64; 2]| s[0] / s[1];
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(13);
+        let mut means = Vec::new();
+        let mut errors2 = 0.0;
+        for _ in 0..400 {
+            let (a, b) = (ar1(&mut rng, 0.6, 50), ar1(&mut rng, 0.6, 50));
+            // Unequal weights, as windows of unequal duration.
+            let samples: Vec<(f64, [f64; 2])> = a
+                .iter()
+                .zip(&b)
+                .enumerate()
+                .map(|(i, (x, y))| (1.0 + 0.5 * (i % 3) as f64, [2.0 + 0.1 * x, 1.0 + 0.1 * y]))
+                .collect();
+            let e = jackknife_series(&[&samples], combine, ratio);
+            means.push(e.mean);
+            errors2 += e.std_error.powi(2);
+        }
+        let scatter = Estimate::from_independent(&means).std_error * 20.0;
+        let calibrated = scatter / (errors2 / 400.0).sqrt();
+        assert!(
+            (calibrated - 1.0).abs() < 0.12,
+            "scatter/error = {calibrated}"
+        );
+
+        // Uncorrelated samples in two replicas: the same error as the plain jackknife, to
+        // within the noise of Γ(1) (about 1/√N of Γ(0)).
+        let a = ar1(&mut rng, 0.0, 2000);
+        let samples: Vec<(f64, [f64; 2])> = a
+            .chunks(2)
+            .map(|c| (1.0, [2.0 + 0.1 * c[0], 1.0 + 0.1 * c[1]]))
+            .collect();
+        let plain = jackknife(&samples, combine, ratio);
+        let (first, second) = samples.split_at(400);
+        let series = jackknife_series(&[first, second], combine, ratio);
+        assert!((series.mean - plain.mean).abs() < 1e-12);
+        assert!(
+            (series.std_error / plain.std_error - 1.0).abs() < 0.1,
+            "{series:?} against {plain:?}"
+        );
     }
 
     #[test]

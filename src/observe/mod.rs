@@ -14,7 +14,9 @@
 
 mod estimate;
 
-pub use estimate::{BlockAverager, BlockLevel, Estimate, jackknife};
+pub use estimate::{
+    Autocorrelation, BlockAverager, BlockLevel, Estimate, gamma_method, jackknife, jackknife_series,
+};
 
 use crate::dim::{Dim, Dimension, Tensor, VecD};
 use crate::error::{Error, Result};
@@ -156,6 +158,10 @@ impl<const D: usize> WindowSample<D> {
     }
 }
 
+/// An estimator of a function of a window from a set of windows.
+type WindowEstimator<'a, const D: usize> =
+    dyn Fn(&dyn Fn(&WindowSample<D>) -> f64) -> Estimate + 'a;
+
 /// The paper's rheology of one state, every field an [`Estimate`].
 ///
 /// Fields that need a shear rate are `None` in the homogeneous cooling state.
@@ -212,6 +218,51 @@ impl Rheology {
         let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
             jackknife(&weighted, WindowSample::weighted_average, f)
         };
+        Self::with_estimator(units, samples, &est)
+    }
+
+    /// Estimates from consecutive windows of one or more independent runs (`series`, one
+    /// per replica): each ratio a ratio of duration-weighted averages, its error from the
+    /// autocorrelation of its linearised window series by the Γ-method ([`jackknife_series`]).
+    /// Windows need not be longer than the correlation time, and need not be blocked.
+    pub fn from_series<const D: usize>(
+        units: &ReducedUnits,
+        series: &[&[WindowSample<D>]],
+    ) -> Result<Self>
+    where
+        Dim<D>: Dimension,
+    {
+        let all: Vec<WindowSample<D>> = series.iter().flat_map(|s| s.iter().cloned()).collect();
+        if all.is_empty() {
+            return Err(Error::TooFewSamples {
+                what: "rheology",
+                needed: 1,
+                found: 0,
+            });
+        }
+        let weighted: Vec<Vec<(f64, WindowSample<D>)>> = series
+            .iter()
+            .map(|s| s.iter().map(|w| (w.duration, w.clone())).collect())
+            .collect();
+        let views: Vec<&[(f64, WindowSample<D>)]> = weighted.iter().map(Vec::as_slice).collect();
+        let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
+            jackknife_series(&views, WindowSample::weighted_average, f)
+        };
+        Self::with_estimator(units, &all, &est)
+    }
+
+    /// The fields from `samples` (not empty), each estimated by `est` from its function of
+    /// a window.
+    fn with_estimator<const D: usize>(
+        units: &ReducedUnits,
+        samples: &[WindowSample<D>],
+        est: &WindowEstimator<'_, D>,
+    ) -> Result<Self>
+    where
+        Dim<D>: Dimension,
+    {
+        let weighted: Vec<(f64, &WindowSample<D>)> =
+            samples.iter().map(|s| (s.duration, s)).collect();
         let d = D as f64;
         let m1 = units.mass;
         let s1 = units.diameter;
@@ -219,10 +270,7 @@ impl Rheology {
         let frequency_unit = move |w: &WindowSample<D>| {
             w.number_density * s1.powi(D as i32 - 1) * (w.temperature() / m1).sqrt()
         };
-        let mean_rate = WindowSample::weighted_average(
-            &weighted.iter().map(|(w, s)| (*w, s)).collect::<Vec<_>>(),
-        )
-        .shear_rate;
+        let mean_rate = WindowSample::weighted_average(&weighted).shear_rate;
         let sheared = mean_rate != 0.0;
         let s = samples[0].partial_temperatures.len();
         let pressure = |w: &WindowSample<D>| w.pressure.pressure();

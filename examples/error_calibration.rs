@@ -1,0 +1,137 @@
+//! Calibration of the reported standard errors: many independent single-replica runs of the
+//! paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4, a = 1), and for each observable the scatter
+//! of their means against the root mean square of the errors they reported. A calibrated
+//! error gives a ratio of 1 within ±1/√(2(R − 1)) for R runs, and about 4.6 % of the runs
+//! more than two of their errors from the mean of all.
+//!
+//! ```text
+//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows]
+//! ```
+//!
+//! Defaults: ESMC, 100 runs (seeds 1 to R), 20 000 particles (2 000 for MD), 40 windows of a
+//! measurement of 400 collisions per particle after 100 of warm-up, as `rheology`'s defaults.
+//! Runs are spread over the cores where the `rayon` feature is on.
+
+use granular_rheology::prelude::*;
+use granular_rheology::{Edmd, EdmdConfig};
+
+/// One run's report, reduced to the observables checked.
+type Observed = Vec<(&'static str, Estimate)>;
+
+fn observed(r: &Rheology) -> Observed {
+    let mut out = Vec::new();
+    for (name, e) in [
+        ("mu", r.reduced_viscosity),
+        ("theta", r.reduced_temperature),
+        ("pi", r.reduced_pressure),
+        ("energy_balance", r.energy_balance),
+    ] {
+        if let Some(e) = e {
+            out.push((name, e));
+        }
+    }
+    out.push(("t1_t2", r.temperature_ratio));
+    out.push(("p_over_nt", r.compressibility));
+    out.push(("zeta_reduced", r.reduced_cooling_rate));
+    out.push(("a_star", r.reduced_shear_rate));
+    out
+}
+
+fn run(method: &str, seed: u64, particles: usize, windows: usize) -> Result<Observed> {
+    let mix = DiscreteMixture::<2>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()?;
+    let shear = UniformShear::new(1.0)?;
+    let plan = RunPlan::steady_state()
+        .warm_up(100.0)
+        .measure(400.0)
+        .windows(windows);
+    let report = if method == "md" {
+        let config = EdmdConfig {
+            particles,
+            seed,
+            ..EdmdConfig::default()
+        }
+        .with_steady_temperature(&mix, 1.0)?;
+        Edmd::<2>::new(&mix, shear, config)?.run(&plan, &mut ())?
+    } else {
+        let config = EsmcConfig {
+            particles,
+            replicas: 1,
+            seed,
+            ..EsmcConfig::default()
+        };
+        Esmc::<2>::run_replicas(&mix, shear, SmoothInelastic, config, &plan)?
+    };
+    Ok(observed(&report.rheology))
+}
+
+#[cfg(feature = "rayon")]
+fn all_runs(method: &str, runs: u64, particles: usize, windows: usize) -> Result<Vec<Observed>> {
+    use rayon::prelude::*;
+    (1..=runs)
+        .into_par_iter()
+        .map(|seed| run(method, seed, particles, windows))
+        .collect()
+}
+
+#[cfg(not(feature = "rayon"))]
+fn all_runs(method: &str, runs: u64, particles: usize, windows: usize) -> Result<Vec<Observed>> {
+    (1..=runs)
+        .map(|seed| run(method, seed, particles, windows))
+        .collect()
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let method = args.first().map_or("esmc", String::as_str);
+    if method != "esmc" && method != "md" {
+        eprintln!("error_calibration: the method must be esmc or md, not {method}");
+        std::process::exit(2);
+    }
+    let number = |i: usize, default: usize| -> usize {
+        args.get(i).map_or(default, |s| {
+            s.parse().unwrap_or_else(|_| {
+                eprintln!(
+                    "error_calibration: argument {} must be a positive integer",
+                    i + 1
+                );
+                std::process::exit(2)
+            })
+        })
+    };
+    let runs = number(1, 100).max(2) as u64;
+    let particles = number(2, if method == "md" { 2000 } else { 20_000 });
+    let windows = number(3, 40);
+    let reports = all_runs(method, runs, particles, windows)?;
+    println!(
+        "{method}: {runs} runs of N = {particles}, {windows} windows; calibrated: ratio 1 ± {:.3}, \
+         4.6 % beyond 2 errors",
+        1.0 / (2.0 * (runs as f64 - 1.0)).sqrt()
+    );
+    println!(
+        "{:>15} {:>12} {:>12} {:>7} {:>10} {:>8}",
+        "observable", "scatter", "rms error", "ratio", "beyond 2", "max |z|"
+    );
+    for (index, (name, _)) in reports[0].iter().enumerate() {
+        let estimates: Vec<Estimate> = reports.iter().map(|r| r[index].1).collect();
+        let means: Vec<f64> = estimates.iter().map(|e| e.mean).collect();
+        let center = Estimate::from_independent(&means);
+        let scatter = center.std_error * (runs as f64).sqrt();
+        let rms = (estimates.iter().map(|e| e.std_error.powi(2)).sum::<f64>() / runs as f64).sqrt();
+        let z: Vec<f64> = estimates
+            .iter()
+            .map(|e| (e.mean - center.mean) / e.std_error)
+            .collect();
+        let beyond = z.iter().filter(|z| z.abs() > 2.0).count() as f64 / runs as f64;
+        let largest = z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        println!(
+            "{name:>15} {scatter:>12.3e} {rms:>12.3e} {:>7.3} {:>9.1}% {largest:>8.2}",
+            scatter / rms,
+            100.0 * beyond
+        );
+    }
+    Ok(())
+}
