@@ -442,7 +442,7 @@ fn json_tensor<const D: usize>(t: &Tensor<D>) -> String {
     format!("[{}]", rows.join(", "))
 }
 
-fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) {
+fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     let r = &out.rheology;
     let mut fields = vec![
         format!("\"method\": \"{}\"", o.method),
@@ -505,16 +505,16 @@ fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) {
         fields.push(format!("\"majorant_raises\": {}", c.majorant_raises));
     }
     fields.push(format!("\"stopped\": {}", out.stopped));
-    println!("{{{}}}", fields.join(", "));
+    format!("{{{}}}", fields.join(", "))
 }
 
-fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) {
+fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     let r = &out.rheology;
-    println!(
+    let mut lines = vec![format!(
         "{} d = {D}, phi = {}, alpha = {}, m1/m2 = {}, sigma1/sigma2 = {}, x1 = {}, a = {}",
         o.method, o.phi, o.alpha, o.mass_ratio, o.size_ratio, o.x1, o.shear_rate
-    );
-    let line = |name: &str, e: &Estimate| println!("  {name:<28} {e}");
+    )];
+    let mut line = |name: &str, e: &Estimate| lines.push(format!("  {name:<28} {e}"));
     if let Some(e) = &r.reduced_viscosity {
         line("mu (reduced viscosity)", e);
     }
@@ -536,37 +536,49 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) {
     if let Some(e) = &r.energy_balance {
         line("-a Pxy / ((d/2) n T zeta)", e);
     }
-    println!(
+    lines.push(format!(
         "  pressure tensor / (nT): kinetic {:?}",
         out.pressure.kinetic.0
-    );
-    println!(
+    ));
+    lines.push(format!(
         "                          collisional {:?}",
         out.pressure.collisional.0
-    );
+    ));
     if let Some(c) = &out.counters {
         let wall = c.warm_up_seconds + c.measure_seconds;
         if o.method == "md" {
-            println!(
+            lines.push(format!(
                 "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, {:.2} events per collision",
                 wall,
                 c.collisions,
                 c.collisions_per_second(),
                 c.candidates as f64 / c.collisions.max(1) as f64
-            );
+            ));
         } else {
-            println!(
+            lines.push(format!(
                 "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, acceptance {:.3}, majorant raises {}",
                 wall,
                 c.collisions,
                 c.collisions_per_second(),
                 c.acceptance_ratio(),
                 c.majorant_raises
-            );
+            ));
         }
     }
     if out.stopped {
-        println!("  (stopped early: partial measurement)");
+        lines.push("  (stopped early: partial measurement)".to_string());
+    }
+    lines.join("\n")
+}
+
+/// Writes the result to standard output. A reader that closed the pipe early (`| head`)
+/// ends the output quietly instead of with a panic.
+fn emit(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other,
     }
 }
 
@@ -597,7 +609,13 @@ fn main() -> ExitCode {
         })
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(text) => match emit(&text) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: cannot write the result: {e}");
+                ExitCode::FAILURE
+            }
+        },
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
