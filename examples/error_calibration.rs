@@ -1,15 +1,19 @@
-//! Calibration of the reported standard errors: many independent single-replica runs of the
-//! paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4, a = 1), and for each observable the scatter
-//! of their means against the root mean square of the errors they reported. A calibrated
+//! Calibration of the reported standard errors: many independent single-replica runs of one
+//! state, and for each observable the scatter of their means against the root mean square of
+//! the errors they reported. A calibrated
 //! error gives a ratio of 1 within ±1/√(2(R − 1)) for R runs, and about 4.6 % of the runs
 //! more than two of their errors from the mean of all.
 //!
 //! ```text
-//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows]
+//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure]
 //! ```
 //!
 //! Defaults: ESMC, 100 runs (seeds 1 to R), 20 000 particles (2 000 for MD), 40 windows of a
 //! measurement of 400 collisions per particle after 100 of warm-up, as `rheology`'s defaults.
+//! States: `2d`, the paper's (φ = 0.2, α = 0.9, m1/m2 = 4, a = 1, the default); `3d`, the
+//! 3D bench state (spheres, φ = 0.1, α = 0.7, m1/m2 = 4, a = 1); `3d-cooling`, its
+//! homogeneous cooling state (constant-temperature formulation). `measure` is the measured
+//! collisions per particle [400].
 //! Runs are spread over the cores where the `rayon` feature is on.
 
 use granular_rheology::prelude::*;
@@ -33,29 +37,55 @@ fn observed(r: &Rheology) -> Observed {
     out.push(("t1_t2", r.temperature_ratio));
     out.push(("p_over_nt", r.compressibility));
     out.push(("zeta_reduced", r.reduced_cooling_rate));
-    out.push(("a_star", r.reduced_shear_rate));
+    if r.reduced_viscosity.is_some() {
+        out.push(("a_star", r.reduced_shear_rate));
+    }
     out
 }
 
-fn run(method: &str, seed: u64, particles: usize, windows: usize) -> Result<Observed> {
-    let mix = DiscreteMixture::<2>::binary()
-        .mass_ratio(4.0)
-        .restitution(0.9)
-        .packing_fraction(0.2)
-        .build()?;
-    let shear = UniformShear::new(1.0)?;
+/// The states the calibration runs.
+#[derive(Clone, Copy, PartialEq)]
+enum State {
+    Paper2d,
+    Sheared3d,
+    Cooling3d,
+}
+
+impl State {
+    fn parse(name: &str) -> Option<Self> {
+        match name {
+            "2d" => Some(State::Paper2d),
+            "3d" => Some(State::Sheared3d),
+            "3d-cooling" => Some(State::Cooling3d),
+            _ => None,
+        }
+    }
+}
+
+fn run_in<const D: usize, S: ShearState<D> + Send + Sync>(
+    method: &str,
+    mix: &DiscreteMixture<D>,
+    shear: S,
+    seed: u64,
+    (particles, windows, measure): (usize, usize, usize),
+) -> Result<Observed>
+where
+    Dim<D>: Dimension,
+{
     let plan = RunPlan::steady_state()
         .warm_up(100.0)
-        .measure(400.0)
+        .measure(measure as f64)
         .windows(windows);
     let report = if method == "md" {
-        let config = EdmdConfig {
+        let mut config = EdmdConfig {
             particles,
             seed,
             ..EdmdConfig::default()
+        };
+        if S::SHEARED {
+            config = config.with_steady_temperature(mix, 1.0)?;
         }
-        .with_steady_temperature(&mix, 1.0)?;
-        Edmd::<2>::new(&mix, shear, config)?.run(&plan, &mut ())?
+        Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?.run(&plan, &mut ())?
     } else {
         let config = EsmcConfig {
             particles,
@@ -63,24 +93,48 @@ fn run(method: &str, seed: u64, particles: usize, windows: usize) -> Result<Obse
             seed,
             ..EsmcConfig::default()
         };
-        Esmc::<2>::run_replicas(&mix, shear, SmoothInelastic, config, &plan)?
+        Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
     };
     Ok(observed(&report.rheology))
 }
 
+/// Particles, windows and measured collisions per particle of every run.
+type Size = (usize, usize, usize);
+
+fn run(method: &str, state: State, seed: u64, size: Size) -> Result<Observed> {
+    if state == State::Paper2d {
+        let mix = DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .restitution(0.9)
+            .packing_fraction(0.2)
+            .build()?;
+        return run_in(method, &mix, UniformShear::new(1.0)?, seed, size);
+    }
+    let mix = DiscreteMixture::<3>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.7)
+        .packing_fraction(0.1)
+        .build()?;
+    if state == State::Cooling3d {
+        run_in(method, &mix, HomogeneousCooling, seed, size)
+    } else {
+        run_in(method, &mix, UniformShear::new(1.0)?, seed, size)
+    }
+}
+
 #[cfg(feature = "rayon")]
-fn all_runs(method: &str, runs: u64, particles: usize, windows: usize) -> Result<Vec<Observed>> {
+fn all_runs(method: &str, state: State, runs: u64, size: Size) -> Result<Vec<Observed>> {
     use rayon::prelude::*;
     (1..=runs)
         .into_par_iter()
-        .map(|seed| run(method, seed, particles, windows))
+        .map(|seed| run(method, state, seed, size))
         .collect()
 }
 
 #[cfg(not(feature = "rayon"))]
-fn all_runs(method: &str, runs: u64, particles: usize, windows: usize) -> Result<Vec<Observed>> {
+fn all_runs(method: &str, state: State, runs: u64, size: Size) -> Result<Vec<Observed>> {
     (1..=runs)
-        .map(|seed| run(method, seed, particles, windows))
+        .map(|seed| run(method, state, seed, size))
         .collect()
 }
 
@@ -105,10 +159,16 @@ fn main() -> Result<()> {
     let runs = number(1, 100).max(2) as u64;
     let particles = number(2, if method == "md" { 2000 } else { 20_000 });
     let windows = number(3, 40);
-    let reports = all_runs(method, runs, particles, windows)?;
+    let state_name = args.get(4).map_or("2d", String::as_str);
+    let Some(state) = State::parse(state_name) else {
+        eprintln!("error_calibration: the state must be 2d, 3d or 3d-cooling, not {state_name}");
+        std::process::exit(2);
+    };
+    let measure = number(5, 400);
+    let reports = all_runs(method, state, runs, (particles, windows, measure))?;
     println!(
-        "{method}: {runs} runs of N = {particles}, {windows} windows; calibrated: ratio 1 ± {:.3}, \
-         4.6 % beyond 2 errors",
+        "{method}, {state_name}: {runs} runs of N = {particles}, {measure} collisions per \
+         particle in {windows} windows; calibrated: ratio 1 ± {:.3}, 4.6 % beyond 2 errors",
         1.0 / (2.0 * (runs as f64 - 1.0)).sqrt()
     );
     println!(
