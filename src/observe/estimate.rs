@@ -410,10 +410,11 @@ pub fn gamma_method(series: &[&[f64]]) -> Autocorrelation {
 /// The series analysed are the jackknife pseudo-values M f̄ − (M − 1) f₍ₖ₎ of the M samples
 /// of all series together, which linearise `f` about the full average; for uncorrelated
 /// samples the error agrees with that of [`jackknife`] to within the noise of Γ at the
-/// shortest window. `combine` must be the weighted mean of
-/// its samples with weights normalised to their sum, linear in them (negative weights
-/// included): each leave-one-out average is then formed from the full one in constant time,
-/// as (W f̄ − w_k s_k)/(W − w_k).
+/// shortest window.
+///
+/// `combine` must be the weighted mean of its samples with weights normalised to their sum,
+/// linear in them (negative weights included): each leave-one-out average is then formed
+/// from the full one in constant time, as (W s̄ − w_k s_k)/(W − w_k).
 pub fn jackknife_series<S, F>(
     series: &[&[(f64, S)]],
     combine: impl Fn(&[(f64, &S)]) -> S,
