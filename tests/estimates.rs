@@ -1,5 +1,5 @@
-//! Error bars: blocking of correlated AR(1) series, whose variance of the mean is known in
-//! closed form, replica averaging, and the jackknife for ratios.
+//! Error bars: blocking and the Γ-method on correlated AR(1) series, whose variance of the
+//! mean is known in closed form, replica averaging, and the jackknife for ratios.
 
 use granular_rheology::observe::{BlockAverager, Estimate, jackknife};
 use rand::SeedableRng;
@@ -121,4 +121,67 @@ fn jackknife_ratio_error_matches_the_delta_method() {
         e.std_error
     );
     assert!((e.mean - 0.5).abs() < 5.0 * expected);
+}
+
+/// A window of a sheared 2D binary state whose shear stress and temperatures carry the
+/// fluctuations `(s, t)`.
+fn window(s: f64, t: f64) -> granular_rheology::WindowSample<2> {
+    use granular_rheology::{PressureTensor, Tensor};
+    let p = Tensor([[1.0 + 0.02 * t, -0.4 - 0.01 * s], [-0.4 - 0.01 * s, 0.9]]);
+    granular_rheology::WindowSample {
+        duration: 1.0,
+        shear_rate: 1.0,
+        number_density: 0.25,
+        mole_fractions: vec![0.5, 0.5],
+        pressure: PressureTensor {
+            kinetic: p,
+            collisional: p.scaled(0.5),
+        },
+        partial_temperatures: vec![1.1 + 0.01 * t, 0.9 + 0.01 * t],
+        cooling_power: 0.3 + 0.01 * s,
+        speed_moments: vec![[2.2, 9.7], [1.8, 6.5]],
+        collision_frequency: 1.0,
+    }
+}
+
+#[test]
+fn rheology_from_correlated_window_series_is_calibrated() {
+    use granular_rheology::{ReducedUnits, Rheology};
+    let units = ReducedUnits {
+        mass: 1.0,
+        diameter: 1.0,
+        material_density: 1.0,
+        dimension: 2,
+    };
+    // 300 runs of 40 windows whose fluctuations are AR(1) with φ = 0.6, τ_int = 2: a run's
+    // windows are correlated over about four of them, as those of a default ESMC run.
+    let runs = 300;
+    let (mut mu, mut series_err2, mut independent_err2) = (Vec::new(), 0.0, 0.0);
+    for run in 0..runs {
+        let s = ar1(0.6, 40, 1000 + run);
+        let t = ar1(0.6, 40, 5000 + run);
+        let windows: Vec<_> = s.iter().zip(&t).map(|(&s, &t)| window(s, t)).collect();
+        let series = Rheology::from_series(&units, &[&windows]).unwrap();
+        let independent = Rheology::from_samples(&units, &windows).unwrap();
+        let (a, b) = (
+            series.reduced_viscosity.unwrap(),
+            independent.reduced_viscosity.unwrap(),
+        );
+        assert_eq!(a.mean, b.mean);
+        mu.push(a.mean);
+        series_err2 += a.std_error.powi(2);
+        independent_err2 += b.std_error.powi(2);
+    }
+    let scatter = Estimate::from_independent(&mu).std_error * (runs as f64).sqrt();
+    let n = runs as f64;
+    // The ratio's statistical error is 1/√(2 × 299) ≈ 4 %; ±13 % is over three of it.
+    let calibrated = scatter / (series_err2 / n).sqrt();
+    assert!(
+        (calibrated - 1.0).abs() < 0.13,
+        "Γ-method: scatter/error = {calibrated}"
+    );
+    // Taken as independent, the windows' error is about √(2τ_int) = 2 times too small.
+    let naive = scatter / (independent_err2 / n).sqrt();
+    println!("scatter/error: Γ-method {calibrated:.3}, independent windows {naive:.3}");
+    assert!(naive > 1.6, "independent windows: scatter/error = {naive}");
 }
