@@ -16,6 +16,7 @@
 //! collisions per particle [400].
 //! Runs are spread over the cores where the `rayon` feature is on.
 
+use granular_rheology::observe::calibration;
 use granular_rheology::prelude::*;
 use granular_rheology::{Edmd, EdmdConfig};
 
@@ -177,20 +178,16 @@ fn main() -> Result<()> {
     );
     for (index, (name, _)) in reports[0].iter().enumerate() {
         let estimates: Vec<Estimate> = reports.iter().map(|r| r[index].1).collect();
-        let means: Vec<f64> = estimates.iter().map(|e| e.mean).collect();
-        let center = Estimate::from_independent(&means);
-        let scatter = center.std_error * (runs as f64).sqrt();
-        let rms = (estimates.iter().map(|e| e.std_error.powi(2)).sum::<f64>() / runs as f64).sqrt();
-        let z: Vec<f64> = estimates
-            .iter()
-            .map(|e| (e.mean - center.mean) / e.std_error)
-            .collect();
-        let beyond = z.iter().filter(|z| z.abs() > 2.0).count() as f64 / runs as f64;
-        let largest = z.iter().fold(0.0f64, |m, z| m.max(z.abs()));
+        let Some(c) = calibration(&estimates) else {
+            continue;
+        };
         println!(
-            "{name:>15} {scatter:>12.3e} {rms:>12.3e} {:>7.3} {:>9.1}% {largest:>8.2}",
-            scatter / rms,
-            100.0 * beyond
+            "{name:>15} {:>12.3e} {:>12.3e} {:>7.3} {:>9.1}% {:>8.2}",
+            c.scatter,
+            c.rms_error,
+            c.ratio,
+            100.0 * c.beyond_two,
+            c.largest_deviation
         );
     }
     Ok(())

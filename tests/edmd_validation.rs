@@ -391,3 +391,59 @@ fn shear_banding_in_a_large_3d_box() {
         md.check_state().unwrap();
     }
 }
+
+/// 80 independent MD runs of the paper's 2D state (N = 2000, 100 + 400 collisions per
+/// particle in 40 windows): the scatter of their means matches the errors they report
+/// within three times the ratio's own uncertainty (1/√158 ≈ 0.080), and few of them lie
+/// beyond two error bars. Before the Γ-method, the windows taken as independent gave
+/// errors 1.2–1.9 times too small here.
+#[test]
+#[ignore = "long: 80 runs"]
+fn single_run_error_bars_are_calibrated() {
+    use granular_rheology::observe::calibration;
+    use rayon::prelude::*;
+    let mix = paper_mixture::<2>(0.2, 0.9, 4.0);
+    let plan = RunPlan::steady_state()
+        .warm_up(100.0)
+        .measure(400.0)
+        .windows(40);
+    let reports: Vec<[(&str, Estimate); 6]> = (1..=80u64)
+        .into_par_iter()
+        .map(|seed| {
+            let config = config(2000, seed)
+                .with_steady_temperature(&mix, 1.0)
+                .unwrap();
+            let shear = UniformShear::new(1.0).unwrap();
+            let r = Edmd::<2>::new(&mix, shear, config)
+                .unwrap()
+                .run(&plan, &mut ())
+                .unwrap()
+                .rheology;
+            [
+                ("mu", r.reduced_viscosity.unwrap()),
+                ("theta", r.reduced_temperature.unwrap()),
+                ("pi", r.reduced_pressure.unwrap()),
+                ("t1_t2", r.temperature_ratio),
+                ("p_over_nt", r.compressibility),
+                ("zeta", r.reduced_cooling_rate),
+            ]
+        })
+        .collect();
+    for index in 0..6 {
+        let name = reports[0][index].0;
+        let estimates: Vec<Estimate> = reports.iter().map(|r| r[index].1).collect();
+        let c = calibration(&estimates).unwrap();
+        println!(
+            "{name}: scatter/error = {:.3} ± {:.3}, beyond two errors {:.1} %, largest {:.2}",
+            c.ratio,
+            c.ratio_uncertainty,
+            100.0 * c.beyond_two,
+            c.largest_deviation
+        );
+        assert!(
+            (c.ratio - 1.0).abs() < 3.0 * c.ratio_uncertainty,
+            "{name}: {c:?}"
+        );
+        assert!(c.beyond_two < 0.15, "{name}: {c:?}");
+    }
+}

@@ -280,3 +280,68 @@ fn stepped_scheme_bias_against_time_step() {
         }
     }
 }
+
+/// The rheology of one run's report, as (name, estimate) pairs of the quantities whose
+/// errors are checked.
+fn checked(r: &Rheology) -> Vec<(&'static str, Estimate)> {
+    vec![
+        ("mu", r.reduced_viscosity.unwrap()),
+        ("theta", r.reduced_temperature.unwrap()),
+        ("pi", r.reduced_pressure.unwrap()),
+        ("t1_t2", r.temperature_ratio),
+        ("p_over_nt", r.compressibility),
+        ("zeta", r.reduced_cooling_rate),
+    ]
+}
+
+/// 100 single-replica runs of the paper's 2D state with `rheology`'s default lengths (100 +
+/// 400 collisions per particle, 40 windows): the scatter of their means matches the errors
+/// they report within three times the ratio's own uncertainty (1/√198 ≈ 0.071), and few of
+/// them lie beyond two error bars (4.6 % for exact errors, about 6 % for errors of some
+/// twenty degrees of freedom).
+#[test]
+#[ignore = "long: 100 runs"]
+fn single_replica_error_bars_are_calibrated() {
+    use granular_rheology::observe::calibration;
+    use rayon::prelude::*;
+    let mix = DiscreteMixture::<2>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let plan = RunPlan::steady_state()
+        .warm_up(100.0)
+        .measure(400.0)
+        .windows(40);
+    let reports: Vec<Vec<(&str, Estimate)>> = (1..=100u64)
+        .into_par_iter()
+        .map(|seed| {
+            let config = EsmcConfig {
+                particles: 20_000,
+                replicas: 1,
+                seed,
+                ..EsmcConfig::default()
+            };
+            let shear = UniformShear::new(1.0).unwrap();
+            let r = Esmc::<2>::run_replicas(&mix, shear, SmoothInelastic, config, &plan).unwrap();
+            checked(&r.rheology)
+        })
+        .collect();
+    for (index, (name, _)) in reports[0].iter().enumerate() {
+        let estimates: Vec<Estimate> = reports.iter().map(|r| r[index].1).collect();
+        let c = calibration(&estimates).unwrap();
+        println!(
+            "{name}: scatter/error = {:.3} ± {:.3}, beyond two errors {:.1} %, largest {:.2}",
+            c.ratio,
+            c.ratio_uncertainty,
+            100.0 * c.beyond_two,
+            c.largest_deviation
+        );
+        assert!(
+            (c.ratio - 1.0).abs() < 3.0 * c.ratio_uncertainty,
+            "{name}: {c:?}"
+        );
+        assert!(c.beyond_two < 0.15, "{name}: {c:?}");
+    }
+}

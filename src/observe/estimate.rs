@@ -465,6 +465,49 @@ where
     }
 }
 
+/// How well the errors of independent estimates of one quantity describe their scatter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// The scatter (standard deviation) of the means.
+    pub scatter: f64,
+    /// The root mean square of the reported standard errors.
+    pub rms_error: f64,
+    /// `scatter / rms_error`: 1 for calibrated errors, above 1 for errors too small.
+    pub ratio: f64,
+    /// The statistical uncertainty of `ratio` for calibrated errors, 1/√(2(R − 1)).
+    pub ratio_uncertainty: f64,
+    /// The fraction of estimates more than two of their errors from the mean of all (4.6 %
+    /// for exact Gaussian errors).
+    pub beyond_two: f64,
+    /// The largest |mean − mean of all| / error.
+    pub largest_deviation: f64,
+}
+
+/// The calibration of independent estimates of one quantity (runs with different seeds):
+/// the scatter of their means against the errors they reported. `None` for fewer than two.
+pub fn calibration(estimates: &[Estimate]) -> Option<Calibration> {
+    let r = estimates.len();
+    if r < 2 {
+        return None;
+    }
+    let means: Vec<f64> = estimates.iter().map(|e| e.mean).collect();
+    let center = Estimate::from_independent(&means);
+    let scatter = center.std_error * (r as f64).sqrt();
+    let rms_error = (estimates.iter().map(|e| e.std_error.powi(2)).sum::<f64>() / r as f64).sqrt();
+    let deviations: Vec<f64> = estimates
+        .iter()
+        .map(|e| ((e.mean - center.mean) / e.std_error).abs())
+        .collect();
+    Some(Calibration {
+        scatter,
+        rms_error,
+        ratio: scatter / rms_error,
+        ratio_uncertainty: 1.0 / (2.0 * (r as f64 - 1.0)).sqrt(),
+        beyond_two: deviations.iter().filter(|&&z| z > 2.0).count() as f64 / r as f64,
+        largest_deviation: deviations.iter().fold(0.0f64, |m, &z| m.max(z)),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -540,7 +583,7 @@ mod tests {
 
     /// Scatter of the means of many independent short series over the root mean square of
     /// their estimated errors, and the same with the naive error √(Γ(0)/N).
-    fn calibration(rho: f64, length: usize, series: usize) -> (f64, f64) {
+    fn ar1_calibration(rho: f64, length: usize, series: usize) -> (f64, f64) {
         use rand::SeedableRng;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
         let (mut means, mut errors2, mut naive2) = (Vec::new(), 0.0, 0.0);
@@ -564,10 +607,10 @@ mod tests {
         // 400 series of 40 values with τ_int = 1.5 (the window series of a default run are
         // of this kind): the ratio's statistical error is 1/√800 ≈ 3.5 %, so ±12 % is over
         // three of it. The naive error is √3 too small here, which the test must see.
-        let (ratio, naive) = calibration(0.5, 40, 400);
+        let (ratio, naive) = ar1_calibration(0.5, 40, 400);
         assert!((ratio - 1.0).abs() < 0.12, "scatter/error = {ratio}");
         assert!(naive > 1.5, "naive scatter/error = {naive}");
-        let (ratio, _) = calibration(0.0, 40, 400);
+        let (ratio, _) = ar1_calibration(0.0, 40, 400);
         assert!(
             (ratio - 1.0).abs() < 0.12,
             "uncorrelated: scatter/error = {ratio}"
@@ -622,6 +665,23 @@ mod tests {
             (series.std_error / plain.std_error - 1.0).abs() < 0.1,
             "{series:?} against {plain:?}"
         );
+    }
+
+    #[test]
+    fn calibration_of_known_estimates() {
+        let e = |mean| Estimate {
+            mean,
+            std_error: 1.0,
+            samples: 10,
+        };
+        let c = calibration(&[e(1.0), e(2.0), e(3.0), e(4.0), e(7.5)]).unwrap();
+        // Mean 3.5; deviations 2.5, 1.5, 0.5, 0.5, 4; sample variance 25/4.
+        assert!((c.scatter - 2.5).abs() < 1e-12);
+        assert_eq!(c.rms_error, 1.0);
+        assert!((c.ratio_uncertainty - 1.0 / 8.0f64.sqrt()).abs() < 1e-15);
+        assert_eq!(c.beyond_two, 0.4);
+        assert_eq!(c.largest_deviation, 4.0);
+        assert!(calibration(&[e(1.0)]).is_none());
     }
 
     #[test]

@@ -15,7 +15,8 @@
 mod estimate;
 
 pub use estimate::{
-    Autocorrelation, BlockAverager, BlockLevel, Estimate, gamma_method, jackknife, jackknife_series,
+    Autocorrelation, BlockAverager, BlockLevel, Calibration, Estimate, calibration, gamma_method,
+    jackknife, jackknife_series,
 };
 
 use crate::dim::{Dim, Dimension, Tensor, VecD};
