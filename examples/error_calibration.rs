@@ -1,8 +1,8 @@
 //! Calibration of the reported standard errors: many independent single-replica runs of one
 //! state, and for each observable the scatter of their means against the root mean square of
-//! the errors they reported. A calibrated
-//! error gives a ratio of 1 within ±1/√(2(R − 1)) for R runs, and about 4.6 % of the runs
-//! more than two of their errors from the mean of all.
+//! the errors they reported (`observe::calibration`). A calibrated error gives a ratio of 1
+//! within ±1/√(2(R − 1)) for R runs, and about 4.6 % of the runs more than two of their
+//! errors from the mean of all.
 //!
 //! ```text
 //! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure]
@@ -13,8 +13,8 @@
 //! States: `2d`, the paper's (φ = 0.2, α = 0.9, m1/m2 = 4, a = 1, the default); `3d`, the
 //! 3D bench state (spheres, φ = 0.1, α = 0.7, m1/m2 = 4, a = 1); `3d-cooling`, its
 //! homogeneous cooling state (constant-temperature formulation). `measure` is the measured
-//! collisions per particle [400].
-//! Runs are spread over the cores where the `rayon` feature is on.
+//! collisions per particle [400]. Runs are spread over the cores where the `rayon` feature
+//! is on.
 
 use granular_rheology::observe::calibration;
 use granular_rheology::prelude::*;
