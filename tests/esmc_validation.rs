@@ -331,17 +331,8 @@ fn single_replica_error_bars_are_calibrated() {
     for (index, (name, _)) in reports[0].iter().enumerate() {
         let estimates: Vec<Estimate> = reports.iter().map(|r| r[index].1).collect();
         let c = calibration(&estimates).unwrap();
-        println!(
-            "{name}: scatter/error = {:.3} ± {:.3}, beyond two errors {:.1} %, largest {:.2}",
-            c.ratio,
-            c.ratio_uncertainty,
-            100.0 * c.beyond_two,
-            c.largest_deviation
-        );
-        assert!(
-            (c.ratio - 1.0).abs() < 3.0 * c.ratio_uncertainty,
-            "{name}: {c:?}"
-        );
+        println!("{name}: {c}");
+        assert!(c.agrees(3.0), "{name}: {c:?}");
         assert!(c.beyond_two < 0.15, "{name}: {c:?}");
     }
 }

@@ -369,9 +369,9 @@ pub fn gamma_method(series: &[&[f64]]) -> Autocorrelation {
     }
     let nf = n as f64;
     let last = (longest / 2).max(1);
+    // Without a window that meets the criterion, the sum runs to the last one.
     let mut sum = 0.0;
     let mut window = last;
-    let mut sum_at_window = None;
     for w in 1..=last {
         sum += gamma(w);
         let tau_int = 0.5 + sum / gamma0;
@@ -385,11 +385,9 @@ pub fn gamma_method(series: &[&[f64]]) -> Autocorrelation {
         };
         if g < 0.0 {
             window = w;
-            sum_at_window = Some(sum);
             break;
         }
     }
-    let sum = sum_at_window.unwrap_or(sum);
     // Wolff's Eq. (49): the estimated mean biases C_F by a factor 1 − (2W + 1)/N.
     let bias = 1.0 + (2 * window + 1) as f64 / nf;
     let c_f = (gamma0 + 2.0 * sum).max(gamma0) * bias;
@@ -481,6 +479,26 @@ pub struct Calibration {
     pub beyond_two: f64,
     /// The largest |mean − mean of all| / error.
     pub largest_deviation: f64,
+}
+
+impl Calibration {
+    /// Whether the ratio is within `k` of its uncertainty of 1.
+    pub fn agrees(&self, k: f64) -> bool {
+        (self.ratio - 1.0).abs() < k * self.ratio_uncertainty
+    }
+}
+
+impl core::fmt::Display for Calibration {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "scatter/error = {:.3} ± {:.3}, beyond two errors {:.1} %, largest {:.2}",
+            self.ratio,
+            self.ratio_uncertainty,
+            100.0 * self.beyond_two,
+            self.largest_deviation
+        )
+    }
 }
 
 /// The calibration of independent estimates of one quantity (runs with different seeds):

@@ -219,7 +219,7 @@ impl Rheology {
         let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
             jackknife(&weighted, WindowSample::weighted_average, f)
         };
-        Self::with_estimator(units, samples, &est)
+        Self::with_estimator(units, &samples.iter().collect::<Vec<_>>(), &est)
     }
 
     /// Estimates from consecutive windows of one or more independent runs (`series`, one
@@ -233,7 +233,7 @@ impl Rheology {
     where
         Dim<D>: Dimension,
     {
-        let all: Vec<WindowSample<D>> = series.iter().flat_map(|s| s.iter().cloned()).collect();
+        let all: Vec<&WindowSample<D>> = series.iter().flat_map(|s| s.iter()).collect();
         if all.is_empty() {
             return Err(Error::TooFewSamples {
                 what: "rheology",
@@ -256,14 +256,14 @@ impl Rheology {
     /// a window.
     fn with_estimator<const D: usize>(
         units: &ReducedUnits,
-        samples: &[WindowSample<D>],
+        samples: &[&WindowSample<D>],
         est: &WindowEstimator<'_, D>,
     ) -> Result<Self>
     where
         Dim<D>: Dimension,
     {
         let weighted: Vec<(f64, &WindowSample<D>)> =
-            samples.iter().map(|s| (s.duration, s)).collect();
+            samples.iter().map(|s| (s.duration, *s)).collect();
         let d = D as f64;
         let m1 = units.mass;
         let s1 = units.diameter;
