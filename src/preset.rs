@@ -28,12 +28,12 @@ use crate::run::RunPlan;
 /// the costs are CPU-seconds there and grow with N and the run length elsewhere.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Preset {
-    /// A first look: under 1 % (ESMC) and 3–5 % (MD) in a tenth of a CPU-second.
+    /// A first look: 0.6–1.8 % (ESMC) and 3.4–4.7 % (MD) in a tenth of a CPU-second.
     Quick,
-    /// The defaults: 0.1–0.2 % (ESMC) in about 5 CPU-seconds, 1–1.5 % (MD) in one.
+    /// The defaults: 0.08–0.25 % (ESMC) in about 3.5 CPU-seconds, 1.3–1.6 % (MD) in one.
     Standard,
-    /// 0.03–0.06 % (ESMC) in about a CPU-minute and a half; 0.2–0.3 % (MD, finite size
-    /// included) in about 11 CPU-seconds.
+    /// 0.015–0.035 % (ESMC) in about a CPU-minute; 0.2–0.25 % (MD, finite size included)
+    /// in about 17 CPU-seconds.
     Publication,
 }
 

@@ -132,9 +132,11 @@ const STEADY_TOLERANCE: f64 = 0.05;
 ///
 /// | preset | N | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
 /// |---|---|---|---|---|---|
-/// | `Quick` | 500 | 100 + 200 | 0.07 | 3.3 % | 3.3 % |
-/// | `Standard` | 2000 | 100 + 500 | 0.56 | 1.1 % | 1.3 % |
-/// | `Publication` | 8000 | 200 + 2000 | 9.1 | 0.3 % | 0.2 % |
+/// | `Quick` | 500 | 100 + 200 | 0.15 | 3.5 % | 3.4 % |
+/// | `Standard` | 2000 | 100 + 500 | 0.83 | 1.3 % | 1.3 % |
+/// | `Publication` | 8000 | 200 + 2000 | 17 | 0.26 % | 0.21 % |
+///
+/// (CPU-seconds on the 2-core AMD EPYC named on that page.)
 ///
 /// Boxes of several thousand disks start to lose homogeneity at this state (clustering index
 /// above 1 at N = 8000): read [`Edmd::homogeneity`] of every run.

@@ -90,9 +90,11 @@ impl Observables {
 ///
 /// | preset | N × replicas | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
 /// |---|---|---|---|---|---|
-/// | `Quick` | 2000 × 2 | 50 + 200 | 0.12 | 0.7 % | 0.4 % |
-/// | `Standard` (the default) | 20 000 × 4 | 100 + 400 | 4.7 | 0.16 % | 0.09 % |
-/// | `Publication` | 50 000 × 8 | 200 + 1500 | 81 | 0.06 % | 0.03 % |
+/// | `Quick` | 2000 × 2 | 50 + 200 | 0.085 | 1.8 % | 0.6 % |
+/// | `Standard` (the default) | 20 000 × 4 | 100 + 400 | 3.5 | 0.25 % | 0.08 % |
+/// | `Publication` | 50 000 × 8 | 200 + 1500 | 54 | 0.035 % | 0.015 % |
+///
+/// (CPU-seconds on the 2-core AMD EPYC named on that page.)
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EsmcConfig {
     /// Simulated particles N per replica (all species). The finite-N bias is O(1/N).
