@@ -5,15 +5,16 @@
 //! errors from the mean of all.
 //!
 //! ```text
-//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure]
+//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure] [warm-up]
 //! ```
 //!
 //! Defaults: ESMC, 100 runs (seeds 1 to R), 20 000 particles (2 000 for MD), 40 windows of a
 //! measurement of 400 collisions per particle after 100 of warm-up, as `rheology`'s defaults.
 //! States: `2d`, the paper's (φ = 0.2, α = 0.9, m1/m2 = 4, a = 1, the default); `3d`, the
 //! 3D bench state (spheres, φ = 0.1, α = 0.7, m1/m2 = 4, a = 1); `3d-cooling`, its
-//! homogeneous cooling state (constant-temperature formulation). `measure` is the measured
-//! collisions per particle [400]. Runs are spread over the cores where the `rayon` feature
+//! homogeneous cooling state (constant-temperature formulation); `2d-heavy`, the paper's 2D
+//! state at m1/m2 = 100, whose heavy species relaxes over tens of collisions per particle. `measure` is the measured
+//! collisions per particle [400], `warm-up` those before the measurement [100]. Runs are spread over the cores where the `rayon` feature
 //! is on.
 
 use granular_rheology::observe::calibration;
@@ -48,6 +49,7 @@ fn observed(r: &Rheology) -> Observed {
 #[derive(Clone, Copy, PartialEq)]
 enum State {
     Paper2d,
+    Heavy2d,
     Sheared3d,
     Cooling3d,
 }
@@ -56,6 +58,7 @@ impl State {
     fn parse(name: &str) -> Option<Self> {
         match name {
             "2d" => Some(State::Paper2d),
+            "2d-heavy" => Some(State::Heavy2d),
             "3d" => Some(State::Sheared3d),
             "3d-cooling" => Some(State::Cooling3d),
             _ => None,
@@ -68,13 +71,13 @@ fn run_in<const D: usize, S: ShearState<D> + Send + Sync>(
     mix: &DiscreteMixture<D>,
     shear: S,
     seed: u64,
-    (particles, windows, measure): (usize, usize, usize),
+    (particles, windows, measure, warm_up): Size,
 ) -> Result<Observed>
 where
     Dim<D>: Dimension,
 {
     let plan = RunPlan::steady_state()
-        .warm_up(100.0)
+        .warm_up(warm_up as f64)
         .measure(measure as f64)
         .windows(windows);
     let report = if method == "md" {
@@ -99,13 +102,14 @@ where
     Ok(observed(&report.rheology))
 }
 
-/// Particles, windows and measured collisions per particle of every run.
-type Size = (usize, usize, usize);
+/// Particles, windows, and measured and warm-up collisions per particle of every run.
+type Size = (usize, usize, usize, usize);
 
 fn run(method: &str, state: State, seed: u64, size: Size) -> Result<Observed> {
-    if state == State::Paper2d {
+    if state == State::Paper2d || state == State::Heavy2d {
+        let mass_ratio = if state == State::Heavy2d { 100.0 } else { 4.0 };
         let mix = DiscreteMixture::<2>::binary()
-            .mass_ratio(4.0)
+            .mass_ratio(mass_ratio)
             .restitution(0.9)
             .packing_fraction(0.2)
             .build()?;
@@ -162,14 +166,18 @@ fn main() -> Result<()> {
     let windows = number(3, 40);
     let state_name = args.get(4).map_or("2d", String::as_str);
     let Some(state) = State::parse(state_name) else {
-        eprintln!("error_calibration: the state must be 2d, 3d or 3d-cooling, not {state_name}");
+        eprintln!(
+            "error_calibration: the state must be 2d, 2d-heavy, 3d or 3d-cooling, not {state_name}"
+        );
         std::process::exit(2);
     };
     let measure = number(5, 400);
-    let reports = all_runs(method, state, runs, (particles, windows, measure))?;
+    let warm_up = number(6, 100);
+    let reports = all_runs(method, state, runs, (particles, windows, measure, warm_up))?;
     println!(
-        "{method}, {state_name}: {runs} runs of N = {particles}, {measure} collisions per \
-         particle in {windows} windows; calibrated: ratio 1 ± {:.3}, 4.6 % beyond 2 errors",
+        "{method}, {state_name}: {runs} runs of N = {particles}, {warm_up} + {measure} \
+         collisions per particle in {windows} windows; calibrated: ratio 1 ± {:.3}, 4.6 % \
+         beyond 2 errors",
         1.0 / (2.0 * (runs as f64 - 1.0)).sqrt()
     );
     println!(

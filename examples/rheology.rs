@@ -25,6 +25,11 @@
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
 //! `{"mean": .., "stderr": ..}`; `pressure_tensor` `{"kinetic": [[..]], "collisional": [[..]]}`
 //! in units of nT; `collisions`, `wall_seconds`, `collisions_per_second`, `acceptance_ratio`.
+//!
+//! Without `--json`, a single run (MD, or ESMC with `--replicas 1`) whose error of μ, θ, Π or
+//! T1/T2 rests on fewer than 8 effective samples gets a note under its table: such errors
+//! are uncertain by a quarter or more, and too small in runs short against the slowest
+//! relaxation (`docs/validation.md`, "Calibration of the error bars").
 
 use std::process::ExitCode;
 
@@ -568,7 +573,51 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     if out.stopped {
         lines.push("  (stopped early: partial measurement)".to_string());
     }
+    if let Some(note) = few_samples_note(o, r) {
+        lines.push(note);
+    }
     lines.join("\n")
+}
+
+/// Below this effective number of samples n = N/(2τ_int), a single run's error bar is itself
+/// uncertain by a quarter or more (about 1/√(2n)), and in runs short against the slowest
+/// relaxation it is mostly too small (`docs/validation.md`, "Calibration of the error
+/// bars"). Runs of the calibrated default length fall below it only now and then.
+const FEW_SAMPLES: usize = 8;
+
+/// A note for a single run (MD, or ESMC with one replica) whose error bars rest on few
+/// effective samples; replicas carry their own check, their scatter.
+fn few_samples_note(o: &Options, r: &Rheology) -> Option<String> {
+    if o.method != "md" && !(o.method == "esmc" && o.replicas == 1) {
+        return None;
+    }
+    let named = [
+        ("mu", r.reduced_viscosity),
+        ("theta", r.reduced_temperature),
+        ("Pi", r.reduced_pressure),
+        ("T1/T2", Some(r.temperature_ratio)),
+    ];
+    let few: Vec<String> = named
+        .iter()
+        .filter_map(|(name, e)| {
+            e.filter(|e| e.samples > 0 && e.samples < FEW_SAMPLES)
+                .map(|e| format!("{name} ({})", e.samples))
+        })
+        .collect();
+    if few.is_empty() {
+        return None;
+    }
+    let remedy = if o.method == "md" {
+        "lengthen the run or compare independent --seed runs"
+    } else {
+        "lengthen the run or use --replicas 4"
+    };
+    Some(format!(
+        "  note: the errors of {} rest on fewer than {FEW_SAMPLES} effective samples: they are \
+         uncertain by a quarter or more, and too small where the run is short against the \
+         slowest relaxation; {remedy}",
+        few.join(", ")
+    ))
 }
 
 /// Writes the result to standard output. A reader that closed the pipe early (`| head`)
@@ -618,6 +667,11 @@ fn main() -> ExitCode {
         },
         Err(e) => {
             eprintln!("error: {e}");
+            if matches!(e, Error::InelasticCollapse { .. }) {
+                eprintln!(
+                    "hint: here the guard is --tc T, a time in the units of this driver (for example --tc 1e-4)"
+                );
+            }
             ExitCode::FAILURE
         }
     }

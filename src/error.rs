@@ -78,10 +78,12 @@ pub enum Error {
 
     /// The event-driven dynamics collapsed: infinitely many collisions in finite time.
     ///
-    /// Fix: enable the collapse guard (the TC model) in the event-driven config, or raise the
-    /// restitution coefficient.
+    /// Fix: enable the collapse guard (the TC model, `EdmdConfig::collapse_guard`), or raise
+    /// the restitution coefficient.
     #[error(
-        "inelastic collapse: {events} events in {window:e} time units; enable the collapse guard (TC model)"
+        "inelastic collapse: {events} events in {window:e} time units; set the collapse guard \
+         (TC model, EdmdConfig::collapse_guard) to a contact duration t_c well below the mean \
+         free time, or raise the restitution"
     )]
     InelasticCollapse {
         /// Events in the window.

@@ -166,3 +166,32 @@ fn elastic_shear_reports_not_steady_and_bad_rates_are_rejected() {
         })
     ));
 }
+
+#[test]
+fn zero_replicas_are_rejected_by_name() {
+    let mix = DiscreteMixture::<2>::binary().build().unwrap();
+    let config = EsmcConfig {
+        particles: 200,
+        replicas: 0,
+        ..EsmcConfig::default()
+    };
+    let plan = RunPlan::steady_state().warm_up(1.0).measure(1.0).windows(1);
+    let result = Esmc::<2>::run_replicas(
+        &mix,
+        UniformShear::new(1.0).unwrap(),
+        SmoothInelastic,
+        config,
+        &plan,
+    );
+    assert!(
+        matches!(
+            result,
+            Err(Error::OutOfRange {
+                name: "replicas",
+                ..
+            })
+        ),
+        "{:?}",
+        result.err()
+    );
+}

@@ -1837,6 +1837,9 @@ where
         K: Send + Sync,
         S: Send + Sync,
     {
+        // Zero replicas would otherwise reach the combination with nothing to combine, and
+        // fail there without naming the parameter.
+        config.validate()?;
         let replicas = config.replicas;
         let started = std::time::Instant::now();
         let run_one = |r: usize| -> Result<RunReport<D>> {
