@@ -19,11 +19,15 @@ pub enum RunLength {
 }
 
 impl RunLength {
-    fn validate(&self, name: &'static str) -> Result<()> {
-        let value = match *self {
+    fn value(&self) -> f64 {
+        match *self {
             RunLength::CollisionsPerParticle(c) => c,
             RunLength::Time(t) => t,
-        };
+        }
+    }
+
+    fn validate(&self, name: &'static str) -> Result<()> {
+        let value = self.value();
         check(name, value, value >= 0.0, "a finite length >= 0").map(|_| ())
     }
 }
@@ -188,6 +192,9 @@ impl RunPlan {
     pub fn validate(&self) -> Result<()> {
         self.warm_up.validate("warm_up")?;
         self.measure.validate("measure")?;
+        // A zero warm-up measures the transient; a zero measurement measures nothing.
+        let measure = self.measure.value();
+        check("measure", measure, measure > 0.0, "a finite length > 0")?;
         if self.windows < 2 {
             return Err(crate::Error::OutOfRange {
                 name: "windows",

@@ -262,3 +262,31 @@ fn elastic_shear_is_not_steady() {
         Err(Error::NotSteady { .. })
     ));
 }
+
+#[test]
+fn more_windows_than_collisions_leave_no_false_collapse() {
+    // 300 particles, 2 measured collisions per particle in 2000 windows: most window
+    // targets fall between two collisions and are met before the window starts.
+    let mix = DiscreteMixture::<2>::binary()
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let config = EdmdConfig {
+        particles: 300,
+        ..EdmdConfig::default()
+    };
+    let plan = RunPlan::steady_state()
+        .warm_up(30.0)
+        .measure(2.0)
+        .windows(2000)
+        .require_steady(false);
+    let report = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config)
+        .unwrap()
+        .run(&plan, &mut ())
+        .unwrap();
+    assert!(report.windows.len() < 2000);
+    assert!(report.windows.iter().all(|w| w.duration > 0.0));
+    let mu = report.rheology.reduced_viscosity.unwrap();
+    assert!(mu.mean.is_finite() && mu.mean > 0.0, "mu = {mu}");
+}

@@ -195,3 +195,63 @@ fn zero_replicas_are_rejected_by_name() {
         result.err()
     );
 }
+
+#[test]
+fn epochs_longer_than_windows_leave_no_empty_window() {
+    // Epochs of 50 mean free times against windows of a tenth of a collision per particle:
+    // one epoch passes many window targets, and the windows it leaves empty are dropped.
+    let mix = DiscreteMixture::<2>::binary()
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    for (epoch, windows) in [(50.0, 40), (1.0, 4000)] {
+        let config = EsmcConfig {
+            particles: 500,
+            epoch,
+            ..EsmcConfig::default()
+        };
+        let plan = RunPlan::steady_state()
+            .warm_up(20.0)
+            .measure(4.0)
+            .windows(windows);
+        let report = Esmc::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config)
+            .unwrap()
+            .run(&plan, &mut ())
+            .unwrap();
+        assert!(report.windows.iter().all(|w| w.duration > 0.0));
+        let mu = report.rheology.reduced_viscosity.unwrap();
+        assert!(
+            mu.mean.is_finite() && mu.std_error.is_finite() && mu.mean > 0.0,
+            "epoch {epoch}, {windows} windows: mu = {mu}"
+        );
+        let p = report.reduced_pressure_tensor;
+        assert!(p.kinetic.0[0][1].is_finite() && p.kinetic.0[0][1] < 0.0);
+    }
+}
+
+#[test]
+fn a_zero_measurement_is_rejected_and_a_zero_warm_up_runs() {
+    let mix = DiscreteMixture::<2>::binary()
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let config = EsmcConfig {
+        particles: 500,
+        ..EsmcConfig::default()
+    };
+    let mut esmc = Esmc::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
+    let empty = RunPlan::steady_state().warm_up(5.0).measure(0.0).windows(4);
+    assert!(matches!(
+        esmc.run(&empty, &mut ()),
+        Err(Error::OutOfRange {
+            name: "measure",
+            ..
+        })
+    ));
+    // No warm-up: the transient is measured, with nothing to test for steadiness.
+    let transient = RunPlan::steady_state().warm_up(0.0).measure(5.0).windows(4);
+    let r = esmc.run(&transient, &mut ()).unwrap().rheology;
+    assert!(r.reduced_viscosity.unwrap().mean.is_finite());
+}

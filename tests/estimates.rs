@@ -185,3 +185,37 @@ fn rheology_from_correlated_window_series_is_calibrated() {
     println!("scatter/error: Γ-method {calibrated:.3}, independent windows {naive:.3}");
     assert!(naive > 1.6, "independent windows: scatter/error = {naive}");
 }
+
+#[test]
+fn windows_of_zero_duration_are_left_out() {
+    use granular_rheology::{ReducedUnits, Rheology};
+    let units = ReducedUnits {
+        mass: 1.0,
+        diameter: 1.0,
+        material_density: 1.0,
+        dimension: 2,
+    };
+    let s = ar1(0.6, 20, 77);
+    let t = ar1(0.6, 20, 78);
+    let windows: Vec<_> = s.iter().zip(&t).map(|(&s, &t)| window(s, t)).collect();
+    // An empty window, as a solver would close between two targets that one step passed:
+    // its rates are 0/0.
+    let mut empty = window(0.0, 0.0);
+    empty.duration = 0.0;
+    empty.pressure = empty.pressure.scaled(f64::NAN);
+    empty.cooling_power = f64::NAN;
+    let mut with_empty = windows.clone();
+    with_empty.insert(7, empty.clone());
+    with_empty.push(empty);
+    let (a, b) = (
+        Rheology::from_series(&units, &[&windows]).unwrap(),
+        Rheology::from_series(&units, &[&with_empty]).unwrap(),
+    );
+    assert_eq!(a.reduced_viscosity, b.reduced_viscosity);
+    assert_eq!(a.energy_balance, b.energy_balance);
+    let (c, d) = (
+        Rheology::from_samples(&units, &windows).unwrap(),
+        Rheology::from_samples(&units, &with_empty).unwrap(),
+    );
+    assert_eq!(c.reduced_viscosity, d.reduced_viscosity);
+}

@@ -2226,6 +2226,7 @@ where
                 measure_collisions,
                 w as f64 / plan.windows as f64,
             );
+            let events_before = self.counts.processed;
             let result = self.advance_until(target, Some(&plan.stop), observer);
             self.sync_all();
             let interrupted = match result {
@@ -2235,7 +2236,12 @@ where
                     return Err(e);
                 }
             };
-            if !interrupted && self.time <= self.window.start {
+            // A window whose target the previous one already reached (more windows than
+            // collisions) processes no event and is skipped below.
+            if !interrupted
+                && self.time <= self.window.start
+                && self.counts.processed > events_before
+            {
                 // The window's collisions all happened at one instant: the clock has
                 // stalled in an inelastic collapse that the watchdog's window did not span.
                 self.measuring = false;

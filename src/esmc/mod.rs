@@ -2025,6 +2025,12 @@ where
             observer,
             |me, _| {
                 let sample = me.close_window();
+                // A chunk whose target an earlier epoch already passed is empty: it holds
+                // no balance to test.
+                if sample.duration <= 0.0 {
+                    me.begin_window();
+                    return Ok(());
+                }
                 if accelerate && history.len() < warm_chunks / 2 && sample.cooling_power > 0.0 {
                     // Newton-like jump towards the steady temperature: with the shear rate
                     // fixed, heating −a P_xy ∝ a²√T and cooling ∝ T^(3/2) near the
@@ -2071,8 +2077,14 @@ where
                 Stage::Measure,
                 observer,
                 |me, obs| {
-                    windows.push(me.close_window());
-                    obs.sample(&me.snapshot());
+                    // An epoch can pass several short windows' targets at once (a long
+                    // `EsmcConfig::epoch`, or more windows than collisions): the windows it
+                    // leaves empty carry no time and nothing to average.
+                    let window = me.close_window();
+                    if window.duration > 0.0 {
+                        windows.push(window);
+                        obs.sample(&me.snapshot());
+                    }
                     me.begin_window();
                     Ok(())
                 },

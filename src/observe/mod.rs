@@ -199,7 +199,7 @@ pub struct Rheology {
 impl Rheology {
     /// Estimates from independent window samples (replicas, or blocks longer than the
     /// correlation time), each ratio a ratio of duration-weighted averages with a jackknife
-    /// error.
+    /// error. Windows of zero duration carry no weight and are left out.
     pub fn from_samples<const D: usize>(
         units: &ReducedUnits,
         samples: &[WindowSample<D>],
@@ -207,6 +207,11 @@ impl Rheology {
     where
         Dim<D>: Dimension,
     {
+        let samples: Vec<WindowSample<D>> = samples
+            .iter()
+            .filter(|s| s.duration != 0.0)
+            .cloned()
+            .collect();
         if samples.is_empty() {
             return Err(Error::TooFewSamples {
                 what: "rheology",
@@ -226,6 +231,7 @@ impl Rheology {
     /// per replica): each ratio a ratio of duration-weighted averages, its error from the
     /// autocorrelation of its linearised window series by the Γ-method ([`jackknife_series`]).
     /// Windows need not be longer than the correlation time, and need not be blocked.
+    /// Windows of zero duration carry no weight and are left out.
     pub fn from_series<const D: usize>(
         units: &ReducedUnits,
         series: &[&[WindowSample<D>]],
@@ -233,7 +239,9 @@ impl Rheology {
     where
         Dim<D>: Dimension,
     {
-        let all: Vec<&WindowSample<D>> = series.iter().flat_map(|s| s.iter()).collect();
+        let timed = |w: &&WindowSample<D>| w.duration != 0.0;
+        let all: Vec<&WindowSample<D>> =
+            series.iter().flat_map(|s| s.iter()).filter(timed).collect();
         if all.is_empty() {
             return Err(Error::TooFewSamples {
                 what: "rheology",
@@ -243,7 +251,12 @@ impl Rheology {
         }
         let weighted: Vec<Vec<(f64, WindowSample<D>)>> = series
             .iter()
-            .map(|s| s.iter().map(|w| (w.duration, w.clone())).collect())
+            .map(|s| {
+                s.iter()
+                    .filter(timed)
+                    .map(|w| (w.duration, w.clone()))
+                    .collect()
+            })
             .collect();
         let views: Vec<&[(f64, WindowSample<D>)]> = weighted.iter().map(Vec::as_slice).collect();
         let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
