@@ -290,3 +290,23 @@ fn more_windows_than_collisions_leave_no_false_collapse() {
     let mu = report.rheology.reduced_viscosity.unwrap();
     assert!(mu.mean.is_finite() && mu.mean > 0.0, "mu = {mu}");
 }
+
+#[test]
+fn an_absent_species_is_rejected_by_name() {
+    let mix = DiscreteMixture::<2>::binary()
+        .mole_fraction(0.0)
+        .build()
+        .unwrap();
+    let config = EdmdConfig {
+        particles: 200,
+        ..EdmdConfig::default()
+    };
+    let result = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
+    assert!(matches!(
+        result.err(),
+        Some(Error::OutOfRange {
+            name: "mole_fraction",
+            ..
+        })
+    ));
+}

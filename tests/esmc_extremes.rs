@@ -255,3 +255,23 @@ fn a_zero_measurement_is_rejected_and_a_zero_warm_up_runs() {
     let r = esmc.run(&transient, &mut ()).unwrap().rheology;
     assert!(r.reduced_viscosity.unwrap().mean.is_finite());
 }
+
+#[test]
+fn an_absent_species_is_rejected_by_name() {
+    let mix = DiscreteMixture::<2>::binary()
+        .mole_fraction(1.0)
+        .build()
+        .unwrap();
+    let config = EsmcConfig {
+        particles: 200,
+        ..EsmcConfig::default()
+    };
+    let result = Esmc::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
+    assert!(matches!(
+        result.err(),
+        Some(Error::OutOfRange {
+            name: "mole_fraction",
+            ..
+        })
+    ));
+}

@@ -522,7 +522,23 @@ where
         }
         let n = config.particles;
         let phi = mixture.packing_fraction();
+        if pairs.mole_fractions().contains(&0.0) {
+            // An absent species has no temperature: its T_i/T would be reported as 0.
+            return Err(Error::OutOfRange {
+                name: "mole_fraction",
+                value: 0.0,
+                expected: "a positive mole fraction for every simulated species \
+                           (leave an absent species out of the mixture)",
+            });
+        }
         let counts = init::composition(pairs.mole_fractions(), n);
+        if counts.contains(&0) {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: n as f64,
+                expected: "enough particles that every species has at least 1 (N >= 1/x_min)",
+            });
+        }
         let mut offsets = vec![0usize; s + 1];
         for i in 0..s {
             offsets[i + 1] = offsets[i] + counts[i];

@@ -456,6 +456,15 @@ where
             counts[i] += 1;
             missing -= 1;
         }
+        if table.mole_fractions().contains(&0.0) {
+            // No particle number gives an absent species its two particles.
+            return Err(Error::OutOfRange {
+                name: "mole_fraction",
+                value: 0.0,
+                expected: "a positive mole fraction for every simulated species \
+                           (leave an absent species out of the mixture)",
+            });
+        }
         if counts.iter().any(|&c| c < 2) {
             return Err(Error::OutOfRange {
                 name: "particles",
