@@ -92,14 +92,17 @@ pub enum Error {
         window: f64,
     },
 
-    /// The run has no steady state (for example elastic particles under shear heat forever).
+    /// The run has no steady state (for example elastic particles under shear heat forever),
+    /// or has not reached it yet.
     ///
     /// Fix: use restitution < 1 under shear, or measure the transient with zero warm-up. With
-    /// weak dissipation (α near 1) the steady state is reached slowly: lengthen the warm-up,
-    /// or start near the steady temperature (`EdmdConfig::temperature`).
+    /// weak dissipation (α near 1), a slowly relaxing heavy species or a dense packing that
+    /// orders under shear, the steady state is reached slowly: lengthen the warm-up, or start
+    /// near the steady temperature (`EdmdConfig::temperature`).
     #[error(
         "no steady state by t = {time}: temperature drifts by {rate:e} per unit time \
-         (restitution 1 has none; near 1, lengthen the warm-up or start nearer the steady temperature)"
+         (elastic particles under shear have none; otherwise lengthen the warm-up or start \
+         nearer the steady temperature)"
     )]
     NotSteady {
         /// Time reached.
