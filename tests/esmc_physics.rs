@@ -756,3 +756,34 @@ fn observers_see_every_measured_collision() {
         .sum();
     assert!((power / counter.dissipated - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn three_species_at_equilibrium_share_one_temperature_and_the_enskog_pressure() {
+    // Unequal masses, sizes and mole fractions: every pair type has its own σ_ij, χ_ij and
+    // reduced mass, and a species-handling error would break equipartition or the
+    // equation of state.
+    let mix = DiscreteMixture::<3>::builder()
+        .species(1.0, 1.0, 0.5)
+        .species(3.0, 1.5, 0.3)
+        .species(10.0, 0.8, 0.2)
+        .restitution(1.0)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let report = elastic_run(&mix, 6000, 40.0);
+    let z = report.rheology.compressibility;
+    let expected = equilibrium_compressibility(&mix);
+    assert!(
+        (z.mean - expected).abs() < 3.0 * z.std_error + 1e-3,
+        "p/(nT) = {z} against {expected}"
+    );
+    println!("p/(nT) = {z} against {expected}");
+    assert_eq!(report.rheology.temperature_fractions.len(), 3);
+    for (i, f) in report.rheology.temperature_fractions.iter().enumerate() {
+        assert!(
+            (f.mean - 1.0).abs() < 4.0 * f.std_error + 2e-3,
+            "T_{}/T = {f}",
+            i + 1
+        );
+    }
+}
