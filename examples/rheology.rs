@@ -19,7 +19,8 @@
 //! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
 //! `--replicas`, `--scheme`, `--majorant`, `--dt`, `--epoch` and `--observe` to ESMC only.
 //! A `--preset` sets particles, replicas, warm-up, measurement and windows for the chosen
-//! method; flags given explicitly override it, wherever they stand.
+//! method; flags given explicitly override it, wherever they stand. The counts `--particles`,
+//! `--replicas` and `--windows` also take exponent notation (`--particles 1e5`).
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
@@ -145,6 +146,17 @@ fn parse(args: &[String]) -> Result<Options, String> {
         text.parse()
             .map_err(|_| format!("{flag}: '{text}' is not a valid number"))
     }
+    // Counts also in exponent notation (`--particles 1e5`), when that is a whole number.
+    fn count(flag: &str, text: &str) -> Result<usize, String> {
+        text.parse().or_else(|_| {
+            let x: f64 = number(flag, text)?;
+            if x.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&x) {
+                Ok(x as usize)
+            } else {
+                Err(format!("{flag}: '{text}' is not a whole number"))
+            }
+        })
+    }
     while let Some(flag) = it.next() {
         match flag.as_str() {
             "--method" => o.method = value(flag, &mut it)?.clone(),
@@ -159,11 +171,11 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--x1" => o.x1 = number(flag, value(flag, &mut it)?)?,
             "--shear-rate" => o.shear_rate = number(flag, value(flag, &mut it)?)?,
             "--boltzmann" => o.boltzmann = true,
-            "--particles" => o.particles = number(flag, value(flag, &mut it)?)?,
-            "--replicas" => o.replicas = number(flag, value(flag, &mut it)?)?,
+            "--particles" => o.particles = count(flag, value(flag, &mut it)?)?,
+            "--replicas" => o.replicas = count(flag, value(flag, &mut it)?)?,
             "--collisions-per-particle" => o.collisions = number(flag, value(flag, &mut it)?)?,
             "--warmup" => o.warmup = number(flag, value(flag, &mut it)?)?,
-            "--windows" => o.windows = number(flag, value(flag, &mut it)?)?,
+            "--windows" => o.windows = count(flag, value(flag, &mut it)?)?,
             "--scheme" => o.scheme = value(flag, &mut it)?.clone(),
             "--majorant" => o.majorant = value(flag, &mut it)?.clone(),
             "--dt" => o.dt = number(flag, value(flag, &mut it)?)?,
