@@ -105,7 +105,9 @@ pub struct RunPlan {
     pub measure: RunLength,
     /// Number of measurement windows the measurement is cut into; their scatter, corrected
     /// for the correlation between neighbouring windows (the Γ-method of
-    /// [`crate::observe::gamma_method`]), gives the error bars.
+    /// [`crate::observe::gamma_method`]), gives the error bars. Where one step of a solver
+    /// (an ESMC epoch, an MD collision) passes several windows' ends at once, the windows it
+    /// leaves empty are dropped, so a report can hold fewer.
     pub windows: usize,
     /// Reject runs whose temperature still drifts at the end of the warm-up (the
     /// [`crate::Error::NotSteady`] check). On by default for sheared runs.
@@ -250,7 +252,8 @@ where
     pub rheology: Rheology,
     /// The mean pressure tensor in units of nT.
     pub reduced_pressure_tensor: PressureTensor<D>,
-    /// The measurement windows behind the estimates.
+    /// The measurement windows behind the estimates (none of zero duration; see
+    /// [`RunPlan::windows`]).
     pub windows: Vec<WindowSample<D>>,
     /// Work counters.
     pub counters: RunCounters,
