@@ -111,6 +111,24 @@ pub enum Error {
         rate: f64,
     },
 
+    /// A freely cooling run has lost so much energy that its speeds can no longer be
+    /// resolved in floating point.
+    ///
+    /// Fix: measure the homogeneous cooling state in its scaled form
+    /// (`TemperatureControl::Rescale`, the default without shear), or end the free run
+    /// earlier.
+    #[error(
+        "temperature {temperature:e} at t = {time:e}: free cooling has taken the speeds below \
+         what floating point resolves; measure the scaled cooling state \
+         (TemperatureControl::Rescale) or end the run earlier"
+    )]
+    TemperatureUnderflow {
+        /// The mixture temperature reached.
+        temperature: f64,
+        /// Time at which it was found.
+        time: f64,
+    },
+
     /// A quantity became NaN or infinite.
     ///
     /// Fix: this points at an input outside the model's range or a solver bug; report the

@@ -253,7 +253,9 @@ where
     /// The mean pressure tensor in units of nT.
     pub reduced_pressure_tensor: PressureTensor<D>,
     /// The measurement windows behind the estimates (none of zero duration; see
-    /// [`RunPlan::windows`]).
+    /// [`RunPlan::windows`]). In a freely cooling run (no shear, no rescaling) they are
+    /// scaled to one temperature ([`WindowSample::scaled_to_temperature`]): MD's to its first
+    /// window's, ESMC's to the initial temperature.
     pub windows: Vec<WindowSample<D>>,
     /// Work counters.
     pub counters: RunCounters,

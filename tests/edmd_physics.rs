@@ -351,3 +351,46 @@ fn observer_sees_collisions_and_samples() {
         md.event_counts().collisions
     );
 }
+
+/// Freely cooling MD: the temperature falls by orders of magnitude over the measurement, and
+/// the reduced cooling rate comes from the windows scaled to one temperature. Taken as they
+/// were measured, the ratio of window averages gave ζ* of 1.1 here and 180 over 400
+/// collisions per particle, where the Enskog value is 0.86.
+#[test]
+fn free_cooling_reduced_rate_is_that_of_the_scaled_state() {
+    use granular_rheology::theory;
+    let mix = DiscreteMixture::<3>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    let config = EdmdConfig {
+        particles: 500,
+        ..EdmdConfig::default()
+    };
+    // 50 windows of 2 collisions per particle: T falls by 12 % across one, which biases ζ*
+    // by under 0.1 %; over the whole measurement it falls by a factor of 500.
+    let plan = RunPlan::steady_state()
+        .warm_up(20.0)
+        .measure(100.0)
+        .windows(50);
+    let mut md = Edmd::<3, _, _>::new(&mix, HomogeneousCooling, config).unwrap();
+    let report = md.run(&plan, &mut ()).unwrap();
+    let zeta = report.rheology.reduced_cooling_rate;
+    let expected = theory::cooling_state::<3>(&mix)
+        .unwrap()
+        .reduced_cooling_rate();
+    println!("MD zeta* = {zeta} against the Maxwellian Enskog {expected}");
+    // MD differs from the Enskog kernel's molecular chaos by a few per cent at φ = 0.1.
+    assert!(
+        (zeta.mean / expected - 1.0).abs() < 0.04 + 4.0 * zeta.std_error / expected,
+        "zeta* = {zeta} against {expected}"
+    );
+    let t = report.windows.iter().map(|w| w.temperature());
+    let (lo, hi) = t.fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));
+    assert!(
+        hi / lo < 1.0 + 1e-9,
+        "windows not scaled to one temperature: {lo}–{hi}"
+    );
+}

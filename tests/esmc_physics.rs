@@ -787,3 +787,79 @@ fn three_species_at_equilibrium_share_one_temperature_and_the_enskog_pressure() 
         );
     }
 }
+
+/// Free cooling measured by `run`: the windows scaled to one temperature give the scaled
+/// state's reduced cooling rate and temperature ratio, where the raw windows' ratio of
+/// averages was dominated by the first ones.
+#[test]
+fn free_cooling_run_measures_the_scaled_state() {
+    let mix = DiscreteMixture::<3>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    let run = |control| {
+        let config = EsmcConfig {
+            particles: 4000,
+            temperature_control: control,
+            ..EsmcConfig::default()
+        };
+        // T falls by 6 % per window and by a factor of 500 over the measurement.
+        let plan = RunPlan::steady_state()
+            .warm_up(20.0)
+            .measure(100.0)
+            .windows(100);
+        Esmc::<3, SmoothInelastic, HomogeneousCooling>::new(&mix, HomogeneousCooling, config)
+            .unwrap()
+            .run(&plan, &mut ())
+            .unwrap()
+            .rheology
+    };
+    let free = run(TemperatureControl::Free);
+    let scaled = run(TemperatureControl::Rescale);
+    for (name, a, b) in [
+        (
+            "zeta*",
+            free.reduced_cooling_rate,
+            scaled.reduced_cooling_rate,
+        ),
+        ("T1/T2", free.temperature_ratio, scaled.temperature_ratio),
+        ("p/(nT)", free.compressibility, scaled.compressibility),
+    ] {
+        println!("{name}: free {a}, rescaled {b}");
+        assert!(
+            a.agrees_with(&b, 4.0),
+            "{name}: free {a} against rescaled {b}"
+        );
+    }
+}
+
+/// A free run long enough to cool the speeds out of floating point ends with a named error
+/// (it ran forever before: no collision resolved, so no collision count was ever reached).
+#[test]
+fn free_cooling_to_underflow_ends_with_a_named_error() {
+    let mix = DiscreteMixture::<3>::binary()
+        .restitution(0.3)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    let config = EsmcConfig {
+        particles: 200,
+        temperature_control: TemperatureControl::Free,
+        ..EsmcConfig::default()
+    };
+    let mut esmc =
+        Esmc::<3, SmoothInelastic, HomogeneousCooling>::new(&mix, HomogeneousCooling, config)
+            .unwrap();
+    let plan = RunPlan::steady_state()
+        .warm_up(0.0)
+        .measure(3000.0)
+        .windows(10);
+    let result = esmc.run(&plan, &mut ());
+    assert!(
+        matches!(result, Err(Error::TemperatureUnderflow { .. })),
+        "{:?}",
+        result.err()
+    );
+}

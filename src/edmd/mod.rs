@@ -2281,6 +2281,15 @@ where
         }
         self.measuring = false;
         let measure_seconds = wall.elapsed().as_secs_f64();
+        // Without shear the temperature falls freely, by orders of magnitude over a run: the
+        // windows are scaled to the first one's temperature, which makes them the stationary
+        // series of the scaled cooling state (`WindowSample::scaled_to_temperature`).
+        if !sheared && let Some(first) = windows.first() {
+            let reference = first.temperature();
+            for w in &mut windows {
+                *w = w.scaled_to_temperature(reference);
+            }
+        }
         let rheology = Rheology::from_series(&self.units, &[&windows])?;
         if sheared && plan.require_steady && !stopped && windows.len() >= 2 {
             // The heating −a P_xy must balance the cooling (Eq. (2)) within 5 % and three

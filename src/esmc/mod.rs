@@ -257,6 +257,11 @@ where
 /// of it: a speed stretches by at most `shear_stretch(1/4)` < 1.13 over the epoch.
 const MAX_EPOCH_STRAIN: f64 = 0.5;
 
+/// Below this mean squared speed of the heaviest species, a freely cooling run stops with
+/// [`Error::TemperatureUnderflow`]: products of two squared speeds would leave the normal
+/// range of f64.
+const SMALLEST_SQUARED_SPEED: f64 = 1e-140;
+
 /// The shortest stretch, in epochs, that a stage measured in collisions per particle runs
 /// to reach its target (see [`Esmc::run_stage`]).
 const MIN_TAIL_EPOCH: f64 = 0.25;
@@ -825,6 +830,50 @@ where
             energy: energy * factor * factor,
             species,
         });
+    }
+
+    /// Whether the temperature falls freely: no shear, and no rescaling.
+    fn cools_freely(&self) -> bool {
+        let sheared = S::SHEARED && self.shear.shear_rate() != 0.0;
+        !sheared && !self.rescale
+    }
+
+    /// Free cooling: subtracts the drift of the total momentum, as the rescaling does.
+    /// Round-off moves the centre of mass by some 1e-16 of the initial thermal speed, and
+    /// once the temperature has fallen by 30 orders of magnitude that drift is as large as
+    /// the thermal speeds. Fails with [`Error::TemperatureUnderflow`] before the squared
+    /// speeds of the heaviest species approach the smallest normal number, where no collision
+    /// could be resolved any more and a run in collisions per particle would never end.
+    fn remove_free_cooling_drift(&mut self) -> Result<()> {
+        let masses = self.table.masses();
+        let mass: f64 = (0..self.table.species())
+            .map(|i| masses[i] * self.species_count(i) as f64)
+            .sum();
+        let heaviest = masses.iter().copied().fold(0.0, f64::max);
+        let sums = match self.sync_sums.take() {
+            Some(sums) => sums,
+            None => self.gather_sums(0.0),
+        };
+        let drift = sums.momentum / mass;
+        let energy = sums.energy - mass * drift.length_squared();
+        let t = energy / (D as f64 * self.velocities.len() as f64);
+        if t / heaviest < SMALLEST_SQUARED_SPEED {
+            return Err(Error::TemperatureUnderflow {
+                temperature: t,
+                time: self.time,
+            });
+        }
+        let species = if self.measuring {
+            self.rescale_pass::<true>(drift, 1.0)
+        } else {
+            self.rescale_pass::<false>(drift, 1.0)
+        };
+        self.sync_sums = Some(SyncSums {
+            momentum: VecD::<D>::ZERO,
+            energy,
+            species,
+        });
+        Ok(())
     }
 
     /// Sets every velocity V to (V − `drift`) `factor`; where `MOMENTS`, returns the
@@ -1594,6 +1643,8 @@ where
     ) -> Result<StepStats> {
         if self.rescale {
             self.rescale_temperature();
+        } else if self.cools_freely() {
+            self.remove_free_cooling_drift()?;
         }
         let tau_mf = self.mean_free_time();
         if !(tau_mf.is_finite() && tau_mf > 0.0) {
@@ -2108,6 +2159,14 @@ where
                 needed: 1,
                 found: 0,
             });
+        }
+        if self.cools_freely() {
+            // Free cooling: the windows scaled to the initial temperature form the stationary
+            // series of the scaled cooling state (`WindowSample::scaled_to_temperature`), the
+            // same for every replica.
+            for w in &mut windows {
+                *w = w.scaled_to_temperature(self.reference_temperature);
+            }
         }
         let rheology = Rheology::from_series(&self.units, &[&windows])?;
         let all: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();

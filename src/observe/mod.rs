@@ -121,6 +121,46 @@ impl<const D: usize> WindowSample<D> {
         self.cooling_power / (0.5 * D as f64 * self.number_density * self.temperature())
     }
 
+    /// The window as it would be at mixture temperature `temperature`, by the similarity of
+    /// hard-particle dynamics without shear: speeding every velocity up by λ = √(T′/T) runs
+    /// the same collisions λ times faster, so stresses and temperatures scale by λ², the
+    /// energy dissipated per volume and time by λ³, the collision frequency by λ, ⟨V²⟩ and
+    /// ⟨V⁴⟩ by λ² and λ⁴, and the window lasts 1/λ as long.
+    ///
+    /// A freely cooling state is not stationary: over a run its temperature falls by
+    /// orders of magnitude, and a ratio of averages over its raw windows (as of the cooling
+    /// power and T^(3/2) for ζ*) is dominated by its first windows. Its windows, all scaled to
+    /// one temperature, form the stationary series of the scaled cooling state, up to the
+    /// decay within each window (a bias of ζ* of +0.3 % where T falls by a quarter across a
+    /// window, +3 % where it falls by 60 %). Meaningless under shear, whose rate sets a time
+    /// scale of its own; a window at zero temperature is returned unchanged.
+    pub fn scaled_to_temperature(&self, temperature: f64) -> WindowSample<D> {
+        let own = self.temperature();
+        if own <= 0.0 || own == temperature {
+            return self.clone();
+        }
+        let l2 = temperature / own;
+        let l = l2.sqrt();
+        WindowSample {
+            duration: self.duration / l,
+            shear_rate: self.shear_rate * l,
+            number_density: self.number_density,
+            mole_fractions: self.mole_fractions.clone(),
+            pressure: PressureTensor {
+                kinetic: self.pressure.kinetic.scaled(l2),
+                collisional: self.pressure.collisional.scaled(l2),
+            },
+            partial_temperatures: self.partial_temperatures.iter().map(|t| t * l2).collect(),
+            cooling_power: self.cooling_power * l2 * l,
+            speed_moments: self
+                .speed_moments
+                .iter()
+                .map(|m| [m[0] * l2, m[1] * l2 * l2])
+                .collect(),
+            collision_frequency: self.collision_frequency * l,
+        }
+    }
+
     /// The weighted average of several windows, weights normalised to sum 1.
     pub fn weighted_average(samples: &[(f64, &WindowSample<D>)]) -> WindowSample<D> {
         let first = samples[0].1;
