@@ -30,7 +30,9 @@
 //! Without `--json`, a single run (MD, or ESMC with `--replicas 1`) whose error of μ, θ, Π or
 //! T1/T2 rests on fewer than 8 effective samples gets a note under its table: such errors
 //! are uncertain by a quarter or more, and too small in runs short against the slowest
-//! relaxation (`docs/validation.md`, "Calibration of the error bars").
+//! relaxation (`docs/validation.md`, "Calibration of the error bars"). An MD cooling run
+//! (`--shear-rate 0`) gets a note where the fall of the temperature across a window biases
+//! ζ* by more than 0.3 % (`docs/model.md`, "Error bars").
 
 use std::process::ExitCode;
 
@@ -238,6 +240,8 @@ struct Outcome<const D: usize> {
     pressure: PressureTensor<D>,
     counters: Option<RunCounters>,
     stopped: bool,
+    /// For free cooling (MD at zero shear), the mean fall of ln T across a window.
+    window_decay: Option<f64>,
 }
 
 fn mixture<const D: usize>(o: &Options) -> Result<DiscreteMixture<D>>
@@ -288,11 +292,22 @@ where
         if !(o.quiet || o.json) {
             eprintln!();
         }
+        // ln T falls by ζ Δt across a window; the product is the same for the scaled windows.
+        let free_cooling = o.method == "md" && o.shear_rate == 0.0;
+        let window_decay = (free_cooling && !report.windows.is_empty()).then(|| {
+            report
+                .windows
+                .iter()
+                .map(|w| w.cooling_rate() * w.duration)
+                .sum::<f64>()
+                / report.windows.len() as f64
+        });
         Self {
             rheology: report.rheology,
             pressure: report.reduced_pressure_tensor,
             counters: Some(report.counters),
             stopped: report.stopped,
+            window_decay,
         }
     }
 }
@@ -415,6 +430,7 @@ where
         pressure,
         counters: None,
         stopped: false,
+        window_decay: None,
     })
 }
 
@@ -587,6 +603,19 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     }
     if let Some(note) = few_samples_note(o, r) {
         lines.push(note);
+    }
+    if let Some(decay) = out.window_decay {
+        // In the scaled cooling state ln T falls linearly in collisions, and the window
+        // averages then bias ζ* by ⟨T^(3/2)⟩/⟨T⟩^(3/2) = cosh(K/4) for a fall K of ln T.
+        let bias = (0.25 * decay).cosh() - 1.0;
+        if bias > 0.003 {
+            lines.push(format!(
+                "  note: T falls by {:.0} % across each window, which biases zeta* by about \
+                 +{:.1} % (docs/model.md, \"Error bars\"); more --windows shorten them",
+                100.0 * (1.0 - (-decay).exp()),
+                100.0 * bias
+            ));
+        }
     }
     lines.join("\n")
 }

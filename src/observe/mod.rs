@@ -131,9 +131,10 @@ impl<const D: usize> WindowSample<D> {
     /// orders of magnitude, and a ratio of averages over its raw windows (as of the cooling
     /// power and T^(3/2) for ζ*) is dominated by its first windows. Its windows, all scaled to
     /// one temperature, form the stationary series of the scaled cooling state, up to the
-    /// decay within each window (a bias of ζ* of +0.3 % where T falls by a quarter across a
-    /// window, +3 % where it falls by 60 %). Meaningless under shear, whose rate sets a time
-    /// scale of its own; a window at zero temperature is returned unchanged.
+    /// decay within each window: ln T falls linearly in the collisions there, and a fall K
+    /// across a window biases ζ* by cosh(K/4) − 1 (+0.3 % where T falls by a quarter, +3 %
+    /// where it falls by 60 %). Meaningless under shear, whose rate sets a time scale of its
+    /// own; a window at zero temperature is returned unchanged.
     pub fn scaled_to_temperature(&self, temperature: f64) -> WindowSample<D> {
         let own = self.temperature();
         if own <= 0.0 || own == temperature {
