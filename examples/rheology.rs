@@ -242,6 +242,8 @@ struct Outcome<const D: usize> {
     stopped: bool,
     /// For free cooling (MD at zero shear), the mean fall of ln T across a window.
     window_decay: Option<f64>,
+    /// For MD, the clustering and flow indices of the measurement's snapshots.
+    homogeneity: Option<(f64, f64)>,
 }
 
 fn mixture<const D: usize>(o: &Options) -> Result<DiscreteMixture<D>>
@@ -308,6 +310,7 @@ where
             counters: Some(report.counters),
             stopped: report.stopped,
             window_decay,
+            homogeneity: None,
         }
     }
 }
@@ -370,7 +373,10 @@ where
     let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
     let plan = run_plan(o);
     let report = md.run(&plan, &mut ())?;
-    Ok(Outcome::from_report(o, report))
+    let h = md.homogeneity();
+    let mut out = Outcome::from_report(o, report);
+    out.homogeneity = Some((h.clustering_index, h.flow_index));
+    Ok(out)
 }
 
 /// Kinetic theory: Grad's dilute solution or the Navier–Stokes Enskog solution under shear;
@@ -431,6 +437,7 @@ where
         counters: None,
         stopped: false,
         window_decay: None,
+        homogeneity: None,
     })
 }
 
@@ -604,6 +611,18 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     if let Some(note) = few_samples_note(o, r) {
         lines.push(note);
     }
+    if let Some((clustering, flow)) = out.homogeneity {
+        lines.push(format!(
+            "  homogeneity: clustering index {clustering:.2}, flow index {flow:.2} (about 1 when homogeneous)"
+        ));
+        if clustering > INHOMOGENEOUS || flow > INHOMOGENEOUS {
+            lines.push(format!(
+                "  note: the box is not homogeneous (an index above {INHOMOGENEOUS}): it holds clusters or \
+                 a collective flow, and its averages are not those of the homogeneous state; \
+                 use a smaller box"
+            ));
+        }
+    }
     if let Some(decay) = out.window_decay {
         // In the scaled cooling state ln T falls linearly in collisions, and the window
         // averages then bias ζ* by ⟨T^(3/2)⟩/⟨T⟩^(3/2) = cosh(K/4) for a fall K of ln T.
@@ -660,6 +679,12 @@ fn few_samples_note(o: &Options, r: &Rheology) -> Option<String> {
         few.join(", ")
     ))
 }
+
+/// Above this clustering or flow index (`Homogeneity`), an MD box is taken as inhomogeneous.
+/// Both are about 1 in a homogeneous fluid at rest; steady shear's velocity correlations
+/// give flow indices of 1.5–2 in the paper's states, the vortices of a cooling box 2.5 to 8
+/// (`docs/validation.md`, MD section 7).
+const INHOMOGENEOUS: f64 = 3.0;
 
 /// Writes the result to standard output. A reader that closed the pipe early (`| head`)
 /// ends the output quietly instead of with a panic.

@@ -394,3 +394,70 @@ fn free_cooling_reduced_rate_is_that_of_the_scaled_state() {
         "windows not scaled to one temperature: {lo}–{hi}"
     );
 }
+
+/// The flow index is about 1 without collective motion (elastic disks at rest) and flags the
+/// vortices that grow in a cooling box above the critical size, where the clustering index
+/// lags.
+#[test]
+fn flow_index_is_one_at_rest_and_flags_the_vortices_of_a_cooling_box() {
+    let run = |alpha: f64| {
+        let mix = DiscreteMixture::<2>::binary()
+            .mass_ratio(4.0)
+            .restitution(alpha)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap();
+        let config = EdmdConfig {
+            particles: 2000,
+            ..EdmdConfig::default()
+        };
+        let plan = RunPlan::steady_state()
+            .warm_up(100.0)
+            .measure(300.0)
+            .windows(20);
+        let mut md = Edmd::<2, _, _>::new(&mix, HomogeneousCooling, config).unwrap();
+        md.run(&plan, &mut ()).unwrap();
+        md.homogeneity()
+    };
+    let rest = run(1.0);
+    let cooling = run(0.9);
+    println!(
+        "flow index: at rest {:.2}, cooling {:.2} (clustering {:.2}, {:.2})",
+        rest.flow_index, cooling.flow_index, rest.clustering_index, cooling.clustering_index
+    );
+    // 20 snapshots of about 250 cells: the index of a state at rest scatters by a few per cent.
+    assert!(
+        (rest.flow_index - 1.0).abs() < 0.15,
+        "at rest: {}",
+        rest.flow_index
+    );
+    assert!(
+        cooling.flow_index > 3.0,
+        "cooling box: {}",
+        cooling.flow_index
+    );
+    // Under shear the imposed profile is removed: the paper's 2D state keeps an index of
+    // order 1 (its velocity correlations add a little), where the profile itself would add
+    // a²L²/12 per particle, far more than T.
+    let mix = DiscreteMixture::<2>::binary()
+        .mass_ratio(4.0)
+        .restitution(0.9)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let config = EdmdConfig {
+        particles: 2000,
+        ..EdmdConfig::default()
+    }
+    .with_steady_temperature(&mix, 1.0)
+    .unwrap();
+    let plan = RunPlan::steady_state()
+        .warm_up(100.0)
+        .measure(200.0)
+        .windows(20);
+    let mut md = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
+    md.run(&plan, &mut ()).unwrap();
+    let sheared = md.homogeneity().flow_index;
+    println!("flow index under shear {sheared:.2}");
+    assert!(sheared > 0.8 && sheared < 2.5, "sheared: {sheared}");
+}

@@ -102,6 +102,12 @@ pub struct Homogeneity {
     /// Variance over mean of the particle counts in coarse cells (index of dispersion): about
     /// S(0) ≤ 1 in a homogeneous fluid, well above 1 when particles cluster.
     pub clustering_index: f64,
+    /// Kinetic energy of the coarse cells' mean peculiar velocities (the imposed shear profile
+    /// removed), Σ_c |P_c|²/M_c, over its value d T per occupied cell for velocities without
+    /// collective motion (for any masses, ⟨|Σ m V|²⟩ = d T Σ m): about 1 in a homogeneous
+    /// fluid, well above 1 where a flow field (the vortices of a cooling state) has grown,
+    /// which the clustering index does not see while the density stays uniform.
+    pub flow_index: f64,
     /// Number of snapshots behind the averages.
     pub snapshots: usize,
 }
@@ -116,8 +122,11 @@ pub(crate) struct ProfileAccumulator {
     pub energy: Vec<f64>,
     pub squared_deviation: f64,
     pub dispersion: f64,
+    pub flow: f64,
     pub snapshots: usize,
     pub coarse: Vec<u32>,
+    pub coarse_mass: Vec<f64>,
+    pub coarse_momentum: Vec<[f64; 3]>,
     pub bin_count: Vec<u32>,
 }
 
@@ -131,8 +140,11 @@ impl ProfileAccumulator {
             energy: vec![0.0; bins],
             squared_deviation: 0.0,
             dispersion: 0.0,
+            flow: 0.0,
             snapshots: 0,
             coarse: Vec::new(),
+            coarse_mass: Vec::new(),
+            coarse_momentum: Vec::new(),
             bin_count: vec![0; bins],
         }
     }
@@ -142,13 +154,14 @@ impl ProfileAccumulator {
     }
 
     /// Adds one snapshot: lab velocities `v`, positions `r` in the box, masses per particle
-    /// from `mass_of`.
+    /// from `mass_of`, and the imposed shear rate (the lab flow is a (y − L_y/2) x̂).
     pub fn record<const D: usize>(
         &mut self,
         length: VecD<D>,
         r: &[VecD<D>],
         v: &[VecD<D>],
         mass_of: impl Fn(usize) -> f64,
+        shear_rate: f64,
     ) where
         Dim<D>: Dimension,
     {
@@ -158,6 +171,11 @@ impl ProfileAccumulator {
         let cells = g.pow(D as u32);
         self.coarse.clear();
         self.coarse.resize(cells, 0);
+        self.coarse_mass.clear();
+        self.coarse_mass.resize(cells, 0.0);
+        self.coarse_momentum.clear();
+        self.coarse_momentum.resize(cells, [0.0; 3]);
+        let mut energy = 0.0;
         self.bin_count.iter_mut().for_each(|c| *c = 0);
         for k in 0..n {
             let y = r[k][1] / length[1];
@@ -176,6 +194,13 @@ impl ProfileAccumulator {
                 idx = idx * g + c;
             }
             self.coarse[idx] += 1;
+            self.coarse_mass[idx] += m;
+            let mut peculiar = v[k];
+            peculiar[0] -= shear_rate * (r[k][1] - 0.5 * length[1]);
+            for a in 0..D {
+                self.coarse_momentum[idx][a] += m * peculiar[a];
+            }
+            energy += m * peculiar.length_squared();
         }
         let expected = n as f64 / bins as f64;
         let p = 1.0 / bins as f64;
@@ -197,6 +222,16 @@ impl ProfileAccumulator {
             .sum::<f64>()
             / cells as f64;
         self.dispersion += if mean > 0.0 { var / mean } else { 0.0 };
+        let (mut flow, mut occupied) = (0.0, 0usize);
+        for (p, &m) in self.coarse_momentum.iter().zip(&self.coarse_mass) {
+            if m > 0.0 {
+                flow += p.iter().map(|x| x * x).sum::<f64>() / m;
+                occupied += 1;
+            }
+        }
+        // d T per occupied cell, T from the same peculiar velocities.
+        let thermal = occupied as f64 * energy / n.max(1) as f64;
+        self.flow += if thermal > 0.0 { flow / thermal } else { 0.0 };
         self.snapshots += 1;
     }
 
@@ -250,6 +285,7 @@ impl ProfileAccumulator {
             fitted_shear_rate,
             density_deviation: (self.squared_deviation / snaps).sqrt(),
             clustering_index: self.dispersion / snaps,
+            flow_index: self.flow / snaps,
             snapshots: self.snapshots,
         }
     }

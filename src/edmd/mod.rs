@@ -996,8 +996,18 @@ where
         let v: Vec<VecD<D>> = self.state.iter().map(|s| s.v).collect();
         let state = &self.state;
         let masses = &self.masses;
-        self.profiles
-            .record::<D>(self.length, &r, &v, |k| masses[state[k].species as usize]);
+        let rate = if S::SHEARED {
+            self.shear.shear_rate()
+        } else {
+            0.0
+        };
+        self.profiles.record::<D>(
+            self.length,
+            &r,
+            &v,
+            |k| masses[state[k].species as usize],
+            rate,
+        );
     }
 
     /// Runs one measured window of the given length from the current state, without warm-up.
