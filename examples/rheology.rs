@@ -32,7 +32,8 @@
 //! are uncertain by a quarter or more, and too small in runs short against the slowest
 //! relaxation (`docs/validation.md`, "Calibration of the error bars"). An MD cooling run
 //! (`--shear-rate 0`) gets a note where the fall of the temperature across a window biases
-//! ζ* by more than 0.3 % (`docs/model.md`, "Error bars").
+//! ζ* by more than 0.3 % (`docs/model.md`, "Error bars"). Every MD table ends with the box's
+//! clustering and flow indices (`Homogeneity`), and a note where either exceeds 3.
 
 use std::process::ExitCode;
 
