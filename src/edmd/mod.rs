@@ -522,15 +522,8 @@ where
         }
         let n = config.particles;
         let phi = mixture.packing_fraction();
-        if pairs.mole_fractions().contains(&0.0) {
-            // An absent species has no temperature: its T_i/T would be reported as 0.
-            return Err(Error::OutOfRange {
-                name: "mole_fraction",
-                value: 0.0,
-                expected: "a positive mole fraction for every simulated species \
-                           (leave an absent species out of the mixture)",
-            });
-        }
+        // An absent species has no temperature: its T_i/T would be reported as 0.
+        crate::mixture::require_every_species(pairs.mole_fractions())?;
         let counts = init::composition(pairs.mole_fractions(), n);
         if counts.contains(&0) {
             return Err(Error::OutOfRange {

@@ -461,15 +461,8 @@ where
             counts[i] += 1;
             missing -= 1;
         }
-        if table.mole_fractions().contains(&0.0) {
-            // No particle number gives an absent species its two particles.
-            return Err(Error::OutOfRange {
-                name: "mole_fraction",
-                value: 0.0,
-                expected: "a positive mole fraction for every simulated species \
-                           (leave an absent species out of the mixture)",
-            });
-        }
+        // No particle number gives an absent species its two particles.
+        crate::mixture::require_every_species(table.mole_fractions())?;
         if counts.iter().any(|&c| c < 2) {
             return Err(Error::OutOfRange {
                 name: "particles",
@@ -800,18 +793,7 @@ where
     /// fell, until after several hundred mean free times the whole population would move
     /// together and almost no candidate would collide.
     fn rescale_temperature(&mut self) {
-        let mass: f64 = (0..self.table.species())
-            .map(|i| self.table.masses()[i] * self.species_count(i) as f64)
-            .sum();
-        let sums = match self.sync_sums.take() {
-            Some(sums) => sums,
-            None => self.gather_sums(0.0),
-        };
-        // Σ m |V − u|² = Σ m |V|² − M |u|² for the drift u = Σ m V / M, so the drift and the
-        // scaling take one pass.
-        let drift = sums.momentum / mass;
-        let energy = sums.energy - mass * drift.length_squared();
-        let t = energy / (D as f64 * self.velocities.len() as f64);
+        let (drift, energy, t) = self.take_drift_and_temperature();
         if !(t > 0.0 && t.is_finite()) {
             self.velocities.iter_mut().for_each(|v| *v -= drift);
             return;
@@ -832,6 +814,26 @@ where
         });
     }
 
+    /// The population's drift u = Σ m V / M, its energy about the drift Σ m |V − u|² and its
+    /// temperature, from the closing pass's sums (taken) or from a pass now. Σ m |V − u|² =
+    /// Σ m |V|² − M |u|², so removing the drift and rescaling then take one pass.
+    fn take_drift_and_temperature(&mut self) -> (VecD<D>, f64, f64) {
+        let mass: f64 = (0..self.table.species())
+            .map(|i| self.table.masses()[i] * self.species_count(i) as f64)
+            .sum();
+        let sums = match self.sync_sums.take() {
+            Some(sums) => sums,
+            None => self.gather_sums(0.0),
+        };
+        let drift = sums.momentum / mass;
+        let energy = sums.energy - mass * drift.length_squared();
+        (
+            drift,
+            energy,
+            energy / (D as f64 * self.velocities.len() as f64),
+        )
+    }
+
     /// Whether the temperature falls freely: no shear, and no rescaling.
     fn cools_freely(&self) -> bool {
         let sheared = S::SHEARED && self.shear.shear_rate() != 0.0;
@@ -845,18 +847,8 @@ where
     /// speeds of the heaviest species approach the smallest normal number, where no collision
     /// could be resolved any more and a run in collisions per particle would never end.
     fn remove_free_cooling_drift(&mut self) -> Result<()> {
-        let masses = self.table.masses();
-        let mass: f64 = (0..self.table.species())
-            .map(|i| masses[i] * self.species_count(i) as f64)
-            .sum();
-        let heaviest = masses.iter().copied().fold(0.0, f64::max);
-        let sums = match self.sync_sums.take() {
-            Some(sums) => sums,
-            None => self.gather_sums(0.0),
-        };
-        let drift = sums.momentum / mass;
-        let energy = sums.energy - mass * drift.length_squared();
-        let t = energy / (D as f64 * self.velocities.len() as f64);
+        let heaviest = self.table.masses().iter().copied().fold(0.0, f64::max);
+        let (drift, energy, t) = self.take_drift_and_temperature();
         if t / heaviest < SMALLEST_SQUARED_SPEED {
             return Err(Error::TemperatureUnderflow {
                 temperature: t,

@@ -18,6 +18,20 @@ pub use contact::{ContactModel, enskog_contact_value, monodisperse_contact_value
 use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result, check};
 
+/// Fails unless every mole fraction is positive: the solvers simulate each species with
+/// particles of its own, where theory admits an absent one (x_i = 0).
+pub(crate) fn require_every_species(mole_fractions: &[f64]) -> Result<()> {
+    if mole_fractions.contains(&0.0) {
+        return Err(Error::OutOfRange {
+            name: "mole_fraction",
+            value: 0.0,
+            expected: "a positive mole fraction for every simulated species \
+                       (leave an absent species out of the mixture)",
+        });
+    }
+    Ok(())
+}
+
 /// A granular mixture as the solvers and the theory see it.
 ///
 /// Species are indexed `0..species()`; the paper's species 1 is index 0 and sets the

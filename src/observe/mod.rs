@@ -248,11 +248,7 @@ impl Rheology {
     where
         Dim<D>: Dimension,
     {
-        let samples: Vec<WindowSample<D>> = samples
-            .iter()
-            .filter(|s| s.duration != 0.0)
-            .cloned()
-            .collect();
+        let samples: Vec<&WindowSample<D>> = samples.iter().filter(|s| s.duration != 0.0).collect();
         if samples.is_empty() {
             return Err(Error::TooFewSamples {
                 what: "rheology",
@@ -261,11 +257,11 @@ impl Rheology {
             });
         }
         let weighted: Vec<(f64, WindowSample<D>)> =
-            samples.iter().map(|s| (s.duration, s.clone())).collect();
+            samples.iter().map(|s| (s.duration, (*s).clone())).collect();
         let est = |f: &dyn Fn(&WindowSample<D>) -> f64| {
             jackknife(&weighted, WindowSample::weighted_average, f)
         };
-        Self::with_estimator(units, &samples.iter().collect::<Vec<_>>(), &est)
+        Self::with_estimator(units, &samples, &est)
     }
 
     /// Estimates from consecutive windows of one or more independent runs (`series`, one
