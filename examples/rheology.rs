@@ -17,14 +17,19 @@
 //! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC].
 //!
 //! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
-//! `--replicas`, `--scheme`, `--majorant`, `--dt`, `--epoch` and `--observe` to ESMC only.
+//! `--replicas`, `--scheme`, `--majorant`, `--dt`, `--epoch` and `--observe` to ESMC only
+//! (`--dt` to its stepped scheme, `--epoch` and `--majorant` to its exact one), `--tc` to MD
+//! only. A flag that the chosen method or scheme does not use is ignored with a note on
+//! standard error (unless `--quiet`), so that one set of flags can be passed to every method.
+//! `--boltzmann` with `--method md` is an error: MD cannot impose the Boltzmann limit.
 //! A `--preset` sets particles, replicas, warm-up, measurement and windows for the chosen
 //! method; flags given explicitly override it, wherever they stand. The counts `--particles`,
 //! `--replicas` and `--windows` also take exponent notation (`--particles 1e5`).
 //!
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
-//! `{"mean": .., "stderr": ..}`; `pressure_tensor` `{"kinetic": [[..]], "collisional": [[..]]}`
+//! `{"mean": .., "stderr": .., "samples": ..}` (`samples`: the independent samples behind the
+//! error, replicas or effective samples of the windows, 0 for theory); `pressure_tensor` `{"kinetic": [[..]], "collisional": [[..]]}`
 //! in units of nT; `collisions`, `wall_seconds`, `collisions_per_second`, `acceptance_ratio`.
 //!
 //! Without `--json`, a single run (MD, or ESMC with `--replicas 1`) whose error of μ, θ, Π or
@@ -68,6 +73,9 @@ struct Options {
     json: bool,
     quiet: bool,
     observe_all: bool,
+    /// The flags given on the command line, in order, for the notes on those that do not
+    /// apply to the chosen method or scheme.
+    given: Vec<String>,
 }
 
 impl Default for Options {
@@ -99,6 +107,7 @@ impl Default for Options {
             json: false,
             quiet: false,
             observe_all: true,
+            given: Vec::new(),
         }
     }
 }
@@ -161,6 +170,9 @@ fn parse(args: &[String]) -> Result<Options, String> {
         })
     }
     while let Some(flag) = it.next() {
+        if flag.starts_with("--") && !o.given.contains(flag) {
+            o.given.push(flag.clone());
+        }
         match flag.as_str() {
             "--method" => o.method = value(flag, &mut it)?.clone(),
             "--dim" => o.dim = number(flag, value(flag, &mut it)?)?,
@@ -233,6 +245,55 @@ fn parse(args: &[String]) -> Result<Options, String> {
         ));
     }
     Ok(o)
+}
+
+/// The flags given that the chosen method or scheme does not use, each with the reason.
+/// They are reported, not rejected, so that a script may pass one set of flags to every
+/// method.
+fn ignored_flags(o: &Options) -> Vec<(&str, &'static str)> {
+    const SIMULATION: [&str; 12] = [
+        "--particles",
+        "--replicas",
+        "--collisions-per-particle",
+        "--warmup",
+        "--windows",
+        "--scheme",
+        "--majorant",
+        "--dt",
+        "--epoch",
+        "--tc",
+        "--seed",
+        "--observe",
+    ];
+    let stepped = o.scheme == "stepped";
+    o.given
+        .iter()
+        .map(String::as_str)
+        .filter_map(|flag| {
+            let reason = match o.method.as_str() {
+                "grad" | "navier-stokes" if SIMULATION.contains(&flag) || flag == "--preset" => {
+                    "applies to the simulations (esmc, md) only"
+                }
+                "grad" if flag == "--boltzmann" => "is implied by grad, a dilute theory",
+                "md" if matches!(
+                    flag,
+                    "--replicas" | "--scheme" | "--majorant" | "--dt" | "--epoch" | "--observe"
+                ) =>
+                {
+                    "applies to esmc only"
+                }
+                "esmc" if flag == "--tc" => "applies to md only (its collapse guard)",
+                "esmc" if flag == "--dt" && !stepped => {
+                    "applies to the stepped scheme only (--scheme stepped)"
+                }
+                "esmc" if matches!(flag, "--epoch" | "--majorant") && stepped => {
+                    "applies to the exact scheme only"
+                }
+                _ => return None,
+            };
+            Some((flag, reason))
+        })
+        .collect()
 }
 
 /// What every method reports.
@@ -465,9 +526,10 @@ fn json_estimate(e: &Estimate) -> String {
         }
     };
     format!(
-        "{{\"mean\": {}, \"stderr\": {}}}",
+        "{{\"mean\": {}, \"stderr\": {}, \"samples\": {}}}",
         num(e.mean),
-        num(e.std_error)
+        num(e.std_error),
+        e.samples
     )
 }
 
@@ -707,6 +769,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if !options.quiet {
+        for (flag, reason) in ignored_flags(&options) {
+            eprintln!("note: {flag} {reason}; ignored");
+        }
+    }
     let result = if options.dim == 2 {
         solve::<2>(&options).map(|out| {
             if options.json {
@@ -741,5 +808,76 @@ fn main() -> ExitCode {
             }
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn options(args: &[&str]) -> Options {
+        let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+        parse(&args).expect("valid flags")
+    }
+
+    fn ignored(args: &[&str]) -> Vec<String> {
+        ignored_flags(&options(args))
+            .into_iter()
+            .map(|(flag, _)| flag.to_string())
+            .collect()
+    }
+
+    #[test]
+    fn flags_a_method_does_not_use_are_named() {
+        assert!(ignored(&["--method", "esmc", "--particles", "1e4"]).is_empty());
+        assert_eq!(ignored(&["--dt", "0.02"]), ["--dt"]);
+        assert!(ignored(&["--scheme", "stepped", "--dt", "0.02"]).is_empty());
+        assert_eq!(
+            ignored(&[
+                "--scheme",
+                "stepped",
+                "--epoch",
+                "2",
+                "--majorant",
+                "maximum"
+            ]),
+            ["--epoch", "--majorant"]
+        );
+        assert_eq!(ignored(&["--tc", "1e-4"]), ["--tc"]);
+        assert!(ignored(&["--method", "md", "--tc", "1e-4", "--windows", "10"]).is_empty());
+        assert_eq!(
+            ignored(&["--method", "md", "--replicas", "4", "--observe", "rheology"]),
+            ["--replicas", "--observe"]
+        );
+        assert_eq!(
+            ignored(&[
+                "--method",
+                "grad",
+                "--seed",
+                "3",
+                "--boltzmann",
+                "--phi",
+                "0.1"
+            ]),
+            ["--seed", "--boltzmann"]
+        );
+        assert_eq!(
+            ignored(&["--method", "navier-stokes", "--preset", "quick"]),
+            ["--preset"]
+        );
+    }
+
+    #[test]
+    fn bad_flags_are_refused_with_their_name() {
+        let refused = |args: &[&str]| {
+            let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+            parse(&args).expect_err("must be refused")
+        };
+        assert!(refused(&["--bogus"]).contains("unknown flag '--bogus'"));
+        assert!(refused(&["--phi", "x"]).starts_with("--phi:"));
+        assert!(refused(&["--particles", "2.5e0"]).contains("not a whole number"));
+        assert!(refused(&["--scheme", "rk4"]).starts_with("--scheme:"));
+        assert!(refused(&["--dim", "4"]).starts_with("--dim:"));
+        assert!(refused(&["--seed"]).contains("needs a value"));
     }
 }

@@ -179,6 +179,22 @@ pub enum Error {
         found: usize,
     },
 
+    /// A solver was given a model it does not simulate.
+    ///
+    /// Fix: as the message says. Event-driven MD moves real hard particles, so the Boltzmann
+    /// limit of a mixture (χ_ij = 1, no collisional transfer), a limit of kinetic theory, has
+    /// no MD counterpart; ESMC and the theory module take it, and MD approaches it only at
+    /// low packing fractions.
+    #[error("{solver} cannot simulate {what}: {fix}")]
+    NotModelled {
+        /// The solver.
+        solver: &'static str,
+        /// What was asked of it.
+        what: &'static str,
+        /// What to do instead.
+        fix: &'static str,
+    },
+
     /// A file could not be read or written, or holds a line that is not a sweep record.
     ///
     /// Fix: check that the path exists and is writable (for sweep output, that its folder

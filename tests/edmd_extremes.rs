@@ -310,3 +310,22 @@ fn an_absent_species_is_rejected_by_name() {
         })
     ));
 }
+
+/// MD moves real hard particles: a mixture in the Boltzmann limit, which it cannot impose,
+/// is refused by name instead of simulated as if it were dense.
+#[test]
+fn a_boltzmann_mixture_is_refused_by_name() {
+    let mix = DiscreteMixture::<2>::binary()
+        .packing_fraction(0.2)
+        .boltzmann()
+        .build()
+        .unwrap();
+    let config = EdmdConfig {
+        particles: 200,
+        ..EdmdConfig::default()
+    };
+    let result = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
+    let error = result.err().expect("a Boltzmann mixture must be refused");
+    assert!(matches!(error, Error::NotModelled { .. }), "{error}");
+    assert!(error.to_string().contains("Boltzmann limit"), "{error}");
+}

@@ -469,7 +469,8 @@ where
     ///
     /// Errors: [`Error::OutOfRange`] for a bad config or an infinite mass,
     /// [`Error::InfeasiblePacking`] when the box is too small for the cell lists or no
-    /// non-overlapping configuration is found.
+    /// non-overlapping configuration is found, [`Error::NotModelled`] for a mixture in the
+    /// Boltzmann limit.
     pub fn new<M: Mixture<D> + ?Sized>(mixture: &M, shear: S, config: EdmdConfig) -> Result<Self> {
         Self::with_rule(mixture, shear, config, SmoothInelastic)
     }
@@ -510,6 +511,13 @@ where
         queue: Q,
     ) -> Result<Self> {
         config.validate()?;
+        if mixture.is_dilute() {
+            return Err(Error::NotModelled {
+                solver: "event-driven MD",
+                what: "the Boltzmann limit (chi_ij = 1, no collisional transfer)",
+                fix: "use ESMC or the theory module for it, or MD at a low packing fraction",
+            });
+        }
         let pairs = mixture.pair_table()?;
         let s = pairs.species();
         for &m in pairs.masses() {
