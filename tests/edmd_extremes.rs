@@ -325,7 +325,7 @@ fn a_boltzmann_mixture_is_refused_by_name() {
         ..EdmdConfig::default()
     };
     let result = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
-    let error = result.err().expect("a Boltzmann mixture must be refused");
+    let error = result.expect_err("a Boltzmann mixture must be refused");
     assert!(matches!(error, Error::NotModelled { .. }), "{error}");
     assert!(error.to_string().contains("Boltzmann limit"), "{error}");
 }
