@@ -376,3 +376,43 @@ fn md_points_run_and_reproduce() {
     assert!(a.same_result(&b));
     assert!(a.cost.unwrap().collisions > 0);
 }
+
+/// Free cooling is estimated from windows scaled to one temperature, where earlier releases
+/// took raw windows and biased the reduced cooling rate by large factors. A sweep holding a
+/// freely cooling task must not resume from such files, while sheared sweeps (the figures'
+/// caches) and rescaled cooling keep their fingerprints. The pinned values were computed by
+/// the release before the change.
+#[test]
+fn free_cooling_sweeps_do_not_resume_raw_window_files() {
+    use granular_rheology::Preset;
+    use granular_rheology::esmc::TemperatureControl;
+    use granular_rheology::sweep::{MdSettings, MethodSettings};
+    let md = MethodSpec {
+        label: "md".into(),
+        settings: MethodSettings::Md(MdSettings::preset(Preset::Quick)),
+    };
+    let sheared = StatePoint::new(2).packing_fraction(0.1);
+    let cooling = sheared.shear_rate(0.0);
+    let md_sheared = Sweep::new(2006).point(sheared).method(md.clone());
+    let md_cooling = Sweep::new(2006).point(cooling).method(md);
+    let free = EsmcSettings {
+        config: EsmcConfig {
+            temperature_control: TemperatureControl::Free,
+            ..tiny_esmc().config
+        },
+        ..tiny_esmc()
+    };
+    let esmc_free = Sweep::new(2006)
+        .point(cooling)
+        .method(MethodSpec::esmc(free));
+    let esmc_free_sheared = Sweep::new(2006)
+        .point(sheared)
+        .method(MethodSpec::esmc(free));
+    assert_eq!(md_sheared.fingerprint(), "a69203476e14e025006b28fd22baf1c4");
+    assert_eq!(
+        esmc_free_sheared.fingerprint(),
+        "1d2952a923b2e91f4c4b7e2036572b55"
+    );
+    assert_ne!(md_cooling.fingerprint(), "95827aae23e9cec2fcd2e5398a1f800f");
+    assert_ne!(esmc_free.fingerprint(), "ab8e2ba88ede32ae5034bd6cbb00229a");
+}

@@ -60,7 +60,10 @@
 //! seed) and is written in every record. Resuming into a file holding another fingerprint, or
 //! merging files of different fingerprints, fails with [`Error::SweepMismatch`], so results of
 //! different descriptions cannot mix. Changing any setting therefore starts a new sweep: write
-//! it to a fresh folder.
+//! it to a fresh folder. The hash also covers what a setting cannot show: the random stream of
+//! ESMC's exact scheme (its scheme label), and whether freely cooling tasks (MD, or ESMC with
+//! [`TemperatureControl::Free`], at zero shear) are estimated from windows scaled to one
+//! temperature, as they are since the raw windows were found to bias the cooling rate.
 //!
 //! # Parallelism
 //!
@@ -656,6 +659,18 @@ impl Sweep {
         Ok(())
     }
 
+    /// Whether some task cools freely: MD, or ESMC without the constant-temperature
+    /// rescaling, at a point of zero shear rate.
+    fn has_free_cooling_task(&self) -> bool {
+        let cooling = self.points.iter().any(|p| p.shear_rate == 0.0);
+        cooling
+            && self.methods.iter().any(|m| match &m.settings {
+                MethodSettings::Md(_) => true,
+                MethodSettings::Esmc(s) => s.config.temperature_control == TemperatureControl::Free,
+                MethodSettings::Grad | MethodSettings::NavierStokes => false,
+            })
+    }
+
     /// The fingerprint: 32 hex digits of a 128-bit FNV-1a hash of the description (seed, every
     /// method with every setting, every point, in order). Stable across platforms and
     /// releases of this crate's format version 1.
@@ -670,6 +685,13 @@ impl Sweep {
             text.push_str("point ");
             text.push_str(&p.key());
             text.push('\n');
+        }
+        // Freely cooling tasks are estimated from windows scaled to one temperature; before,
+        // from raw windows, whose reduced cooling rate was biased by large factors. Only a
+        // sweep that holds such a task says so, so files of the old estimates neither resume
+        // nor merge with it, while sheared and rescaled sweeps keep their fingerprints.
+        if self.has_free_cooling_task() {
+            text.push_str("free-cooling=scaled-windows\n");
         }
         format!("{:032x}", fnv1a_128(text.as_bytes()))
     }
