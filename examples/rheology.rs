@@ -38,7 +38,9 @@
 //! relaxation (`docs/validation.md`, "Calibration of the error bars"). An MD cooling run
 //! (`--shear-rate 0`) gets a note where the fall of the temperature across a window biases
 //! ζ* by more than 0.3 % (`docs/model.md`, "Error bars"). Every MD table ends with the box's
-//! clustering and flow indices (`Homogeneity`), and a note where either exceeds 3.
+//! clustering and flow indices (`Homogeneity`), and a note where either exceeds 3. With `--tc`,
+//! MD prints the fraction of collisions that its collapse guard made elastic (JSON
+//! `guarded_fraction`), and a note above 1 %, where the guard starts to bias the result.
 
 use std::process::ExitCode;
 
@@ -306,6 +308,9 @@ struct Outcome<const D: usize> {
     window_decay: Option<f64>,
     /// For MD, the clustering and flow indices of the measurement's snapshots.
     homogeneity: Option<(f64, f64)>,
+    /// For MD with the collapse guard, the fraction of its collisions (melting, warm-up and
+    /// measurement) that the guard made elastic.
+    guarded_fraction: Option<f64>,
 }
 
 fn mixture<const D: usize>(o: &Options) -> Result<DiscreteMixture<D>>
@@ -373,6 +378,7 @@ where
             stopped: report.stopped,
             window_decay,
             homogeneity: None,
+            guarded_fraction: None,
         }
     }
 }
@@ -438,6 +444,10 @@ where
     let h = md.homogeneity();
     let mut out = Outcome::from_report(o, report);
     out.homogeneity = Some((h.clustering_index, h.flow_index));
+    if o.tc.is_some() {
+        let counts = md.event_counts();
+        out.guarded_fraction = Some(counts.guarded as f64 / counts.collisions.max(1) as f64);
+    }
     Ok(out)
 }
 
@@ -500,6 +510,7 @@ where
         stopped: false,
         window_decay: None,
         homogeneity: None,
+        guarded_fraction: None,
     })
 }
 
@@ -607,6 +618,9 @@ fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
         ));
         fields.push(format!("\"majorant_raises\": {}", c.majorant_raises));
     }
+    if let Some(f) = out.guarded_fraction {
+        fields.push(format!("\"guarded_fraction\": {f:e}"));
+    }
     fields.push(format!("\"stopped\": {}", out.stopped));
     format!("{{{}}}", fields.join(", "))
 }
@@ -665,6 +679,19 @@ fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
                 c.collisions_per_second(),
                 c.acceptance_ratio(),
                 c.majorant_raises
+            ));
+        }
+    }
+    if let (Some(f), Some(tc)) = (out.guarded_fraction, o.tc) {
+        lines.push(format!(
+            "  collapse guard: {:.3} % of the collisions made elastic (t_c = {tc:e})",
+            100.0 * f
+        ));
+        if f > GUARD_INTRUSIVE {
+            lines.push(format!(
+                "  note: above about {:.0} % the guard biases the result (T1/T2 first); a smaller \
+                 --tc makes fewer collisions elastic (docs/validation.md, \"The collapse guard\")",
+                100.0 * GUARD_INTRUSIVE
             ));
         }
     }
@@ -742,6 +769,11 @@ fn few_samples_note(o: &Options, r: &Rheology) -> Option<String> {
         few.join(", ")
     ))
 }
+
+/// Above this fraction of collisions made elastic, the collapse guard is taken as
+/// intrusive: in the 3D heavy-species state of `docs/validation.md` ("The collapse guard"),
+/// 0.2–0.5 % left T1/T2 unchanged, 1 % lowered it by 2 % and 2.5 % by 4 %.
+const GUARD_INTRUSIVE: f64 = 0.01;
 
 /// Above this clustering or flow index (`Homogeneity`), an MD box is taken as inhomogeneous.
 /// Both are about 1 in a homogeneous fluid at rest; steady shear's velocity correlations

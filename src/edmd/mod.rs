@@ -149,7 +149,11 @@ pub struct EdmdConfig {
     /// Event queue (default [`QueueKind::SingleEvent`]).
     pub queue: QueueKind,
     /// TC model: collisions of a particle that collided less than t_c ago are elastic.
-    /// `None` (default) disables it; choose t_c ≪ the mean free time, e.g. 1e-4 of it.
+    /// `None` (default) disables it; choose t_c ≪ the mean free time, e.g. 1e-4 of it, and
+    /// check the fraction of collisions it made elastic ([`EventCounts::guarded`] over
+    /// [`EventCounts::collisions`]): in a strongly dissipative 3D state with a heavy species
+    /// (docs/validation.md, "The collapse guard") 0.2–0.5 % left the result unchanged, while
+    /// 1 % lowered T1/T2 by 2 % and 6 % by 9 %.
     pub collapse_guard: Option<f64>,
     /// Cell width over the largest contact distance, ≥ 1 (default 1).
     pub cell_size_factor: f64,
