@@ -835,7 +835,8 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             if matches!(e, Error::InelasticCollapse { .. }) {
                 eprintln!(
-                    "hint: here the guard is --tc T, a time in the units of this driver (for example --tc 1e-4)"
+                    "hint: here the guard is --tc T, a time in the units of this driver (for example --tc 1e-4); \
+                     keep the share of collisions it makes elastic, which the table prints, below 1 %"
                 );
             }
             ExitCode::FAILURE
