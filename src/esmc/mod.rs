@@ -165,6 +165,32 @@ const LOOKAHEAD: usize = 8;
 /// See [`LOOKAHEAD`].
 const RESOLVE_AHEAD: usize = 4;
 
+/// The state of one epoch's candidate loop of the bound majorant (`Esmc::bounds_step`).
+struct BoundsLoop {
+    /// The work counters at the epoch start.
+    start: [u64; 3],
+    /// The epoch's end.
+    end: f64,
+    /// The mean time between frozen candidates.
+    mean_gap: f64,
+    /// Frozen candidates drawn ahead, in a ring from `head`: the next [`RESOLVE_AHEAD`]
+    /// are resolved to their pairs in `resolved`.
+    drawn: [Drawn; LOOKAHEAD],
+    resolved: [Candidate; LOOKAHEAD],
+    /// The time of the last frozen candidate drawn.
+    last: f64,
+    head: usize,
+    /// The excess part's clock: its rate, the time it last changed, and what is left of
+    /// the standard exponential that ends its current waiting time, in units of the
+    /// integrated rate. The next frozen candidate comes first unless the rate over the
+    /// time to it uses that up: a product and a comparison, where a deadline in time would
+    /// need a division after every collision, at the end of its chain of dependent
+    /// operations.
+    excess_rate: f64,
+    excess_since: f64,
+    excess_left: f64,
+}
+
 /// The larger of `a` and `b` as a single comparison. `f64::max` also orders NaN, which
 /// costs several instructions in the hot loops; a NaN there comes from a non-finite
 /// velocity, which the epoch's finiteness check reports.
@@ -1314,20 +1340,9 @@ where
         }
     }
 
-    /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
-    /// rate ∝ b_k + b_ℓ and thinned by |g|/(b_k + b_ℓ); directions follow the cosine law, and
-    /// under Enskog shear a part with directions ∝ (−a σ̂_x σ̂_y)⁺ bounds the contact shift.
-    ///
-    /// The frozen part (and the shift part), whose rates are fixed for the epoch, is drawn
-    /// [`LOOKAHEAD`] candidates ahead, their particles prefetched; the excess part runs as a
-    /// second Poisson process whose rate changes at collisions. Its clock holds what is left
-    /// of a standard exponential in units of the integrated rate, which each collision
-    /// spends at the old rate: exact for a Poisson process with piecewise-constant rate.
-    fn exact_bounds_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
-        &mut self,
-        end: f64,
-        observer: &mut O,
-    ) -> StepStats {
+    /// Starts an epoch of the exact scheme with per-particle bounds, ending at `end`: the
+    /// frozen bounds, level groups and alias table, and the first candidates drawn ahead.
+    fn begin_bounds_epoch<const SHEARED: bool>(&mut self, end: f64) -> BoundsLoop {
         let start = self.work_counters();
         // Each particle's frozen bound is the largest speed of its own free flight over the
         // epoch, from the stored velocity at the reference time: the first and the last
@@ -1361,149 +1376,188 @@ where
             // No frozen candidates (every particle at rest): only the excess part proposes.
             resolved[0].time = f64::INFINITY;
         }
-        let mut head = 0;
-        // The excess part's clock: its rate, the time it last changed, and what is left of
-        // the standard exponential that ends its current waiting time, in units of the
-        // integrated rate. The next frozen candidate comes first unless the rate over the
-        // time to it uses that up: a product and a comparison, where a deadline in time
-        // would need a division after every collision, at the end of its chain of dependent
-        // operations.
-        let mut excess_rate = 0.0;
-        let mut excess_since = self.time;
-        let mut excess_left = self.exponential();
-        loop {
-            let frozen_next = resolved[head].time;
-            // Without frozen candidates the time is infinite, and 0 × ∞ is NaN: no arrival.
-            let from_excess = excess_rate * (frozen_next - excess_since) >= excess_left;
-            let candidate = if from_excess {
-                // The arrival time, which rounding could put a few ulps after the frozen
-                // candidate's.
-                let arrival = smaller(
-                    excess_since + larger(excess_left, 0.0) / excess_rate,
-                    frozen_next,
-                );
-                if arrival >= end {
-                    break;
-                }
-                // The waiting time is used up; the next one is a fresh exponential.
-                excess_since = arrival;
-                excess_left = self.exponential();
-                let Some(candidate) = self.excess_candidate(arrival, excess_rate) else {
-                    continue;
-                };
-                candidate
-            } else {
-                let candidate = resolved[head];
-                if candidate.time >= end {
-                    break;
-                }
-                let later = (head + RESOLVE_AHEAD) % LOOKAHEAD;
-                resolved[later] = self.resolve(&drawn[later]);
-                last += self.exponential() * mean_gap;
-                drawn[head] = self.draw_frozen(last);
-                head = (head + 1) % LOOKAHEAD;
-                candidate
-            };
-            let next = candidate.time;
-            self.time = next;
-            self.candidates += 1;
-            let (ty, k, l) = (
-                candidate.ty as usize,
-                candidate.k as usize,
-                candidate.l as usize,
-            );
-            // SAFETY: a candidate's type and particles are in range (see `Candidate`).
-            let pt = unsafe { *self.species_of_type.get_unchecked(ty) };
-            let lag = next - self.reference_time;
-            let (vk, vl) = unsafe {
-                (
-                    self.current_velocity_unchecked::<SHEARED>(k, lag),
-                    self.current_velocity_unchecked::<SHEARED>(l, lag),
-                )
-            };
-            let g = vk - vl;
-            let (n, s) = if !SHIFT || candidate.velocity_part {
-                // SAFETY: as above.
-                let bound = unsafe {
-                    self.bounds.get_unchecked(k).total + self.bounds.get_unchecked(l).total
-                };
-                let g2 = g.length_squared();
-                debug_assert!(
-                    g2.sqrt() <= bound * (1.0 + 1e-9),
-                    "bound majorant violated: |g| = {} > {bound}",
-                    g2.sqrt()
-                );
-                // u b < |g| compared squared: the test need not wait for the square root,
-                // which only an accepted candidate needs.
-                let threshold = self.rng.random::<f64>() * bound;
-                if threshold * threshold >= g2 {
-                    continue;
-                }
-                // σ̂ = w/|w|, with w = A/|w| the approach speed's velocity part and
-                // B/|w|² its shift. The shift's thinning of `thin_shifted`, multiplied
-                // through by |w|², needs no division: s|w|² = A|w| + B > 0 and
-                // u (A⁺|w| + B⁺) < A|w| + B.
-                let (w, length, length2) =
-                    Dim::<D>::random_cosine_weighted_unnormalised(g, g2.sqrt(), g2, &mut self.rng);
-                let a = w.dot(g);
-                let b = if SHIFT {
-                    -pt.shift_scale * w[0] * w[1]
-                } else {
-                    0.0
-                };
-                let scaled = a * length + b;
-                // A NaN comes from a non-finite velocity, which the epoch reports.
-                if scaled.is_nan() || scaled <= 0.0 {
-                    continue;
-                }
-                if SHIFT
-                    && self.rng.random::<f64>() * (larger(a, 0.0) * length + larger(b, 0.0))
-                        >= scaled
-                {
-                    continue;
-                }
-                // 1/|w|² runs beside the square root, not after it: the collision and the
-                // bounds after it form one long chain of dependent operations.
-                let inverse2 = 1.0 / length2;
-                (w * (length * inverse2), scaled * inverse2)
-            } else {
-                let n = Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng);
-                let Some(s) = self.thin_shifted(pt.shift_scale, n, n.dot(g)) else {
-                    continue;
-                };
-                (n, s)
-            };
-            let lags = (lag, end - next);
-            let (new_k, new_l) =
-                self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
-            // The new velocities only need to be bounded for the rest of the epoch. They are
-            // bounded from their values now, not from the stored ones streamed back: the
-            // bound ends a long chain of dependent operations, and the two differ only by
-            // the rounding of two streams, within the bounds' margin.
-            let rest = (0.0, end - next);
-            let (bk, bl) = (
-                flight_bound2::<D, SHEARED, S>(&self.shear, new_k, rest),
-                flight_bound2::<D, SHEARED, S>(&self.shear, new_l, rest),
-            );
-            // SAFETY: the species of a pair type, and a candidate's particles (see
-            // `Candidate`), are in range.
-            let ((raised_k, change_k), (raised_l, change_l)) = unsafe {
-                (
-                    self.bounds.set_unchecked(pt.i, k, bk),
-                    self.bounds.set_unchecked(pt.j, l, bl),
-                )
-            };
-            self.majorant_raises += u64::from(raised_k | raised_l);
-            // The clock spends what the old rate used up to now; the rest waits at the new
-            // rate (exact for a Poisson process with piecewise-constant rate). The rate is
-            // a running sum in the loop's own variable.
-            excess_left -= excess_rate * (next - excess_since);
-            excess_since = next;
-            excess_rate += change_k + change_l;
+        BoundsLoop {
+            start,
+            end,
+            mean_gap,
+            drawn,
+            resolved,
+            last,
+            head: 0,
+            excess_rate: 0.0,
+            excess_since: self.time,
+            excess_left: self.exponential(),
         }
-        self.synchronise_with_sums(end);
-        self.time = end;
-        self.stats_since(start)
+    }
+
+    /// One arrival of the epoch's candidate loop ([`Self::begin_bounds_epoch`]): a frozen or
+    /// excess candidate, tested and, if accepted, collided. False once the epoch's end is
+    /// reached.
+    #[inline(always)]
+    fn bounds_step<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        st: &mut BoundsLoop,
+        observer: &mut O,
+    ) -> bool {
+        let end = st.end;
+        let mean_gap = st.mean_gap;
+        let frozen_next = st.resolved[st.head].time;
+        // Without frozen candidates the time is infinite, and 0 × ∞ is NaN: no arrival.
+        let from_excess = st.excess_rate * (frozen_next - st.excess_since) >= st.excess_left;
+        let candidate = if from_excess {
+            // The arrival time, which rounding could put a few ulps after the frozen
+            // candidate's.
+            let arrival = smaller(
+                st.excess_since + larger(st.excess_left, 0.0) / st.excess_rate,
+                frozen_next,
+            );
+            if arrival >= end {
+                return false;
+            }
+            // The waiting time is used up; the next one is a fresh exponential.
+            st.excess_since = arrival;
+            st.excess_left = self.exponential();
+            let Some(candidate) = self.excess_candidate(arrival, st.excess_rate) else {
+                return true;
+            };
+            candidate
+        } else {
+            let candidate = st.resolved[st.head];
+            if candidate.time >= end {
+                return false;
+            }
+            let later = (st.head + RESOLVE_AHEAD) % LOOKAHEAD;
+            st.resolved[later] = self.resolve(&st.drawn[later]);
+            st.last += self.exponential() * mean_gap;
+            st.drawn[st.head] = self.draw_frozen(st.last);
+            st.head = (st.head + 1) % LOOKAHEAD;
+            candidate
+        };
+        let next = candidate.time;
+        self.time = next;
+        self.candidates += 1;
+        let (ty, k, l) = (
+            candidate.ty as usize,
+            candidate.k as usize,
+            candidate.l as usize,
+        );
+        // SAFETY: a candidate's type and particles are in range (see `Candidate`).
+        let pt = unsafe { *self.species_of_type.get_unchecked(ty) };
+        let lag = next - self.reference_time;
+        let (vk, vl) = unsafe {
+            (
+                self.current_velocity_unchecked::<SHEARED>(k, lag),
+                self.current_velocity_unchecked::<SHEARED>(l, lag),
+            )
+        };
+        let g = vk - vl;
+        let (n, s) = if !SHIFT || candidate.velocity_part {
+            // SAFETY: as above.
+            let bound =
+                unsafe { self.bounds.get_unchecked(k).total + self.bounds.get_unchecked(l).total };
+            let g2 = g.length_squared();
+            debug_assert!(
+                g2.sqrt() <= bound * (1.0 + 1e-9),
+                "bound majorant violated: |g| = {} > {bound}",
+                g2.sqrt()
+            );
+            // u b < |g| compared squared: the test need not wait for the square root,
+            // which only an accepted candidate needs.
+            let threshold = self.rng.random::<f64>() * bound;
+            if threshold * threshold >= g2 {
+                return true;
+            }
+            // σ̂ = w/|w|, with w = A/|w| the approach speed's velocity part and
+            // B/|w|² its shift. The shift's thinning of `thin_shifted`, multiplied
+            // through by |w|², needs no division: s|w|² = A|w| + B > 0 and
+            // u (A⁺|w| + B⁺) < A|w| + B.
+            let (w, length, length2) =
+                Dim::<D>::random_cosine_weighted_unnormalised(g, g2.sqrt(), g2, &mut self.rng);
+            let a = w.dot(g);
+            let b = if SHIFT {
+                -pt.shift_scale * w[0] * w[1]
+            } else {
+                0.0
+            };
+            let scaled = a * length + b;
+            // A NaN comes from a non-finite velocity, which the epoch reports.
+            if scaled.is_nan() || scaled <= 0.0 {
+                return true;
+            }
+            if SHIFT
+                && self.rng.random::<f64>() * (larger(a, 0.0) * length + larger(b, 0.0)) >= scaled
+            {
+                return true;
+            }
+            // 1/|w|² runs beside the square root, not after it: the collision and the
+            // bounds after it form one long chain of dependent operations.
+            let inverse2 = 1.0 / length2;
+            (w * (length * inverse2), scaled * inverse2)
+        } else {
+            let n = Dim::<D>::random_shear_weighted(-pt.shift_scale, &mut self.rng);
+            let Some(s) = self.thin_shifted(pt.shift_scale, n, n.dot(g)) else {
+                return true;
+            };
+            (n, s)
+        };
+        let lags = (lag, end - next);
+        let (new_k, new_l) =
+            self.perform_collision::<SHIFT, O>(ty, (k, vk), (l, vl), n, s, lags, observer);
+        // The new velocities only need to be bounded for the rest of the epoch. They are
+        // bounded from their values now, not from the stored ones streamed back: the
+        // bound ends a long chain of dependent operations, and the two differ only by
+        // the rounding of two streams, within the bounds' margin.
+        let rest = (0.0, end - next);
+        let (bk, bl) = (
+            flight_bound2::<D, SHEARED, S>(&self.shear, new_k, rest),
+            flight_bound2::<D, SHEARED, S>(&self.shear, new_l, rest),
+        );
+        // SAFETY: the species of a pair type, and a candidate's particles (see
+        // `Candidate`), are in range.
+        let ((raised_k, change_k), (raised_l, change_l)) = unsafe {
+            (
+                self.bounds.set_unchecked(pt.i, k, bk),
+                self.bounds.set_unchecked(pt.j, l, bl),
+            )
+        };
+        self.majorant_raises += u64::from(raised_k | raised_l);
+        // The clock spends what the old rate used up to now; the rest waits at the new
+        // rate (exact for a Poisson process with piecewise-constant rate). The rate is
+        // a running sum in the loop's own variable.
+        st.excess_left -= st.excess_rate * (next - st.excess_since);
+        st.excess_since = next;
+        st.excess_rate += change_k + change_l;
+        true
+    }
+
+    /// Ends the epoch begun by [`Self::begin_bounds_epoch`]: the closing pass at its end.
+    fn finish_bounds_epoch(&mut self, st: &BoundsLoop) -> StepStats {
+        self.synchronise_with_sums(st.end);
+        self.time = st.end;
+        self.stats_since(st.start)
+    }
+
+    /// The exact scheme with per-particle speed bounds: a candidate pair is proposed with
+    /// rate ∝ b_k + b_ℓ and thinned by |g|/(b_k + b_ℓ); directions follow the cosine law, and
+    /// under Enskog shear a part with directions ∝ (−a σ̂_x σ̂_y)⁺ bounds the contact shift.
+    ///
+    /// The frozen part (and the shift part), whose rates are fixed for the epoch, is drawn
+    /// [`LOOKAHEAD`] candidates ahead, their particles prefetched; the excess part runs as a
+    /// second Poisson process whose rate changes at collisions. Its clock holds what is left
+    /// of a standard exponential in units of the integrated rate, which each collision
+    /// spends at the old rate: exact for a Poisson process with piecewise-constant rate.
+    ///
+    /// The loop is a function of its own: kept out of the epoch's driver, it compiles to
+    /// faster code in 3D (bit-identical results; `docs/performance.md`).
+    #[inline(never)]
+    fn exact_bounds_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+        &mut self,
+        end: f64,
+        observer: &mut O,
+    ) -> StepStats {
+        let mut st = self.begin_bounds_epoch::<SHEARED>(end);
+        while self.bounds_step::<SHEARED, SHIFT, O>(&mut st, observer) {}
+        self.finish_bounds_epoch(&st)
     }
 
     /// Picks a pair type by rate and two distinct particles of it.
