@@ -29,8 +29,9 @@
 //! The output is stable for scripts: with `--json` one JSON object with `mu`, `theta`, `pi`
 //! (under shear), `t1_t2`, `p_over_nt`, `zeta_reduced`, `a2` (a list), each
 //! `{"mean": .., "stderr": .., "samples": ..}` (`samples`: the independent samples behind the
-//! error, replicas or effective samples of the windows, 0 for theory); `pressure_tensor` `{"kinetic": [[..]], "collisional": [[..]]}`
-//! in units of nT; `collisions`, `wall_seconds`, `collisions_per_second`, `acceptance_ratio`.
+//! error, replicas or effective samples of the windows, 0 for theory); `pressure_tensor`
+//! `{"kinetic": [[..]], "collisional": [[..]]}` in units of nT; `collisions`, `wall_seconds`,
+//! `collisions_per_second`, `acceptance_ratio`.
 //!
 //! Without `--json`, a single run (MD, or ESMC with `--replicas 1`) whose error of μ, θ, Π or
 //! T1/T2 rests on fewer than 8 effective samples gets a note under its table: such errors
