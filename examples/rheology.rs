@@ -773,7 +773,7 @@ fn few_samples_note(o: &Options, r: &Rheology) -> Option<String> {
 
 /// Above this fraction of collisions made elastic, the collapse guard is taken as
 /// intrusive: in the 3D heavy-species state of `docs/validation.md` ("The collapse guard"),
-/// 0.2–0.5 % left T1/T2 unchanged, 1 % lowered it by 2 % and 2.5 % by 4 %.
+/// 0.2–0.5 % left T1/T2 unchanged, 1 % lowered it by about 1.5 % and 2.5 % by 4 %.
 const GUARD_INTRUSIVE: f64 = 0.01;
 
 /// Above this clustering or flow index (`Homogeneity`), an MD box is taken as inhomogeneous.

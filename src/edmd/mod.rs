@@ -153,7 +153,7 @@ pub struct EdmdConfig {
     /// check the fraction of collisions it made elastic ([`EventCounts::guarded`] over
     /// [`EventCounts::collisions`]): in a strongly dissipative 3D state with a heavy species
     /// (docs/validation.md, "The collapse guard") 0.2–0.5 % left the result unchanged, while
-    /// 1 % lowered T1/T2 by 2 % and 6 % by 9 %.
+    /// 1 % lowered T1/T2 by about 1.5 % and 6 % by 9 %.
     pub collapse_guard: Option<f64>,
     /// Cell width over the largest contact distance, ≥ 1 (default 1).
     pub cell_size_factor: f64,
