@@ -446,8 +446,7 @@ where
     let mut out = Outcome::from_report(o, report);
     out.homogeneity = Some((h.clustering_index, h.flow_index));
     if o.tc.is_some() {
-        let counts = md.event_counts();
-        out.guarded_fraction = Some(counts.guarded as f64 / counts.collisions.max(1) as f64);
+        out.guarded_fraction = Some(md.event_counts().guarded_fraction());
     }
     Ok(out)
 }

@@ -291,23 +291,28 @@ fn more_windows_than_collisions_leave_no_false_collapse() {
     assert!(mu.mean.is_finite() && mu.mean > 0.0, "mu = {mu}");
 }
 
+/// The error of building a sheared box of 200 disks of `mix`, which must be refused.
+fn refusal(mix: &DiscreteMixture<2>) -> Error {
+    let config = EdmdConfig {
+        particles: 200,
+        ..EdmdConfig::default()
+    };
+    Edmd::<2>::new(mix, UniformShear::new(1.0).unwrap(), config)
+        .expect_err("the mixture must be refused")
+}
+
 #[test]
 fn an_absent_species_is_rejected_by_name() {
     let mix = DiscreteMixture::<2>::binary()
         .mole_fraction(0.0)
         .build()
         .unwrap();
-    let config = EdmdConfig {
-        particles: 200,
-        ..EdmdConfig::default()
-    };
-    let result = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
     assert!(matches!(
-        result.err(),
-        Some(Error::OutOfRange {
+        refusal(&mix),
+        Error::OutOfRange {
             name: "mole_fraction",
             ..
-        })
+        }
     ));
 }
 
@@ -320,12 +325,7 @@ fn a_boltzmann_mixture_is_refused_by_name() {
         .boltzmann()
         .build()
         .unwrap();
-    let config = EdmdConfig {
-        particles: 200,
-        ..EdmdConfig::default()
-    };
-    let result = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config);
-    let error = result.expect_err("a Boltzmann mixture must be refused");
+    let error = refusal(&mix);
     assert!(matches!(error, Error::NotModelled { .. }), "{error}");
     assert!(error.to_string().contains("Boltzmann limit"), "{error}");
 }

@@ -150,8 +150,8 @@ pub struct EdmdConfig {
     pub queue: QueueKind,
     /// TC model: collisions of a particle that collided less than t_c ago are elastic.
     /// `None` (default) disables it; choose t_c ≪ the mean free time, e.g. 1e-4 of it, and
-    /// check the fraction of collisions it made elastic ([`EventCounts::guarded`] over
-    /// [`EventCounts::collisions`]): in a strongly dissipative 3D state with a heavy species
+    /// check the fraction of collisions it made elastic ([`EventCounts::guarded_fraction`]):
+    /// in a strongly dissipative 3D state with a heavy species
     /// (docs/validation.md, "The collapse guard") 0.2–0.5 % left the result unchanged, while
     /// 1 % lowered T1/T2 by about 1.5 % and 6 % by 9 %.
     pub collapse_guard: Option<f64>,
@@ -282,6 +282,15 @@ pub struct EventCounts {
     pub overlaps_resolved: u64,
     /// Neighbour-list renewals (expiry events).
     pub list_renewals: u64,
+}
+
+impl EventCounts {
+    /// The share of the collisions that the collapse guard made elastic (0 without
+    /// collisions): above about 1 % it starts to bias the result
+    /// ([`EdmdConfig::collapse_guard`]).
+    pub fn guarded_fraction(&self) -> f64 {
+        self.guarded as f64 / self.collisions.max(1) as f64
+    }
 }
 
 /// Position, lab velocity and the time they refer to (the delayed state), with the species,
