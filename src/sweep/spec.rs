@@ -1,0 +1,499 @@
+//! What a sweep is: the state points, the methods with their settings, and the tasks they
+//! make together, each with its index, key and seed.
+
+use std::collections::HashSet;
+
+use super::fingerprint::{fnv1a_128, splitmix64};
+use crate::dim::{Dim, Dimension};
+use crate::edmd::EdmdConfig;
+use crate::error::{Error, Result};
+use crate::esmc::EsmcConfig;
+use crate::mixture::DiscreteMixture;
+use crate::run::{RunLength, RunPlan, StopFlag};
+
+/// One state point of a binary mixture under uniform shear flow (or, at zero shear rate, in
+/// the homogeneous cooling state). Species 1 (index 0) sets the reduced units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatePoint {
+    /// Dimension d: 2 (disks) or 3 (spheres).
+    pub dimension: usize,
+    /// Packing fraction φ.
+    pub packing_fraction: f64,
+    /// Restitution coefficients [α_11, α_22, α_12].
+    pub restitution: [f64; 3],
+    /// m_1/m_2.
+    pub mass_ratio: f64,
+    /// σ_1/σ_2.
+    pub size_ratio: f64,
+    /// Mole fraction x_1.
+    pub mole_fraction: f64,
+    /// Shear rate a; 0 gives the homogeneous cooling state.
+    pub shear_rate: f64,
+    /// The Boltzmann (dilute) limit: χ_ij = 1, no collisional transfer.
+    pub boltzmann: bool,
+}
+
+impl StatePoint {
+    /// The paper's defaults in `dimension` d: φ = 0.1, α = 0.9, m_1/m_2 = 1, σ_1/σ_2 = 1,
+    /// x_1 = 1/2, a = 1, Enskog contact values.
+    pub fn new(dimension: usize) -> Self {
+        Self {
+            dimension,
+            packing_fraction: 0.1,
+            restitution: [0.9; 3],
+            mass_ratio: 1.0,
+            size_ratio: 1.0,
+            mole_fraction: 0.5,
+            shear_rate: 1.0,
+            boltzmann: false,
+        }
+    }
+    /// Sets φ.
+    pub fn packing_fraction(mut self, phi: f64) -> Self {
+        self.packing_fraction = phi;
+        self
+    }
+    /// Sets every α_ij to `alpha`.
+    pub fn restitution(mut self, alpha: f64) -> Self {
+        self.restitution = [alpha; 3];
+        self
+    }
+    /// Sets α_11, α_22 and α_12.
+    pub fn pair_restitution(mut self, alpha_11: f64, alpha_22: f64, alpha_12: f64) -> Self {
+        self.restitution = [alpha_11, alpha_22, alpha_12];
+        self
+    }
+    /// Sets m_1/m_2.
+    pub fn mass_ratio(mut self, ratio: f64) -> Self {
+        self.mass_ratio = ratio;
+        self
+    }
+    /// Sets σ_1/σ_2.
+    pub fn size_ratio(mut self, ratio: f64) -> Self {
+        self.size_ratio = ratio;
+        self
+    }
+    /// Sets x_1.
+    pub fn mole_fraction(mut self, x1: f64) -> Self {
+        self.mole_fraction = x1;
+        self
+    }
+    /// Sets the shear rate (0: homogeneous cooling state).
+    pub fn shear_rate(mut self, a: f64) -> Self {
+        self.shear_rate = a;
+        self
+    }
+    /// Sets the Boltzmann flag.
+    pub fn boltzmann(mut self, dilute: bool) -> Self {
+        self.boltzmann = dilute;
+        self
+    }
+
+    /// The point's key, e.g. `d=2|phi=0.05|alpha=0.9/0.9/0.9|m1/m2=4.0|s1/s2=1.0|x1=0.5|a=1.0|enskog`.
+    /// Floats are in shortest round-trip form, so different points have different keys.
+    pub fn key(&self) -> String {
+        let [a11, a22, a12] = self.restitution;
+        format!(
+            "d={}|phi={:?}|alpha={a11:?}/{a22:?}/{a12:?}|m1/m2={:?}|s1/s2={:?}|x1={:?}|a={:?}|{}",
+            self.dimension,
+            self.packing_fraction,
+            self.mass_ratio,
+            self.size_ratio,
+            self.mole_fraction,
+            self.shear_rate,
+            if self.boltzmann {
+                "boltzmann"
+            } else {
+                "enskog"
+            }
+        )
+    }
+
+    /// The mixture of this point (dimension `D` must equal [`StatePoint::dimension`]), with
+    /// m_1 = σ_1 = 1.
+    pub fn mixture<const D: usize>(&self) -> Result<DiscreteMixture<D>>
+    where
+        Dim<D>: Dimension,
+    {
+        let [a11, a22, a12] = self.restitution;
+        let mut b = DiscreteMixture::<D>::binary()
+            .mass_ratio(self.mass_ratio)
+            .size_ratio(self.size_ratio)
+            .mole_fraction(self.mole_fraction)
+            .restitution_11(a11)
+            .restitution_22(a22)
+            .restitution_12(a12)
+            .packing_fraction(self.packing_fraction);
+        if self.boltzmann {
+            b = b.boltzmann();
+        }
+        b.build()
+    }
+}
+
+/// Warm-up, measurement and windows of a simulation, as in [`RunPlan`] without its callbacks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// Unmeasured warm-up.
+    pub warm_up: RunLength,
+    /// Measurement.
+    pub measure: RunLength,
+    /// Measurement windows (at least 2).
+    pub windows: usize,
+    /// Whether a temperature still drifting after the warm-up is an error.
+    pub require_steady: bool,
+}
+
+impl Default for RunSettings {
+    /// [`RunPlan::steady_state`]: 100 collisions per particle of warm-up, 400 measured in 40
+    /// windows, steadiness required.
+    fn default() -> Self {
+        let p = RunPlan::steady_state();
+        Self {
+            warm_up: p.warm_up,
+            measure: p.measure,
+            windows: p.windows,
+            require_steady: p.require_steady,
+        }
+    }
+}
+
+impl RunSettings {
+    /// Warm-up and measurement in collisions per particle, and the window count.
+    pub fn collisions(warm_up: f64, measure: f64, windows: usize) -> Self {
+        Self {
+            warm_up: RunLength::CollisionsPerParticle(warm_up),
+            measure: RunLength::CollisionsPerParticle(measure),
+            windows,
+            require_steady: true,
+        }
+    }
+    /// The plan of a run, ending early when `stop` is set.
+    pub fn plan(&self, stop: StopFlag) -> RunPlan {
+        RunPlan {
+            warm_up: self.warm_up,
+            measure: self.measure,
+            windows: self.windows,
+            require_steady: self.require_steady,
+            progress: None,
+            stop,
+        }
+    }
+}
+
+/// ESMC settings of a sweep. The config's `seed` is replaced by each point's seed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EsmcSettings {
+    /// Particles, replicas, scheme, majorant, temperature control.
+    pub config: EsmcConfig,
+    /// Run length.
+    pub run: RunSettings,
+}
+
+impl EsmcSettings {
+    /// A quick look (seconds per point): 2000 particles, 4 replicas, 50 collisions per
+    /// particle of warm-up and 100 measured in 10 windows. Error bars of a few per cent.
+    pub fn quick() -> Self {
+        Self {
+            config: EsmcConfig {
+                particles: 2000,
+                replicas: 4,
+                ..EsmcConfig::default()
+            },
+            run: RunSettings::collisions(50.0, 100.0, 10),
+        }
+    }
+}
+
+impl EsmcSettings {
+    /// The settings of a [`crate::Preset`]: its configuration and run length.
+    pub fn preset(preset: crate::Preset) -> Self {
+        Self {
+            config: preset.esmc_config(),
+            run: RunSettings::from(&preset.esmc_plan()),
+        }
+    }
+}
+
+impl MdSettings {
+    /// The settings of a [`crate::Preset`]: its configuration and run length.
+    pub fn preset(preset: crate::Preset) -> Self {
+        Self {
+            config: preset.md_config(),
+            run: RunSettings::from(&preset.md_plan()),
+        }
+    }
+}
+
+impl From<&RunPlan> for RunSettings {
+    /// The lengths of a plan, without its callback and stop flag.
+    fn from(plan: &RunPlan) -> Self {
+        Self {
+            warm_up: plan.warm_up,
+            measure: plan.measure,
+            windows: plan.windows,
+            require_steady: plan.require_steady,
+        }
+    }
+}
+
+/// Event-driven MD settings of a sweep. The config's `seed` is replaced by each point's seed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MdSettings {
+    /// Particles, queue, collapse guard.
+    pub config: EdmdConfig,
+    /// Run length.
+    pub run: RunSettings,
+}
+
+/// The four routes to a [`Rheology`].
+///
+/// [`Rheology`]: crate::observe::Rheology
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Enskog simulation Monte Carlo ([`Esmc::run_replicas`]).
+    ///
+    /// [`Esmc::run_replicas`]: crate::esmc::Esmc::run_replicas
+    Esmc,
+    /// Event-driven molecular dynamics ([`Edmd`]).
+    ///
+    /// [`Edmd`]: crate::edmd::Edmd
+    Md,
+    /// Grad's solution of the Boltzmann equation ([`theory::dilute_grad`]); at zero shear the
+    /// dilute cooling state.
+    ///
+    /// [`theory::dilute_grad`]: crate::theory::dilute_grad
+    Grad,
+    /// The Navier–Stokes Chapman–Enskog solution ([`theory::navier_stokes_usf`]); at zero
+    /// shear the Enskog cooling state.
+    ///
+    /// [`theory::navier_stokes_usf`]: crate::theory::navier_stokes_usf
+    NavierStokes,
+}
+
+impl Method {
+    /// `esmc`, `md`, `grad` or `navier-stokes`, as the `rheology` example spells them.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Esmc => "esmc",
+            Method::Md => "md",
+            Method::Grad => "grad",
+            Method::NavierStokes => "navier-stokes",
+        }
+    }
+    /// The inverse of [`Method::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Method::Esmc, Method::Md, Method::Grad, Method::NavierStokes]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+}
+
+/// A method with its settings.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MethodSettings {
+    /// ESMC.
+    Esmc(EsmcSettings),
+    /// Event-driven MD.
+    Md(MdSettings),
+    /// Grad's dilute theory.
+    Grad,
+    /// Navier–Stokes Enskog theory.
+    NavierStokes,
+}
+
+impl MethodSettings {
+    /// The method.
+    pub fn method(&self) -> Method {
+        match self {
+            MethodSettings::Esmc(_) => Method::Esmc,
+            MethodSettings::Md(_) => Method::Md,
+            MethodSettings::Grad => Method::Grad,
+            MethodSettings::NavierStokes => Method::NavierStokes,
+        }
+    }
+}
+
+/// A method of a sweep: a label (unique in the sweep, part of every key) and its settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodSpec {
+    /// The label; by default the method's name. Give two runs of one method (say ESMC at two
+    /// particle numbers) different labels.
+    pub label: String,
+    /// The method and its settings.
+    pub settings: MethodSettings,
+}
+
+impl MethodSpec {
+    /// ESMC with `settings`, labelled `esmc`.
+    pub fn esmc(settings: EsmcSettings) -> Self {
+        Self::from(MethodSettings::Esmc(settings))
+    }
+    /// Event-driven MD with `settings`, labelled `md`.
+    pub fn md(settings: MdSettings) -> Self {
+        Self::from(MethodSettings::Md(settings))
+    }
+    /// Grad's dilute theory, labelled `grad`.
+    pub fn grad() -> Self {
+        Self::from(MethodSettings::Grad)
+    }
+    /// Navier–Stokes Enskog theory, labelled `navier-stokes`.
+    pub fn navier_stokes() -> Self {
+        Self::from(MethodSettings::NavierStokes)
+    }
+    /// Replaces the label.
+    pub fn label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+}
+
+impl From<MethodSettings> for MethodSpec {
+    fn from(settings: MethodSettings) -> Self {
+        Self {
+            label: settings.method().name().to_string(),
+            settings,
+        }
+    }
+}
+
+/// One task of a sweep: a state point by one method.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepTask {
+    /// Index in the sweep: `method * points + point`.
+    pub index: usize,
+    /// Index of the state point.
+    pub point_index: usize,
+    /// Index of the method.
+    pub method_index: usize,
+    /// The task's key ([`Sweep::task_key`]).
+    pub key: String,
+    /// The task's seed ([`Sweep::task_seed`]).
+    pub seed: u64,
+}
+
+/// A sweep description: state points times methods, and one seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// The sweep seed every task seed derives from.
+    pub seed: u64,
+    /// The state points.
+    pub points: Vec<StatePoint>,
+    /// The methods.
+    pub methods: Vec<MethodSpec>,
+}
+
+impl Sweep {
+    /// An empty sweep with `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            seed,
+            points: Vec::new(),
+            methods: Vec::new(),
+        }
+    }
+    /// Adds a state point.
+    pub fn point(mut self, point: StatePoint) -> Self {
+        self.points.push(point);
+        self
+    }
+    /// Adds state points.
+    pub fn points(mut self, points: impl IntoIterator<Item = StatePoint>) -> Self {
+        self.points.extend(points);
+        self
+    }
+    /// Adds a method.
+    pub fn method(mut self, method: impl Into<MethodSpec>) -> Self {
+        self.methods.push(method.into());
+        self
+    }
+
+    /// Number of tasks, points × methods.
+    pub fn len(&self) -> usize {
+        self.points.len() * self.methods.len()
+    }
+    /// True when there is nothing to run.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Checks the description: at least one point and one method, dimensions 2 or 3, no
+    /// repeated point, no repeated method label.
+    pub fn validate(&self) -> Result<()> {
+        if self.is_empty() {
+            return Err(Error::InvalidSweep {
+                reason: "a sweep needs at least one state point and one method".into(),
+            });
+        }
+        let mut keys = HashSet::new();
+        for (i, p) in self.points.iter().enumerate() {
+            if p.dimension != 2 && p.dimension != 3 {
+                return Err(Error::OutOfRange {
+                    name: "dimension",
+                    value: p.dimension as f64,
+                    expected: "2 (disks) or 3 (spheres)",
+                });
+            }
+            if !keys.insert(p.key()) {
+                return Err(Error::InvalidSweep {
+                    reason: format!("state point {i} ({}) appears twice", p.key()),
+                });
+            }
+        }
+        let mut labels = HashSet::new();
+        for m in &self.methods {
+            if m.label.is_empty() || m.label.contains('|') {
+                return Err(Error::InvalidSweep {
+                    reason: format!("method label '{}' is empty or contains '|'", m.label),
+                });
+            }
+            if !labels.insert(&m.label) {
+                return Err(Error::InvalidSweep {
+                    reason: format!(
+                        "method label '{}' appears twice; give each method its own label",
+                        m.label
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The key of a task: `LABEL|` followed by the point's [`StatePoint::key`].
+    pub fn task_key(&self, point_index: usize, method_index: usize) -> String {
+        format!(
+            "{}|{}",
+            self.methods[method_index].label,
+            self.points[point_index].key()
+        )
+    }
+
+    /// The seed of the task with `key`: the sweep seed and the key, hashed. It depends on
+    /// nothing else, so a point keeps its seed when the sweep around it changes.
+    pub fn task_seed(&self, key: &str) -> u64 {
+        let h = fnv1a_128(format!("{}|{key}", self.seed).as_bytes());
+        splitmix64((h as u64) ^ ((h >> 64) as u64))
+    }
+
+    /// The task with `index` (method-major), or `None` past the end.
+    pub fn task(&self, index: usize) -> Option<SweepTask> {
+        if index >= self.len() {
+            return None;
+        }
+        let point_index = index % self.points.len();
+        let method_index = index / self.points.len();
+        let key = self.task_key(point_index, method_index);
+        Some(SweepTask {
+            index,
+            point_index,
+            method_index,
+            seed: self.task_seed(&key),
+            key,
+        })
+    }
+
+    /// Every task, in index order.
+    pub fn tasks(&self) -> Vec<SweepTask> {
+        (0..self.len()).filter_map(|i| self.task(i)).collect()
+    }
+}
