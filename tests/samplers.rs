@@ -3,6 +3,7 @@
 //! angle on the circle is uniform on [0, 2π)). Tolerances are 5 standard errors of the sample
 //! estimates, so a correct sampler fails with probability below 1e-5 per check.
 
+use granular_rheology::esmc::sampling::Samplers;
 use granular_rheology::prelude::*;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;

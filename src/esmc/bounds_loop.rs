@@ -13,6 +13,7 @@ use rand::{Rng, RngExt};
 
 use super::bounds::{FrozenSampler, Pick};
 use super::flight::flight_bound2;
+use super::sampling::Samplers;
 use super::{Esmc, larger, smaller};
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, VecD, Vector};

@@ -13,6 +13,7 @@ use rand::RngExt;
 use super::Esmc;
 use super::flight::add_flight_change;
 use super::larger;
+use super::sampling::Samplers;
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, VecD, Vector};
 use crate::observe::{CollisionRecord, Observer};

@@ -31,6 +31,7 @@ mod kernel;
 mod measure;
 mod rng;
 mod run;
+pub mod sampling;
 mod schemes;
 
 use bounds::{EpochBounds, FrozenSampler};
