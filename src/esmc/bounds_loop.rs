@@ -340,6 +340,8 @@ where
     fn resolve(&self, drawn: &Drawn) -> Candidate {
         // SAFETY: as in `draw_frozen`, which drew the category and the position.
         let cat = unsafe { self.categories.get_unchecked(drawn.category as usize) };
+        // SAFETY: `draw_frozen` drew the position below the end of a pick that resolves in
+        // range, so it is below the number of particles.
         let p = unsafe { self.bounds.member_unchecked(drawn.position as usize) } - cat.offset;
         let candidate = Self::pair_of(cat, p, drawn.partner, drawn.time);
         self.prefetch(&candidate);
@@ -498,6 +500,8 @@ where
         // SAFETY: a candidate's type and particles are in range (see `Candidate`).
         let pt = unsafe { *self.species_of_type.get_unchecked(ty) };
         let lag = next - self.reference_time;
+        // SAFETY: `k` and `l` are a candidate's particles, below the number of particles
+        // (see `Candidate`).
         let (vk, vl) = unsafe {
             (
                 self.current_velocity_unchecked::<SHEARED>(k, lag),
@@ -506,7 +510,7 @@ where
         };
         let g = vk - vl;
         let (n, s) = if !SHIFT || candidate.velocity_part {
-            // SAFETY: as above.
+            // SAFETY: `k` and `l` are a candidate's particles, in range (see `Candidate`).
             let bound =
                 unsafe { self.bounds.get_unchecked(k).total + self.bounds.get_unchecked(l).total };
             let g2 = g.length_squared();
