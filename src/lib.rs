@@ -6,7 +6,9 @@
 //!
 //! One [`Mixture`] and one [`ShearState`] feed three routes to the same observables: the
 //! Enskog equation solved by Monte Carlo ([`EsmcSolver`]), event-driven molecular dynamics
-//! under Lees–Edwards boundaries ([`EventDrivenSolver`]), and kinetic theory. All report a
+//! under Lees–Edwards boundaries ([`EventDrivenSolver`]), and kinetic theory. Both
+//! simulations keep one contract, [`Solver`], and run under one driver
+//! ([`solver::run`]); collision rules plug in through [`EnskogCollision`]. All report a
 //! [`Rheology`]: the kinetic and collisional pressure tensor, partial temperatures, cooling
 //! rate and the reduced shear viscosity, temperature and pressure of Montanero, Garzó, Alam
 //! and Luding, *Rheology of two- and three-dimensional granular mixtures under uniform shear
@@ -47,6 +49,7 @@
 //! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
+#![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod collision;
 pub mod dim;
@@ -68,11 +71,11 @@ pub mod sweep;
 pub mod testing;
 pub mod theory;
 
-pub use collision::{CollisionOutcome, EnskogCollision, SmoothInelastic};
+pub use collision::{CollisionOutcome, Elastic, EnskogCollision, SmoothInelastic, Viscoelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
-pub use edmd::{Edmd, EdmdConfig};
+pub use edmd::{Edmd, EdmdBuilder, EdmdConfig};
 pub use error::{Error, Result};
-pub use esmc::{Esmc, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
+pub use esmc::{Esmc, EsmcBuilder, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 pub use mixture::{
     BinaryMixtureBuilder, ContactModel, DiscreteMixture, Mixture, MixtureBuilder, PairParams,
     PairTable,
@@ -84,7 +87,9 @@ pub use observe::{
 pub use preset::Preset;
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 pub use shear::{HomogeneousCooling, ShearState, UniformShear};
-pub use solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, StepStats};
+pub use solver::{
+    EsmcSolver, EventDrivenSolver, EventKind, EventRecord, Mark, Solver, StepStats, Target,
+};
 pub use sweep::{
     EsmcSettings, MdSettings, Method, MethodSettings, MethodSpec, RunSettings, StatePoint, Sweep,
     SweepFiles, SweepRecord, SweepRunner, SweepSummary, merge,
@@ -92,17 +97,22 @@ pub use sweep::{
 
 /// Everything a driver usually needs, in one `use`.
 pub mod prelude {
-    pub use crate::collision::{EnskogCollision, SmoothInelastic};
+    pub use crate::collision::{
+        CollisionOutcome, Elastic, EnskogCollision, SmoothInelastic, Viscoelastic,
+    };
     pub use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
     pub use crate::edmd::{Edmd, EdmdConfig};
     pub use crate::error::{Error, Result};
     pub use crate::esmc::{Esmc, EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
-    pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairTable};
-    pub use crate::observe::{Estimate, Observer, PressureTensor, Rheology, WindowSample};
+    pub use crate::mixture::{ContactModel, DiscreteMixture, Mixture, PairParams, PairTable};
+    pub use crate::observe::{
+        CollisionRecord, Estimate, Observer, PressureTensor, ReducedUnits, Rheology, Snapshot,
+        WindowSample,
+    };
     pub use crate::preset::Preset;
     pub use crate::run::{RunLength, RunPlan, RunReport, StopFlag};
     pub use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
-    pub use crate::solver::{EsmcSolver, EventDrivenSolver};
+    pub use crate::solver::{EsmcSolver, EventDrivenSolver, EventKind, EventRecord, Solver};
 }
 
 /// The README's driver, compiled and run as a doctest so it cannot go stale.

@@ -109,9 +109,13 @@ pub struct RunPlan {
     /// (an ESMC epoch, an MD collision) passes several windows' ends at once, the windows it
     /// leaves empty are dropped, so a report can hold fewer.
     pub windows: usize,
-    /// Reject runs whose temperature still drifts at the end of the warm-up (the
-    /// [`crate::Error::NotSteady`] check). On by default for sheared runs.
+    /// Reject sheared runs that are not steady (the [`crate::Error::NotSteady`] checks of
+    /// [`crate::solver::run`]). On by default.
     pub require_steady: bool,
+    /// The largest |heating/cooling − 1| a steady run may show, beyond three standard
+    /// errors (default 0.05), both over the last quarter of a measured warm-up and over the
+    /// measurement. The temperature then drifts at most at the relative rate ζ · tolerance.
+    pub steady_tolerance: f64,
     /// Called at every window boundary.
     pub progress: Option<ProgressCallback>,
     /// Ends the run early, keeping the finished windows.
@@ -125,6 +129,7 @@ impl core::fmt::Debug for RunPlan {
             .field("measure", &self.measure)
             .field("windows", &self.windows)
             .field("require_steady", &self.require_steady)
+            .field("steady_tolerance", &self.steady_tolerance)
             .field("progress", &self.progress.is_some())
             .field("stop", &self.stop.is_stopped())
             .finish()
@@ -146,6 +151,7 @@ impl RunPlan {
             measure: RunLength::CollisionsPerParticle(400.0),
             windows: 40,
             require_steady: true,
+            steady_tolerance: 0.05,
             progress: None,
             stop: StopFlag::new(),
         }
@@ -180,6 +186,11 @@ impl RunPlan {
         self.require_steady = require;
         self
     }
+    /// The tolerance of the steady-state checks ([`RunPlan::steady_tolerance`]).
+    pub fn steady_tolerance(mut self, tolerance: f64) -> Self {
+        self.steady_tolerance = tolerance;
+        self
+    }
     /// Sets the progress callback.
     pub fn progress(mut self, callback: impl Fn(&Progress) + Send + Sync + 'static) -> Self {
         self.progress = Some(Arc::new(callback));
@@ -197,6 +208,12 @@ impl RunPlan {
         // A zero warm-up measures the transient; a zero measurement measures nothing.
         let measure = self.measure.value();
         check("measure", measure, measure > 0.0, "a finite length > 0")?;
+        check(
+            "steady_tolerance",
+            self.steady_tolerance,
+            self.steady_tolerance > 0.0,
+            "a tolerance > 0",
+        )?;
         if self.windows < 2 {
             return Err(crate::Error::OutOfRange {
                 name: "windows",
@@ -254,10 +271,10 @@ where
     pub reduced_pressure_tensor: PressureTensor<D>,
     /// The measurement windows behind the estimates (none of zero duration; see
     /// [`RunPlan::windows`]). In a freely cooling run (no shear, no rescaling) they are
-    /// scaled to one temperature ([`WindowSample::scaled_to_temperature`]): MD's to its first
-    /// window's, ESMC's to the initial temperature.
+    /// scaled to the first window's temperature
+    /// ([`WindowSample::scaled_to_temperature`]).
     pub windows: Vec<WindowSample<D>>,
-    /// Work counters.
+    /// Work counters of this run (warm-up and measurement).
     pub counters: RunCounters,
     /// True when the stop flag ended the run early; the finished windows are kept.
     pub stopped: bool,

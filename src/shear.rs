@@ -10,12 +10,44 @@
 //!
 //! [`HomogeneousCooling`] is the zero-shear state as a zero-sized type whose methods return
 //! their input unchanged, so a cooling simulation pays nothing for the shear machinery.
+//!
+//! [`ShearState`] is sealed: only these two types implement it. The solvers do not stream
+//! through the trait alone: ESMC integrates the kinetic pressure tensor over each free flight
+//! and bounds the speeds it reaches in closed form, and MD slides its cells and its
+//! Lees–Edwards images, both for the flow u = a y x̂ and nothing else. A state with another
+//! flow would run with these closed forms unchanged and report wrong stresses without a
+//! word, so it cannot be written outside the crate:
+//!
+//! ```compile_fail
+//! use granular_rheology::prelude::*;
+//! #[derive(Debug, Clone, Copy)]
+//! struct Elongation;
+//! impl ShearState<3> for Elongation {
+//!     const SHEARED: bool = true;
+//!     fn shear_rate(&self) -> f64 { 1.0 }
+//!     fn stream(&self, v: VecD<3>, _dt: f64) -> VecD<3> { v }
+//!     fn flow_velocity(&self, r: VecD<3>) -> VecD<3> { r }
+//!     fn advance_offset(&self, o: f64, _dt: f64, _h: f64, _l: f64) -> f64 { o }
+//!     fn scaled(&self, _f: f64) -> Self { *self }
+//! }
+//! ```
 
 use crate::dim::{Dim, Dimension, VecD, Vector};
 use crate::error::{Result, check};
 
-/// The imposed state a solver runs in.
-pub trait ShearState<const D: usize>: Copy + Send + Sync + core::fmt::Debug
+mod sealed {
+    /// Keeps [`super::ShearState`] to the flows the solvers integrate exactly.
+    pub trait Sealed {}
+    impl Sealed for super::UniformShear {}
+    impl Sealed for super::HomogeneousCooling {}
+}
+
+/// The imposed state a solver runs in: [`UniformShear`] or [`HomogeneousCooling`].
+///
+/// Sealed (see the module notes): every method here is one the solvers call, and they rely
+/// on the flow being u = a y x̂ beyond what the methods say.
+pub trait ShearState<const D: usize>:
+    sealed::Sealed + Copy + Send + Sync + core::fmt::Debug
 where
     Dim<D>: Dimension,
 {
@@ -29,10 +61,6 @@ where
     /// Exact free streaming of a peculiar velocity over a time `dt`:
     /// V_x → V_x − a V_y dt, other components unchanged.
     fn stream(&self, v: VecD<D>, dt: f64) -> VecD<D>;
-
-    /// The Enskog contact shift a σ_ij σ̂_y x̂ of Eq. (4): the flow velocity at the partner's
-    /// centre minus that at the reference particle's, for a partner at +σ_ij σ̂.
-    fn contact_shift(&self, sigma_ij: f64, n: VecD<D>) -> VecD<D>;
 
     /// The flow velocity u(r) = a y x̂.
     fn flow_velocity(&self, r: VecD<D>) -> VecD<D>;
@@ -60,6 +88,9 @@ pub struct UniformShear {
 }
 
 impl UniformShear {
+    /// Unit shear rate, a = 1: the time unit of the paper's reduced quantities.
+    pub const UNIT: Self = Self { rate: 1.0 };
+
     /// Uniform shear at rate `rate`; any finite value, 0 included (for the cooling state
     /// without cost use [`HomogeneousCooling`]).
     pub fn new(rate: f64) -> Result<Self> {
@@ -82,10 +113,6 @@ where
     fn stream(&self, mut v: VecD<D>, dt: f64) -> VecD<D> {
         v[0] -= self.rate * v[1] * dt;
         v
-    }
-    #[inline]
-    fn contact_shift(&self, sigma_ij: f64, n: VecD<D>) -> VecD<D> {
-        VecD::<D>::UNIT_X * (self.rate * sigma_ij * n.y())
     }
     #[inline]
     fn flow_velocity(&self, r: VecD<D>) -> VecD<D> {
@@ -122,10 +149,6 @@ where
         v
     }
     #[inline]
-    fn contact_shift(&self, _sigma_ij: f64, _n: VecD<D>) -> VecD<D> {
-        VecD::<D>::ZERO
-    }
-    #[inline]
     fn flow_velocity(&self, _r: VecD<D>) -> VecD<D> {
         VecD::<D>::ZERO
     }
@@ -146,7 +169,7 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{DVec2, DVec3};
+    use glam::DVec3;
 
     #[test]
     fn streaming_is_exact_and_composes() {
@@ -156,18 +179,6 @@ mod tests {
         let twice = ShearState::<3>::stream(&shear, ShearState::<3>::stream(&shear, v, 1.0), 1.5);
         assert_eq!(once, DVec3::new(0.3 + 0.7 * 1.2 * 2.5, -1.2, 0.5));
         assert!((once - twice).length() < 1e-15);
-    }
-
-    #[test]
-    fn contact_shift_is_the_flow_difference() {
-        let shear = UniformShear::new(1.3).unwrap();
-        let r = DVec2::new(0.2, 0.4);
-        let n = DVec2::new(0.6, 0.8);
-        let sigma = 1.5;
-        let du = ShearState::<2>::flow_velocity(&shear, r + n * sigma)
-            - ShearState::<2>::flow_velocity(&shear, r);
-        let shift = ShearState::<2>::contact_shift(&shear, sigma, n);
-        assert!((du - shift).length() < 1e-15);
     }
 
     #[test]
@@ -190,7 +201,7 @@ mod tests {
         let v = DVec3::new(1.0, 2.0, 3.0);
         assert_eq!(ShearState::<3>::stream(&HomogeneousCooling, v, 5.0), v);
         assert_eq!(
-            ShearState::<3>::contact_shift(&HomogeneousCooling, 1.0, DVec3::Y),
+            ShearState::<3>::flow_velocity(&HomogeneousCooling, DVec3::Y),
             DVec3::ZERO
         );
         assert_eq!(core::mem::size_of::<HomogeneousCooling>(), 0);

@@ -1,11 +1,12 @@
-//! Property tests of the smooth inelastic collision rule, written once and run for disks and
-//! spheres: momentum conservation, normal restitution, unchanged tangential velocity, the
-//! energy loss (1 − α²) m_ij (n·g)²/2, exchange symmetry, over mass ratios 1e-6 to 1e6 and an
-//! infinite mass.
+//! Property tests of the collision rules, written once and run for disks and spheres:
+//! momentum conservation, normal restitution against the rule's own, the energy loss
+//! (1 − e²) m_ij (n·g)²/2, exchange symmetry, over mass ratios 1e-6 to 1e6 and an infinite
+//! mass; and checks that the published checks catch wrong rules.
 
 use granular_rheology::prelude::*;
 use granular_rheology::testing::{
-    arbitrary_pair, arbitrary_unit, arbitrary_vector, check_rule, collision_invariants,
+    approaching_pair, arbitrary_pair, arbitrary_unit, arbitrary_vector, check_rule,
+    collision_invariants, elastic_invariants,
 };
 use granular_rheology::{PairParams, Vector};
 use proptest::prelude::*;
@@ -88,6 +89,12 @@ impl EnskogCollision for AlwaysElastic {
         };
         SmoothInelastic.collide::<D>(&elastic, v1, v2, n, gn)
     }
+    fn restitution(&self, pair: &PairParams, _gn: f64) -> f64 {
+        pair.alpha
+    }
+    fn is_elastic(&self, pair: &PairParams) -> bool {
+        pair.alpha == 1.0
+    }
 }
 
 #[test]
@@ -118,4 +125,130 @@ fn strategies_cover_extreme_mass_ratios() {
         hi = hi.max(r);
     }
     assert!(lo < 1e-5 && hi > 1e5 && walls > 0, "{lo} {hi} {walls}");
+}
+
+#[test]
+fn a_velocity_dependent_rule_passes_the_published_checks() {
+    let rule = Viscoelastic::new(0.3)
+        .unwrap()
+        .with_pair(0, 1, 0.1)
+        .unwrap();
+    check_rule::<_, 2>(&rule, 2048).unwrap();
+    check_rule::<_, 3>(&rule, 2048).unwrap();
+    check_rule::<_, 3>(&Elastic(rule), 512).unwrap();
+}
+
+#[test]
+fn the_approaching_pair_strategy_never_rejects() {
+    use proptest::strategy::ValueTree;
+    use proptest::test_runner::TestRunner;
+    let mut runner = TestRunner::deterministic();
+    let mut slow = 0;
+    for _ in 0..5000 {
+        let (_, v1, v2, n) = approaching_pair::<3>()
+            .new_tree(&mut runner)
+            .unwrap()
+            .current();
+        let gn = n.dot(v1 - v2);
+        assert!(gn > 0.0, "n.g = {gn}");
+        slow += usize::from(gn < 0.1);
+    }
+    // Speed-dependent rules must also meet slow impacts.
+    assert!(slow > 100, "{slow} slow impacts of 5000");
+}
+
+/// Reports e = α but applies e = α only to half the impulse: the energy it reports and the
+/// restitution it claims disagree with what the velocities did.
+#[derive(Debug)]
+struct HalfImpulse;
+
+impl EnskogCollision for HalfImpulse {
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> granular_rheology::CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        let full = SmoothInelastic.collide::<D>(pair, v1, v2, n, gn);
+        granular_rheology::CollisionOutcome {
+            v1: (full.v1 + v1) * 0.5,
+            v2: (full.v2 + v2) * 0.5,
+            ..full
+        }
+    }
+    fn restitution(&self, pair: &PairParams, _gn: f64) -> f64 {
+        pair.alpha
+    }
+    fn is_elastic(&self, pair: &PairParams) -> bool {
+        pair.alpha == 1.0
+    }
+}
+
+/// Doubles the normal relative velocity: momentum is kept, energy is created.
+#[derive(Debug)]
+struct Superelastic;
+
+impl EnskogCollision for Superelastic {
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> granular_rheology::CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        granular_rheology::collision::normal_collision(pair, 2.0, v1, v2, n, gn)
+    }
+    fn restitution(&self, _pair: &PairParams, _gn: f64) -> f64 {
+        2.0
+    }
+    fn is_elastic(&self, _pair: &PairParams) -> bool {
+        false
+    }
+    // Its "elastic" counterpart is the superelastic collision too.
+    fn collide_elastic<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> granular_rheology::CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        self.collide(pair, v1, v2, n, gn)
+    }
+}
+
+#[test]
+fn rules_that_misreport_or_create_energy_are_rejected() {
+    let err = check_rule::<_, 2>(&HalfImpulse, 256).unwrap_err();
+    assert!(err.contains("restitution"), "{err}");
+    let err = check_rule::<_, 3>(&Superelastic, 256).unwrap_err();
+    assert!(
+        err.contains("restitution") || err.contains("energy"),
+        "{err}"
+    );
+    let pair = PairParams::new(1.0, 3.0, 1.0, 0.5, 1.0).unwrap();
+    let (v1, v2) = (
+        VecD::<3>::new(1.0, 0.2, 0.0),
+        VecD::<3>::new(-1.0, 0.0, 0.4),
+    );
+    let err = elastic_invariants::<_, 3>(&Superelastic, &pair, v1, v2, VecD::<3>::X).unwrap_err();
+    assert!(err.contains("collide_elastic"), "{err}");
+    // The viscoelastic rule at this impact: e = 1 − 0.2 · 2^(1/5).
+    let rule = Viscoelastic::new(0.2).unwrap();
+    let e = rule.restitution(&pair, 2.0);
+    assert!((e - (1.0 - 0.2 * 2f64.powf(0.2))).abs() < 1e-15);
+    let out = rule.collide::<3>(&pair, v1, v2, VecD::<3>::X, 2.0);
+    assert!((out.energy_loss - 0.5 * pair.reduced_mass * (1.0 - e * e) * 4.0).abs() < 1e-14);
 }

@@ -124,8 +124,8 @@ where
     let mut md = Edmd::<D, _, _, Q>::with_queue(
         &mix,
         UniformShear::new(rate).unwrap(),
-        config(200, QueueKind::SingleEvent),
         SmoothInelastic,
+        config(200, QueueKind::SingleEvent),
         queue,
     )
     .unwrap();

@@ -110,14 +110,14 @@ where
     let mut md = Edmd::<D, _, _>::new(&mix, HomogeneousCooling, config(particles, 9)).unwrap();
     // Let the velocity distribution relax to the cooling state for a few collisions.
     let mut relaxed = md
-        .measure_window(RunLength::CollisionsPerParticle(5.0))
+        .measure_window(RunLength::CollisionsPerParticle(5.0), &mut ())
         .unwrap();
     let t0 = md.temperature();
     let start = md.time();
     let mut worst: f64 = 0.0;
     for _ in 0..6 {
         let w = md
-            .measure_window(RunLength::CollisionsPerParticle(5.0))
+            .measure_window(RunLength::CollisionsPerParticle(5.0), &mut ())
             .unwrap();
         let tau = md.time() - start;
         let haff = t0 / (1.0 + 0.5 * zeta0 * (t0).sqrt() * tau).powi(2);
@@ -167,7 +167,7 @@ where
         RunLength::CollisionsPerParticle(10.0),
     ] {
         let e0 = md.kinetic_energy();
-        let w = md.measure_window(length).unwrap();
+        let w = md.measure_window(length, &mut ()).unwrap();
         let e1 = md.kinetic_energy();
         let v_tau = md.volume() * w.duration;
         let predicted = -rate * v_tau * w.pressure.shear_stress() - v_tau * w.cooling_power;

@@ -300,7 +300,7 @@ where
     let nu = chi * n * Dim::<D>::hemisphere_moment(1) * mean_relative_speed;
     let zeta0 = (1.0 - alpha * alpha) * nu / D as f64;
     let mut md = Edmd::<D, _, _>::new(&mix, HomogeneousCooling, config(particles, 9)).unwrap();
-    md.measure_window(RunLength::CollisionsPerParticle(5.0))
+    md.measure_window(RunLength::CollisionsPerParticle(5.0), &mut ())
         .unwrap();
     let t0 = md.temperature();
     let start = md.time();
@@ -312,10 +312,10 @@ where
     for _ in 0..windows {
         // T falls by exp(−(ζ/ν) c) over c collisions per particle: ζ/ν is measured over a short
         // window, where the ratio of window averages is unbiased.
-        md.measure_window(RunLength::CollisionsPerParticle(18.0))
+        md.measure_window(RunLength::CollisionsPerParticle(18.0), &mut ())
             .unwrap();
         let w = md
-            .measure_window(RunLength::CollisionsPerParticle(2.0))
+            .measure_window(RunLength::CollisionsPerParticle(2.0), &mut ())
             .unwrap();
         let tau = md.time() - start;
         let haff = t0 / (1.0 + 0.5 * zeta0 * t0.sqrt() * tau).powi(2);

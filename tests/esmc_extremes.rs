@@ -211,10 +211,14 @@ fn epochs_longer_than_windows_leave_no_empty_window() {
             epoch,
             ..EsmcConfig::default()
         };
+        // Four collisions per particle after a warm-up of one or a few long epochs are not
+        // steady (the measured heating is some 10 % off the cooling), which the driver's
+        // balance check reports; this test is about the windows, not the state.
         let plan = RunPlan::steady_state()
             .warm_up(20.0)
             .measure(4.0)
-            .windows(windows);
+            .windows(windows)
+            .require_steady(false);
         let report = Esmc::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config)
             .unwrap()
             .run(&plan, &mut ())

@@ -7,7 +7,7 @@
 //! window, predicts the first events, and picks the defaults for neighbour lists (dense
 //! unsheared boxes) and storage renumbering (large boxes).
 
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -53,7 +53,7 @@ where
     /// non-overlapping configuration is found, [`Error::NotModelled`] for a mixture in the
     /// Boltzmann limit.
     pub fn new<M: Mixture<D> + ?Sized>(mixture: &M, shear: S, config: EdmdConfig) -> Result<Self> {
-        Self::with_rule(mixture, shear, config, SmoothInelastic)
+        Self::with_rule(mixture, shear, SmoothInelastic, config)
     }
 }
 
@@ -63,15 +63,16 @@ where
     K: EnskogCollision,
     S: ShearState<D>,
 {
-    /// As [`Edmd::new`] with another collision rule.
+    /// As [`Edmd::new`] with another collision rule; the arguments in the order of
+    /// [`crate::Esmc::with_rule`] and of the builders.
     pub fn with_rule<M: Mixture<D> + ?Sized>(
         mixture: &M,
         shear: S,
-        config: EdmdConfig,
         rule: K,
+        config: EdmdConfig,
     ) -> Result<Self> {
         let queue = QueueSelect::new(config.queue);
-        Self::with_queue(mixture, shear, config, rule, queue)
+        Self::with_queue(mixture, shear, rule, config, queue)
     }
 }
 
@@ -87,8 +88,8 @@ where
     pub fn with_queue<M: Mixture<D> + ?Sized>(
         mixture: &M,
         shear: S,
-        config: EdmdConfig,
         rule: K,
+        config: EdmdConfig,
         queue: Q,
     ) -> Result<Self> {
         config.validate()?;
@@ -287,10 +288,11 @@ where
             watch_time: 0.0,
             time_scale,
             force_elastic: false,
+            elastic: false,
             measuring: false,
             window: WindowAccumulator::new(s),
             profiles: ProfileAccumulator::new(config.profile_bins),
-            snapshot: OnceCell::new(),
+            snapshot: OnceLock::new(),
             compact_limit: 8 * n + 1024,
             id_of: (0..n as u32).collect(),
             reorder_interval: None,
@@ -305,6 +307,7 @@ where
             let idx = md.grid.index(c);
             md.grid.insert(k, idx);
         }
+        md.elastic = md.rule_is_elastic();
         md.rebuild_queue();
         if lattice_start && md.config.melt_collisions > 0.0 {
             md.force_elastic = true;

@@ -42,8 +42,8 @@ where
     }
 
     /// The homogeneity diagnostics accumulated since the last
-    /// [`Edmd::reset_homogeneity`] (by [`EventDrivenSolver::run`] at every window end, or by
-    /// [`Edmd::record_homogeneity`]).
+    /// [`Edmd::reset_homogeneity`] (by [`crate::Solver::run`] at every measurement window
+    /// end, or by [`Edmd::record_homogeneity`]).
     pub fn homogeneity(&self) -> Homogeneity {
         self.profiles.result::<D>(self.length, self.volume)
     }

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::observe::{CollisionRecord, Observer};
 use crate::run::StopFlag;
 use crate::shear::ShearState;
-use crate::solver::{EventDrivenSolver, EventKind, EventRecord};
+use crate::solver::{EventKind, EventRecord, Solver};
 
 /// When a run stage ends.
 #[derive(Debug, Clone, Copy)]
@@ -154,7 +154,7 @@ where
 
     /// Executes a predicted collision of k and l at the current time; `None` when round-off
     /// left the pair no longer approaching (both are then predicted again).
-    fn collide<O: Observer<D>>(
+    fn collide<O: Observer<D> + ?Sized>(
         &mut self,
         k: usize,
         l: usize,
@@ -184,19 +184,22 @@ where
             self.state[k].species as usize,
             self.state[l].species as usize,
         );
-        let mut pair = *self.pairs.pair(si, sj);
+        let pair = *self.pairs.pair(si, sj);
         let guard = self.config.collapse_guard.is_some();
         let guarded = match self.config.collapse_guard {
             Some(tc) => now - self.last_collision[k] < tc || now - self.last_collision[l] < tc,
             None => false,
         };
-        if guarded && pair.alpha != 1.0 {
+        if guarded && !self.rule.is_elastic(&pair) {
             self.counts.guarded += 1;
         }
-        if self.force_elastic || guarded {
-            pair.alpha = 1.0;
-        }
-        let out = self.rule.collide::<D>(&pair, vk, vl, n, gn);
+        // The guard and the melting of a lattice start wrap the rule: its own elastic
+        // counterpart, whatever its restitution law.
+        let out = if self.force_elastic || guarded {
+            self.rule.collide_elastic::<D>(&pair, vk, vl, n, gn)
+        } else {
+            self.rule.collide::<D>(&pair, vk, vl, n, gn)
+        };
         if !(out.v1.is_finite() && out.v2.is_finite()) {
             return Err(Error::NonFinite {
                 quantity: "post-collision velocity",
@@ -253,7 +256,7 @@ where
     }
 
     /// Executes the next event before `until`; `None` when the clock reached `until` first.
-    pub(super) fn step<O: Observer<D>>(
+    pub(super) fn execute_next<O: Observer<D> + ?Sized>(
         &mut self,
         until: f64,
         observer: &mut O,
@@ -337,7 +340,7 @@ where
     }
 
     /// Runs until `target`; returns true when the stop flag ended it early.
-    pub(super) fn advance_until<O: Observer<D>>(
+    pub(super) fn advance_until<O: Observer<D> + ?Sized>(
         &mut self,
         target: Target,
         stop: Option<&StopFlag>,
@@ -359,7 +362,7 @@ where
                     t
                 }
             };
-            if self.step(until, observer)?.is_none() {
+            if self.execute_next(until, observer)?.is_none() {
                 return Ok(false);
             }
             since_check += 1;

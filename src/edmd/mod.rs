@@ -48,6 +48,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod build;
+mod builder;
 mod cells;
 mod config;
 mod diagnostics;
@@ -61,11 +62,12 @@ mod queue;
 mod run;
 mod storage;
 
+pub use builder::{ConfiguredQueue, EdmdBuilder, GivenQueue, QueueSource};
 pub use config::{EdmdConfig, EventCounts};
 pub use measure::Homogeneity;
 pub use queue::{Event, EventQueue, HeapQueue, QueueKind, QueueSelect, SingleEventQueue};
 
-use std::cell::OnceCell;
+use std::sync::OnceLock;
 
 use cells::Grid;
 use lees_edwards::LeesEdwards;
@@ -85,6 +87,11 @@ use crate::{error::Error, observe::WindowSample};
 
 /// Event-driven MD of a granular mixture under a [`ShearState`] `S`, with collision rule `K`
 /// and event queue `Q`.
+///
+/// `Clone` and `Sync` (for rules and queues that are): a clone is an independent copy of the
+/// whole state, events and queue included, that continues exactly as the original would, so
+/// a steady state can be forked into several runs.
+#[derive(Clone)]
 pub struct Edmd<const D: usize, K = SmoothInelastic, S = UniformShear, Q = QueueSelect>
 where
     Dim<D>: Dimension,
@@ -120,11 +127,14 @@ where
     watch_events: u64,
     watch_time: f64,
     time_scale: f64,
+    /// Collisions are made by the rule's elastic counterpart (melting a lattice start).
     force_elastic: bool,
+    /// The rule conserves energy for every pair ([`crate::EnskogCollision::is_elastic`]).
+    elastic: bool,
     measuring: bool,
     window: WindowAccumulator<D>,
     profiles: ProfileAccumulator,
-    snapshot: OnceCell<SnapshotData<D>>,
+    snapshot: OnceLock<SnapshotData<D>>,
     compact_limit: usize,
     /// The particle (as numbered outside) held in each storage slot. Every internal index is
     /// a slot; the storage is renumbered by position from time to time for cache locality,

@@ -450,7 +450,7 @@ where
     /// excess candidate, tested and, if accepted, collided. False once the epoch's end is
     /// reached.
     #[inline(always)]
-    fn bounds_step<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+    fn bounds_step<const SHEARED: bool, const SHIFT: bool, O: Observer<D> + ?Sized>(
         &mut self,
         st: &mut BoundsLoop,
         observer: &mut O,
@@ -608,7 +608,11 @@ where
     /// The loop is a function of its own: kept out of the epoch's driver, it compiles to
     /// faster code in 3D (bit-identical results; `docs/performance.md`).
     #[inline(never)]
-    pub(super) fn exact_bounds_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+    pub(super) fn exact_bounds_until<
+        const SHEARED: bool,
+        const SHIFT: bool,
+        O: Observer<D> + ?Sized,
+    >(
         &mut self,
         end: f64,
         observer: &mut O,

@@ -117,11 +117,6 @@ pub struct EsmcConfig {
     /// temperature at which a rough Navier–Stokes estimate is steady at the given shear
     /// rate, and 1 otherwise.
     pub initial_temperature: Option<f64>,
-    /// Largest tolerated relative imbalance heating/cooling − 1 of the energy balance (2),
-    /// averaged over the last quarter of the warm-up (beyond three standard errors), before a
-    /// sheared run reports [`Error::NotSteady`]. The temperature then drifts at most at the
-    /// relative rate ζ · tolerance.
-    pub steady_tolerance: f64,
     /// Seed of the random streams; replica r uses stream r.
     pub seed: u64,
     /// Which measurements are accumulated.
@@ -138,7 +133,6 @@ impl Default for EsmcConfig {
             majorant: Majorant::ParticleBounds,
             temperature_control: TemperatureControl::Auto,
             initial_temperature: None,
-            steady_tolerance: 0.05,
             seed: 2006,
             observables: Observables::ALL,
         }
@@ -191,12 +185,6 @@ impl EsmcConfig {
                 "a finite temperature > 0",
             )?;
         }
-        check(
-            "steady_tolerance",
-            self.steady_tolerance,
-            self.steady_tolerance > 0.0,
-            "a tolerance > 0",
-        )?;
         Ok(())
     }
 }

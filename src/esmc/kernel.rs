@@ -28,7 +28,7 @@ where
     /// Enskog contact shift.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn try_candidate<const SHIFT: bool, O: Observer<D>>(
+    pub(super) fn try_candidate<const SHIFT: bool, O: Observer<D> + ?Sized>(
         &mut self,
         ty: usize,
         k: usize,
@@ -111,7 +111,7 @@ where
     /// replaced by the new ones.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn perform_collision<const SHIFT: bool, O: Observer<D>>(
+    pub(super) fn perform_collision<const SHIFT: bool, O: Observer<D> + ?Sized>(
         &mut self,
         ty: usize,
         (k, vk): (usize, VecD<D>),
@@ -150,7 +150,7 @@ where
                 acc.collisional
                     .add_outer(pair.sigma * out.normal_impulse, n, n);
             }
-            if self.observing && observer.wants_collisions() {
+            if observer.wants_collisions() {
                 observer.collision(&CollisionRecord {
                     time: self.time,
                     k,

@@ -13,7 +13,7 @@ use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
 use crate::error::{Error, Result};
 use crate::observe::WindowSample;
 use crate::shear::ShearState;
-use crate::solver::EsmcSolver;
+use crate::solver::Solver;
 
 /// Measurement sums of the current window.
 #[derive(Debug, Clone)]
@@ -279,7 +279,7 @@ where
         self.measuring = true;
     }
 
-    pub(super) fn close_window(&mut self) -> WindowSample<D> {
+    pub(super) fn close_window_sample(&mut self) -> WindowSample<D> {
         let acc = &self.accumulators;
         let duration = self.time - acc.start;
         let n = self.velocities.len() as f64;

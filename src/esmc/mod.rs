@@ -25,6 +25,7 @@
 
 mod bounds;
 mod bounds_loop;
+mod builder;
 mod config;
 mod flight;
 mod kernel;
@@ -40,6 +41,7 @@ use measure::{Accumulators, SyncSums};
 use rng::Xoshiro256PlusPlus;
 use run::rough_steady_shear_rate;
 
+pub use builder::EsmcBuilder;
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 pub use run::combine_replicas;
 
@@ -52,7 +54,7 @@ use crate::mixture::{Mixture, PairTable};
 use crate::observe::ReducedUnits;
 use crate::run::RunCounters;
 use crate::shear::{ShearState, UniformShear};
-use crate::solver::{EsmcSolver, StepStats};
+use crate::solver::{Solver, StepStats};
 
 /// One unordered species pair (i ≤ j) of the candidate process.
 #[derive(Debug, Clone, Copy)]
@@ -148,8 +150,8 @@ where
     accumulators: Accumulators<D>,
     /// Window sums are being accumulated (measurement, and the warm-up's balance checks).
     measuring: bool,
-    /// The measurement stage proper: observers are called.
-    observing: bool,
+    /// The rule conserves energy for every pair ([`crate::EnskogCollision::is_elastic`]).
+    elastic: bool,
     candidates: u64,
     collisions: u64,
     majorant_raises: u64,
@@ -276,13 +278,14 @@ where
             sync_sums: None,
             accumulators: Accumulators::new(s, 0.0),
             measuring: false,
-            observing: false,
+            elastic: false,
             candidates: 0,
             collisions: 0,
             majorant_raises: 0,
             table,
         };
-        let t_now = solver.temperature();
+        solver.elastic = solver.rule_is_elastic();
+        let t_now = Solver::temperature(&solver);
         let factor = (temperature / t_now).sqrt();
         solver.velocities.iter_mut().for_each(|v| *v *= factor);
         for i in 0..s {

@@ -1,27 +1,25 @@
-//! Runs: the warm-up and measurement stages, the steady-state check, and replicas.
+//! ESMC under the solver contract, and replicas.
 //!
-//! A run warms up in chunks, under shear with Newton-like jumps of the temperature towards the
-//! energy balance of Eq. (2), fails if that balance is still off at the end, and then measures
-//! in windows. Independent replicas run on streams of one seed and combine into one report,
-//! whose error bars are the larger of those from the scatter of the replica means and from the
-//! autocorrelation of the windows. A rough one-component estimate of the cooling rate and the
-//! viscosity gives the initial temperature under shear and the heating rate of elastic
-//! particles.
-
-use std::time::Instant;
+//! [`crate::solver::run`] drives a run: warm-up in pieces, under shear with jumps of the
+//! temperature towards the energy balance of Eq. (2) (ESMC measures its warm-up pieces and
+//! rescales its velocities for the jump), the steady-state checks, then windows. Independent
+//! replicas run on streams of one seed and combine into one report, whose error bars are the
+//! larger of those from the scatter of the replica means and from the autocorrelation of the
+//! windows. A rough one-component estimate of the cooling rate and the viscosity gives the
+//! initial temperature under shear and the heating rate of elastic particles.
 
 use super::{Esmc, EsmcConfig};
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, Vector};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mixture::{Mixture, PairTable};
 use crate::observe::{Observer, ReducedUnits, Rheology, Snapshot, WindowSample};
-use crate::run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage};
+use crate::run::{RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 use crate::shear::ShearState;
-use crate::solver::{EsmcSolver, StepStats};
+use crate::solver::{EsmcSolver, Solver, StepStats, Target};
 
 /// The shortest stretch, in epochs, that a stage measured in collisions per particle runs
-/// to reach its target (see [`Esmc::run_stage`]).
+/// to reach its target (see [`Esmc::advance_to_target`]).
 const MIN_TAIL_EPOCH: f64 = 0.25;
 
 impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> Esmc<D, K, S>
@@ -32,115 +30,105 @@ where
         2.0 * self.collisions as f64 / self.velocities.len() as f64
     }
 
-    /// Runs one stage up to `length` from now, in `chunks` pieces; calls `each` after each
-    /// piece. Returns false if the stop flag ended it.
-    fn run_stage<O: Observer<D>>(
+    /// Advances epoch by epoch to `target`; true when `stop` ended it first.
+    fn advance_to_target<O: Observer<D> + ?Sized>(
         &mut self,
-        length: RunLength,
-        chunks: usize,
-        plan: &RunPlan,
-        stage: Stage,
+        target: &Target,
+        stop: &StopFlag,
         observer: &mut O,
-        mut each: impl FnMut(&mut Self, &mut O) -> Result<()>,
     ) -> Result<bool> {
-        let start_time = self.time;
-        let start_c = self.collisions_per_particle();
-        for chunk in 1..=chunks {
-            let fraction = chunk as f64 / chunks as f64;
-            match length {
-                RunLength::Time(total) => {
-                    let target = start_time + total * fraction;
-                    while self.time < target * (1.0 - 1e-14) - 1e-300 {
-                        self.advance_bounded(target, observer)?;
+        match target.length {
+            RunLength::Time(_) => {
+                let end = target.time().unwrap_or(self.time);
+                while self.time < end * (1.0 - 1e-14) - 1e-300 {
+                    if stop.is_stopped() {
+                        return Ok(true);
                     }
-                }
-                RunLength::CollisionsPerParticle(total) => {
-                    let target = start_c + total * fraction;
-                    while self.collisions_per_particle() < target {
-                        // Clip the epoch at the expected time of the target, so a stage cut
-                        // into many pieces still ends each piece close to its share. A piece
-                        // that falls short by less than a quarter epoch overshoots instead:
-                        // every epoch costs a pass over the particles, however short.
-                        let remaining = target - self.collisions_per_particle();
-                        let nu = self.collision_frequency(self.sync_temperature());
-                        let shortest = MIN_TAIL_EPOCH * self.config.epoch;
-                        let limit = self.time + remaining.max(shortest) / nu;
-                        self.advance_bounded(limit, observer)?;
-                    }
+                    self.advance_bounded(end, observer)?;
                 }
             }
-            each(self, observer)?;
-            plan.report(&Progress {
-                stage,
-                fraction,
-                time: self.time,
-                collisions: self.collisions,
-                temperature: self.temperature(),
-            });
-            if plan.stop.is_stopped() {
-                return Ok(false);
+            RunLength::CollisionsPerParticle(_) => {
+                let end = target
+                    .collisions_per_particle(self.velocities.len())
+                    .unwrap_or(0.0);
+                while self.collisions_per_particle() < end {
+                    if stop.is_stopped() {
+                        return Ok(true);
+                    }
+                    // Clip the epoch at the expected time of the target, so a stage cut into
+                    // many pieces still ends each piece close to its share. A piece that
+                    // falls short by less than a quarter epoch overshoots instead: every
+                    // epoch costs a pass over the particles, however short.
+                    let remaining = end - self.collisions_per_particle();
+                    let nu = self.collision_frequency(self.sync_temperature());
+                    let shortest = MIN_TAIL_EPOCH * self.config.epoch;
+                    let limit = self.time + remaining.max(shortest) / nu;
+                    self.advance_bounded(limit, observer)?;
+                }
             }
         }
-        Ok(true)
+        Ok(false)
     }
 
-    /// Fails with [`Error::NotSteady`] when the energy balance of Eq. (2) is still off at the
-    /// end of the warm-up: when the mean of heating/cooling − 1 over its last quarter exceeds
-    /// the tolerance plus three standard errors. The temperature then drifts at the relative
-    /// rate ζ · (heating/cooling − 1).
-    fn check_steady(&self, history: &[(f64, f64)]) -> Result<()> {
-        let quarter = (history.len() / 4).max(2).min(history.len());
-        let last = &history[history.len() - quarter..];
-        if last.iter().any(|p| !p.1.is_finite()) {
-            return Err(Error::NotSteady {
-                time: self.time,
-                rate: f64::MAX,
-            });
-        }
-        let m = last.len() as f64;
-        let mean = last.iter().map(|p| p.1).sum::<f64>() / m;
-        let var = last.iter().map(|p| (p.1 - mean).powi(2)).sum::<f64>() / (m - 1.0).max(1.0);
-        if mean.abs() > self.config.steady_tolerance + 3.0 * (var / m).sqrt() {
-            return Err(Error::NotSteady {
-                time: self.time,
-                rate: mean * last[last.len() - 1].0,
-            });
-        }
-        Ok(())
+    /// True when every pair's collisions conserve energy, as the rule says.
+    pub(super) fn rule_is_elastic(&self) -> bool {
+        let s = self.table.species();
+        (0..s).all(|i| (i..s).all(|j| self.rule.is_elastic(self.table.pair(i, j))))
     }
 
     /// Runs `config.replicas` independent replicas of this solver's set-up (streams
     /// 0..replicas of the seed), in parallel when the `rayon` feature is on, and combines
     /// them: the error bars come from the scatter of the replica averages. The same seed and
-    /// replica count give the same numbers bit for bit, whatever the thread count.
+    /// replica count give the same numbers bit for bit, whatever the thread count. The
+    /// builder's [`crate::esmc::EsmcBuilder::run_replicas`] is the same call.
     pub fn run_replicas<M: Mixture<D> + Sync + ?Sized>(
         mixture: &M,
         shear: S,
         rule: K,
         config: EsmcConfig,
         plan: &RunPlan,
-    ) -> Result<RunReport<D>>
+    ) -> Result<RunReport<D>> {
+        Self::run_replicas_observed(mixture, shear, rule, config, plan, |_| ()).map(|(r, _)| r)
+    }
+
+    /// As [`Esmc::run_replicas`], with an observer for each replica from
+    /// `make_observer(replica)`; returns them beside the combined report, in replica order.
+    pub fn run_replicas_observed<M, O, F>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EsmcConfig,
+        plan: &RunPlan,
+        make_observer: F,
+    ) -> Result<(RunReport<D>, Vec<O>)>
     where
-        K: Send + Sync,
-        S: Send + Sync,
+        M: Mixture<D> + Sync + ?Sized,
+        O: Observer<D> + Send,
+        F: Fn(usize) -> O + Sync,
     {
         // Zero replicas would otherwise reach the combination with nothing to combine, and
         // fail there without naming the parameter.
         config.validate()?;
         let replicas = config.replicas;
         let started = std::time::Instant::now();
-        let run_one = |r: usize| -> Result<RunReport<D>> {
+        let run_one = |r: usize| -> Result<(RunReport<D>, O)> {
             let mut solver = Self::with_rule(mixture, shear, rule.clone(), config, r as u64)?;
-            solver.run(plan, &mut ())
+            let mut observer = make_observer(r);
+            let report = Solver::run(&mut solver, plan, &mut observer)?;
+            Ok((report, observer))
         };
         #[cfg(feature = "rayon")]
-        let reports: Vec<Result<RunReport<D>>> = {
+        let results: Vec<Result<(RunReport<D>, O)>> = {
             use rayon::prelude::*;
             (0..replicas).into_par_iter().map(run_one).collect()
         };
         #[cfg(not(feature = "rayon"))]
-        let reports: Vec<Result<RunReport<D>>> = (0..replicas).map(run_one).collect();
-        let reports: Vec<RunReport<D>> = reports.into_iter().collect::<Result<_>>()?;
+        let results: Vec<Result<(RunReport<D>, O)>> = (0..replicas).map(run_one).collect();
+        let (reports, observers): (Vec<RunReport<D>>, Vec<O>) = results
+            .into_iter()
+            .collect::<Result<Vec<_>>>()?
+            .into_iter()
+            .unzip();
         // With more replicas than threads the slowest replica is not the wall time: split
         // the measured wall time between the stages in proportion to the replicas' own.
         let (warm, measure) = reports.iter().fold((0.0, 0.0), |(w, m), r| {
@@ -155,7 +143,7 @@ where
             combined.counters.warm_up_seconds = wall * warm / (warm + measure);
             combined.counters.measure_seconds = wall * measure / (warm + measure);
         }
-        Ok(combined)
+        Ok((combined, observers))
     }
 }
 
@@ -248,14 +236,10 @@ where
     (0.5 * D as f64 * table.number_density() * t * zeta / eta).sqrt()
 }
 
-impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> EsmcSolver<D> for Esmc<D, K, S>
+impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> Solver<D> for Esmc<D, K, S>
 where
     Dim<D>: Dimension,
 {
-    fn advance(&mut self) -> Result<StepStats> {
-        self.advance_bounded(f64::INFINITY, &mut ())
-    }
-
     fn time(&self) -> f64 {
         self.time
     }
@@ -283,135 +267,84 @@ where
         }
     }
 
-    fn run<O: Observer<D>>(&mut self, plan: &RunPlan, observer: &mut O) -> Result<RunReport<D>> {
-        plan.validate()?;
-        let s = self.table.species();
-        let elastic = (0..s).all(|i| (0..s).all(|j| self.table.pair(i, j).alpha == 1.0));
-        if plan.require_steady && S::SHEARED && self.shear.shear_rate() != 0.0 && elastic {
-            // Elastic particles under shear only heat, at the relative rate
-            // 2 a² η/(d n T) > 0: there is no steady state.
-            let t = self.temperature();
-            let (_, eta) = rough_transport::<D>(&self.table, t);
-            let a = self.shear.shear_rate();
-            let rate = 2.0 * a * a * eta / (D as f64 * self.table.number_density() * t);
-            return Err(Error::NotSteady {
-                time: self.time,
-                rate,
-            });
+    fn particles(&self) -> usize {
+        self.velocities.len()
+    }
+
+    fn shear_rate(&self) -> f64 {
+        self.shear.shear_rate()
+    }
+
+    fn reduced_units(&self) -> ReducedUnits {
+        self.units
+    }
+
+    fn counters(&self) -> RunCounters {
+        Esmc::counters(self)
+    }
+
+    fn is_elastic(&self) -> bool {
+        self.elastic
+    }
+
+    fn cools_freely(&self) -> bool {
+        Esmc::cools_freely(self)
+    }
+
+    fn step(&mut self) -> Result<StepStats> {
+        self.advance_bounded(f64::INFINITY, &mut ())
+    }
+
+    fn advance_to(
+        &mut self,
+        target: &Target,
+        stop: &StopFlag,
+        observer: &mut dyn Observer<D>,
+    ) -> Result<bool> {
+        // The candidate loop is compiled once with the observer's calls and once without;
+        // a run that records no collisions takes the second, as fast as with no observer.
+        if self.measuring && observer.wants_collisions() {
+            self.advance_to_target(target, stop, observer)
+        } else {
+            self.advance_to_target(target, stop, &mut ())
         }
-        let started = Instant::now();
-        let mut history = Vec::new();
-        let warm_chunks = 20;
-        let accelerate = S::SHEARED && self.shear.shear_rate() != 0.0;
+    }
+
+    fn open_window(&mut self, _stage: Stage) {
         self.begin_window();
-        let finished = self.run_stage(
-            plan.warm_up,
-            warm_chunks,
-            plan,
-            Stage::WarmUp,
-            observer,
-            |me, _| {
-                let sample = me.close_window();
-                // A chunk whose target an earlier epoch already passed is empty: it holds
-                // no balance to test.
-                if sample.duration <= 0.0 {
-                    me.begin_window();
-                    return Ok(());
-                }
-                if accelerate && history.len() < warm_chunks / 2 && sample.cooling_power > 0.0 {
-                    // Newton-like jump towards the steady temperature: with the shear rate
-                    // fixed, heating −a P_xy ∝ a²√T and cooling ∝ T^(3/2) near the
-                    // Newtonian regime, so the balance sits near T · heating/cooling; far
-                    // above it P_xy saturates and the jump undershoots, so repeated jumps
-                    // converge from either side. Rescaling V by λ is the same jump.
-                    let heating = -sample.shear_rate * sample.pressure.shear_stress();
-                    let ratio = (heating / sample.cooling_power).clamp(0.01, 100.0);
-                    if ratio.is_finite() {
-                        let lambda = ratio.sqrt();
-                        me.velocities.iter_mut().for_each(|v| *v *= lambda);
-                        me.sync_sums = None;
-                        if me.rescale {
-                            me.reference_temperature *= ratio;
-                        }
-                    }
-                }
-                let heating = -sample.shear_rate * sample.pressure.shear_stress();
-                let imbalance = if sample.cooling_power > 0.0 {
-                    heating / sample.cooling_power - 1.0
-                } else {
-                    f64::INFINITY
-                };
-                history.push((sample.cooling_rate(), imbalance));
-                me.begin_window();
-                Ok(())
-            },
-        )?;
+    }
+
+    fn close_window(&mut self, _stage: Stage) -> Result<Option<WindowSample<D>>> {
+        let window = self.close_window_sample();
         self.measuring = false;
-        let warm_up_seconds = started.elapsed().as_secs_f64();
-        if finished && plan.require_steady && S::SHEARED {
-            self.check_steady(&history)?;
+        Ok(Some(window))
+    }
+
+    fn rescale_temperature(&mut self, ratio: f64) -> bool {
+        let lambda = ratio.sqrt();
+        self.velocities.iter_mut().for_each(|v| *v *= lambda);
+        self.sync_sums = None;
+        if self.rescale {
+            self.reference_temperature *= ratio;
         }
-        let measure_started = Instant::now();
-        let mut windows = Vec::with_capacity(plan.windows);
-        let mut stopped = !finished;
-        if finished {
-            self.begin_window();
-            self.observing = true;
-            let completed = self.run_stage(
-                plan.measure,
-                plan.windows,
-                plan,
-                Stage::Measure,
-                observer,
-                |me, obs| {
-                    // An epoch can pass several short windows' targets at once (a long
-                    // `EsmcConfig::epoch`, or more windows than collisions): the windows it
-                    // leaves empty carry no time and nothing to average.
-                    let window = me.close_window();
-                    if window.duration > 0.0 {
-                        windows.push(window);
-                        obs.sample(&me.snapshot());
-                    }
-                    me.begin_window();
-                    Ok(())
-                },
-            )?;
-            stopped = !completed;
-        }
-        self.measuring = false;
-        self.observing = false;
-        if windows.is_empty() {
-            return Err(Error::TooFewSamples {
-                what: "ESMC measurement windows",
-                needed: 1,
-                found: 0,
-            });
-        }
-        if self.cools_freely() {
-            // Free cooling: the windows scaled to the initial temperature form the stationary
-            // series of the scaled cooling state (`WindowSample::scaled_to_temperature`), the
-            // same for every replica.
-            for w in &mut windows {
-                *w = w.scaled_to_temperature(self.reference_temperature);
-            }
-        }
-        let rheology = Rheology::from_series(&self.units, &[&windows])?;
-        let all: Vec<(f64, &WindowSample<D>)> = windows.iter().map(|w| (w.duration, w)).collect();
-        let mean = WindowSample::weighted_average(&all);
-        Ok(RunReport {
-            rheology,
-            reduced_pressure_tensor: mean
-                .pressure
-                .scaled(1.0 / (mean.number_density * mean.temperature())),
-            windows,
-            counters: RunCounters {
-                candidates: self.candidates,
-                collisions: self.collisions,
-                majorant_raises: self.majorant_raises,
-                warm_up_seconds,
-                measure_seconds: measure_started.elapsed().as_secs_f64(),
-            },
-            stopped,
-        })
+        true
+    }
+
+    /// Estimated: elastic particles under shear heat at the relative rate 2 a² η/(d n T) > 0,
+    /// with the rough one-component viscosity.
+    fn elastic_heating_rate(&mut self) -> Result<f64> {
+        let t = Solver::temperature(self);
+        let (_, eta) = rough_transport::<D>(&self.table, t);
+        let a = self.shear.shear_rate();
+        Ok(2.0 * a * a * eta / (D as f64 * self.table.number_density() * t))
+    }
+}
+
+impl<const D: usize, K: EnskogCollision + Clone, S: ShearState<D>> EsmcSolver<D> for Esmc<D, K, S>
+where
+    Dim<D>: Dimension,
+{
+    fn collision_frequency(&self, t: f64) -> f64 {
+        Esmc::collision_frequency(self, t)
     }
 }

@@ -98,7 +98,7 @@ where
 
     /// The exact scheme up to `end`: candidates as a Poisson process of rate Λ, lazy
     /// streaming of the two particles each candidate touches.
-    fn exact_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D>>(
+    fn exact_until<const SHEARED: bool, const SHIFT: bool, O: Observer<D> + ?Sized>(
         &mut self,
         end: f64,
         growth: f64,
@@ -158,7 +158,7 @@ where
 
     /// One Strang step of length `dt`: half stream, collisions (NTC candidate counts with
     /// carried remainders), half stream.
-    fn stepped<const SHIFT: bool, O: Observer<D>>(
+    fn stepped<const SHIFT: bool, O: Observer<D> + ?Sized>(
         &mut self,
         dt: f64,
         observer: &mut O,
@@ -192,7 +192,7 @@ where
     }
 
     /// Advances by one epoch (exact) or one step (stepped), but not beyond `limit`.
-    pub(super) fn advance_bounded<O: Observer<D>>(
+    pub(super) fn advance_bounded<O: Observer<D> + ?Sized>(
         &mut self,
         limit: f64,
         observer: &mut O,

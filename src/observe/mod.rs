@@ -498,10 +498,15 @@ where
 {
     /// Called for every accepted collision during measurement.
     fn collision(&mut self, _record: &CollisionRecord<D>) {}
-    /// Called at every sampling point during measurement.
+    /// Called at every sampling point during measurement: the end of each measurement
+    /// window, with the population as it stands there.
     fn sample(&mut self, _snapshot: &Snapshot<'_, D>) {}
+    /// Called with each closed measurement window, after [`Observer::sample`]: the averages
+    /// the run's estimates are formed from, as the solver measured them (before a freely
+    /// cooling run scales them to one temperature).
+    fn window(&mut self, _window: &WindowSample<D>) {}
     /// True when the observer uses [`Observer::collision`]; solvers skip building records
-    /// otherwise.
+    /// otherwise. Asked once per measurement window.
     fn wants_collisions(&self) -> bool {
         false
     }
@@ -519,6 +524,9 @@ where
     fn sample(&mut self, snapshot: &Snapshot<'_, D>) {
         (**self).sample(snapshot)
     }
+    fn window(&mut self, window: &WindowSample<D>) {
+        (**self).window(window)
+    }
     fn wants_collisions(&self) -> bool {
         (**self).wants_collisions()
     }
@@ -535,6 +543,10 @@ where
     fn sample(&mut self, snapshot: &Snapshot<'_, D>) {
         self.0.sample(snapshot);
         self.1.sample(snapshot);
+    }
+    fn window(&mut self, window: &WindowSample<D>) {
+        self.0.window(window);
+        self.1.window(window);
     }
     fn wants_collisions(&self) -> bool {
         self.0.wants_collisions() || self.1.wants_collisions()

@@ -7,7 +7,7 @@ use std::collections::HashSet;
 use super::{MethodSettings, MethodSpec, RunSettings, Sweep, SweepRecord, SweepTask};
 use crate::edmd::{EdmdConfig, QueueKind};
 use crate::esmc::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
-use crate::run::RunLength;
+use crate::run::{RunLength, RunPlan};
 
 impl MethodSpec {
     /// Every setting as text, for the fingerprint. Written out field by field (destructured,
@@ -20,11 +20,13 @@ impl MethodSpec {
             }
         }
         fn run(r: &RunSettings) -> String {
+            // The tolerance is written by each method where its fingerprint always had it.
             let RunSettings {
                 warm_up,
                 measure,
                 windows,
                 require_steady,
+                steady_tolerance: _,
             } = r;
             format!(
                 "warm_up={} measure={} windows={windows} require_steady={require_steady}",
@@ -42,7 +44,6 @@ impl MethodSpec {
                     majorant,
                     temperature_control,
                     initial_temperature,
-                    steady_tolerance,
                     seed: _,
                     observables,
                 } = s.config;
@@ -56,6 +57,7 @@ impl MethodSpec {
                     Majorant::ParticleBounds => "particle-level-bounds",
                     Majorant::SpeciesMaximum => "species-maximum",
                 };
+                let steady_tolerance = s.run.steady_tolerance;
                 let control = match temperature_control {
                     TemperatureControl::Auto => "auto",
                     TemperatureControl::Free => "free",
@@ -94,11 +96,19 @@ impl MethodSpec {
                     QueueKind::BinaryHeap => "binary-heap",
                     QueueKind::SingleEvent => "single-event",
                 };
+                // MD's tolerance was fixed at the default before it became a setting: written
+                // only when it differs, so earlier fingerprints stay valid.
+                let tolerance = s.run.steady_tolerance;
+                let tolerance = if tolerance == RunPlan::steady_state().steady_tolerance {
+                    String::new()
+                } else {
+                    format!(" steady_tolerance={tolerance:?}")
+                };
                 format!(
                     "md particles={particles} queue={queue} collapse_guard={collapse_guard:?} \
                      cell_size_factor={cell_size_factor:?} profile_bins={profile_bins} \
                      temperature={temperature:?} melt_collisions={melt_collisions:?} \
-                     sliding_cells={sliding_cells} {}",
+                     sliding_cells={sliding_cells}{tolerance} {}",
                     run(&s.run)
                 )
             }

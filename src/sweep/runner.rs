@@ -16,7 +16,7 @@ use crate::mixture::DiscreteMixture;
 use crate::observe::Rheology;
 use crate::run::{RunCounters, RunPlan, StopFlag};
 use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
-use crate::solver::EventDrivenSolver;
+use crate::solver::Solver;
 use crate::theory;
 
 impl Sweep {

@@ -140,8 +140,10 @@ pub struct RunSettings {
     pub measure: RunLength,
     /// Measurement windows (at least 2).
     pub windows: usize,
-    /// Whether a temperature still drifting after the warm-up is an error.
+    /// Whether a sheared run that is not steady is an error.
     pub require_steady: bool,
+    /// The tolerance of the steady-state checks ([`RunPlan::steady_tolerance`]).
+    pub steady_tolerance: f64,
 }
 
 impl Default for RunSettings {
@@ -154,6 +156,7 @@ impl Default for RunSettings {
             measure: p.measure,
             windows: p.windows,
             require_steady: p.require_steady,
+            steady_tolerance: p.steady_tolerance,
         }
     }
 }
@@ -166,6 +169,7 @@ impl RunSettings {
             measure: RunLength::CollisionsPerParticle(measure),
             windows,
             require_steady: true,
+            steady_tolerance: RunPlan::steady_state().steady_tolerance,
         }
     }
     /// The plan of a run, ending early when `stop` is set.
@@ -175,6 +179,7 @@ impl RunSettings {
             measure: self.measure,
             windows: self.windows,
             require_steady: self.require_steady,
+            steady_tolerance: self.steady_tolerance,
             progress: None,
             stop,
         }
@@ -233,6 +238,7 @@ impl From<&RunPlan> for RunSettings {
             measure: plan.measure,
             windows: plan.windows,
             require_steady: plan.require_steady,
+            steady_tolerance: plan.steady_tolerance,
         }
     }
 }

@@ -1,0 +1,229 @@
+//! Binary collision rules.
+//!
+//! The paper's Eq. (5) gives the *restituting* velocities (with α⁻¹) that lead to a given
+//! post-collision state. Simulations need the direct map, its inverse: for σ̂ pointing from
+//! particle 1 (species i) to particle 2 (species j) and a normal approach speed
+//! g_n = σ̂·g > 0 at contact,
+//!
+//! V₁' = V₁ − μ_ji (1 + e) g_n σ̂,   V₂' = V₂ + μ_ij (1 + e) g_n σ̂,
+//!
+//! which conserves momentum, reverses the normal relative velocity and scales it by the
+//! normal restitution e, leaves the tangential part unchanged, and dissipates
+//! (1 − e²) m_ij g_n²/2 with m_ij the reduced mass. The paper's model has e = α_ij for every
+//! contact ([`SmoothInelastic`]); [`Viscoelastic`] lets e fall with the impact speed. Writing
+//! μ_ji as 1/(1 + m_i/m_j) keeps the rule finite for mass ratios up to the overflow limit and
+//! for one infinite mass (a wall).
+//!
+//! `g_n` is passed in, not recomputed: under shear the Enskog kernel evaluates it with the
+//! contact shift of Eq. (4), which the rule cannot know.
+//!
+//! A rule is the solvers' only source of what a collision does: whether a state can be
+//! steady under shear is decided from [`EnskogCollision::is_elastic`], and the collapse
+//! guard and the melting of a lattice start substitute the rule's own
+//! [`EnskogCollision::collide_elastic`] ([`Elastic`] is that substitution as a rule of its
+//! own), never a rewritten `pair.alpha`.
+
+mod viscoelastic;
+
+pub use viscoelastic::Viscoelastic;
+
+use crate::dim::{Dim, Dimension, VecD};
+use crate::mixture::PairParams;
+
+/// What a collision did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionOutcome<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Post-collision velocity of particle 1.
+    pub v1: VecD<D>,
+    /// Post-collision velocity of particle 2.
+    pub v2: VecD<D>,
+    /// Magnitude J of the impulse along σ̂: particle 2 receives +J σ̂, particle 1 −J σ̂. The
+    /// collisional pressure tensor accumulates σ_ij σ̂ ⊗ J σ̂ (Eq. (12)).
+    pub normal_impulse: f64,
+    /// Kinetic energy dissipated, the contribution to the cooling rate of Eq. (10).
+    pub energy_loss: f64,
+}
+
+/// A binary collision rule for the Enskog kernel and for event-driven dynamics.
+///
+/// The dimension is on the method, not the trait: one rule value serves disks and spheres.
+/// `testing::check_rule` (feature `proptest`) checks an implementation against
+/// momentum conservation, its own [`EnskogCollision::restitution`], the energy and impulse
+/// it reports, and exchange symmetry.
+pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
+    /// Post-collision state of a pair in contact.
+    ///
+    /// `n` is the unit vector from particle 1 to particle 2, and `gn > 0` the normal
+    /// approach speed n·(v₁ − v₂) at contact (including any contact shift).
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension;
+
+    /// The normal restitution e of a contact of `pair` approaching at `gn > 0`: after
+    /// [`EnskogCollision::collide`] the normal relative velocity is −e `gn`.
+    fn restitution(&self, pair: &PairParams, gn: f64) -> f64;
+
+    /// True when every collision of `pair` conserves the kinetic energy, whatever its
+    /// speed. A sheared state whose pairs are all elastic only heats and has no steady state.
+    fn is_elastic(&self, pair: &PairParams) -> bool;
+
+    /// The energy-conserving counterpart of [`EnskogCollision::collide`], which the collapse
+    /// guard ([`crate::EdmdConfig::collapse_guard`]) and the melting of a lattice start
+    /// substitute for it. The default is the smooth elastic reflection, e = 1; a rule that
+    /// also acts on internal degrees of freedom overrides it with its own energy-conserving
+    /// limit.
+    #[inline]
+    fn collide_elastic<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        normal_collision(pair, 1.0, v1, v2, n, gn)
+    }
+}
+
+/// The smooth collision with normal restitution `e`: the map of the module notes. Public so
+/// that a rule with its own e(g_n) needs to supply only e.
+#[inline(always)]
+pub fn normal_collision<const D: usize>(
+    pair: &PairParams,
+    e: f64,
+    v1: VecD<D>,
+    v2: VecD<D>,
+    n: VecD<D>,
+    gn: f64,
+) -> CollisionOutcome<D>
+where
+    Dim<D>: Dimension,
+{
+    let restitution = 1.0 + e;
+    let kick = n * (restitution * gn);
+    CollisionOutcome {
+        v1: v1 - kick * pair.mu_ji,
+        v2: v2 + kick * pair.mu_ij,
+        normal_impulse: pair.reduced_mass * restitution * gn,
+        energy_loss: 0.5 * pair.reduced_mass * (1.0 - e * e) * gn * gn,
+    }
+}
+
+/// Smooth inelastic hard particles with constant normal restitution α_ij: the paper's model.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SmoothInelastic;
+
+impl EnskogCollision for SmoothInelastic {
+    #[inline]
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        normal_collision(pair, pair.alpha, v1, v2, n, gn)
+    }
+
+    #[inline]
+    fn restitution(&self, pair: &PairParams, _gn: f64) -> f64 {
+        pair.alpha
+    }
+
+    fn is_elastic(&self, pair: &PairParams) -> bool {
+        pair.alpha == 1.0
+    }
+}
+
+/// The energy-conserving counterpart of a rule, as a rule of its own: every collision is
+/// `K`'s [`EnskogCollision::collide_elastic`]. What the collapse guard and the lattice
+/// melting apply to a guarded contact; useful to equilibrate a state before a measurement.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Elastic<K>(pub K);
+
+impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
+    #[inline]
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        self.0.collide_elastic(pair, v1, v2, n, gn)
+    }
+
+    fn restitution(&self, _pair: &PairParams, _gn: f64) -> f64 {
+        1.0
+    }
+
+    fn is_elastic(&self, _pair: &PairParams) -> bool {
+        true
+    }
+
+    #[inline]
+    fn collide_elastic<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        self.0.collide_elastic(pair, v1, v2, n, gn)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn head_on_elastic_equal_masses_exchange_velocities() {
+        let pair = PairParams::new(1.0, 1.0, 1.0, 1.0, 1.0).unwrap();
+        let out = SmoothInelastic.collide::<3>(
+            &pair,
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(-1.0, 0.0, 0.0),
+            DVec3::X,
+            2.0,
+        );
+        assert_eq!(out.v1, DVec3::new(-1.0, 0.0, 0.0));
+        assert_eq!(out.v2, DVec3::new(1.0, 0.0, 0.0));
+        assert_eq!(out.energy_loss, 0.0);
+    }
+
+    #[test]
+    fn infinite_mass_acts_as_a_wall() {
+        let pair = PairParams::new(1.0, f64::INFINITY, 1.0, 0.5, 1.0).unwrap();
+        let out = SmoothInelastic.collide::<3>(&pair, DVec3::X, DVec3::ZERO, DVec3::X, 1.0);
+        assert_eq!(out.v2, DVec3::ZERO);
+        assert_eq!(out.v1, DVec3::new(-0.5, 0.0, 0.0));
+        assert!(out.normal_impulse.is_finite() && out.energy_loss.is_finite());
+    }
+}
