@@ -60,17 +60,22 @@ where
     }
 }
 
-/// Measures windows of 20 collisions per particle until the standard error of the mean
-/// temperature is below `target` of it (at most 40 windows).
+/// Warms up until a window's viscous heating balances its cooling to 2 % (Eq. (2)), then
+/// measures windows until the standard error of the mean temperature is below `target` of
+/// it (at most 40 windows each).
 fn converge(solver: &mut dyn Solver<2>, target: f64) -> Result<(f64, f64, u64)> {
-    let mut observer = ImpactSpeeds::default();
-    for _ in 0..10 {
-        solver.step()?; // warm-up, unmeasured
+    let length = RunLength::CollisionsPerParticle(20.0);
+    for _ in 0..40 {
+        let w = solver.measure_window(length, &mut ())?;
+        let heating = -w.shear_rate * w.pressure.shear_stress();
+        if (heating / w.cooling_power - 1.0).abs() < 0.02 {
+            break;
+        }
     }
+    let mut observer = ImpactSpeeds::default();
     let mut temperatures = Vec::new();
     loop {
-        let window =
-            solver.measure_window(RunLength::CollisionsPerParticle(20.0), &mut observer)?;
+        let window = solver.measure_window(length, &mut observer)?;
         temperatures.push(window.temperature());
         let n = temperatures.len() as f64;
         let mean = temperatures.iter().sum::<f64>() / n;
@@ -83,7 +88,7 @@ fn converge(solver: &mut dyn Solver<2>, target: f64) -> Result<(f64, f64, u64)> 
 }
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let rule = SoftImpacts { g0: 4.0 };
+    let rule = SoftImpacts { g0: 30.0 };
     // Momentum, the rule's own restitution, energy and impulse, exchange symmetry.
     granular_rheology::testing::check_rule::<_, 2>(&rule, 1000)?;
     // α = 1 in the mixture: the rule, not the table, decides the dissipation.
