@@ -40,12 +40,12 @@ where
         .packing_fraction(phi)
         .build()
         .unwrap();
+    let start = granular_rheology::start::steady_temperature(&mix, 1.0).unwrap();
     let config = EdmdConfig {
         particles: n,
+        temperature: start.or(1.0),
         ..EdmdConfig::default()
-    }
-    .with_steady_temperature(&mix, 1.0)
-    .unwrap();
+    };
     let mut md =
         Edmd::<D, SmoothInelastic, _>::new(&mix, UniformShear::new(1.0).unwrap(), config).unwrap();
     collisions(&mut md, 10 * n as u64);

@@ -87,7 +87,8 @@ where
             ..EdmdConfig::default()
         };
         if S::SHEARED {
-            config = config.with_steady_temperature(mix, 1.0)?;
+            let start = granular_rheology::start::steady_temperature(mix, 1.0)?;
+            config.temperature = start.or(config.temperature);
         }
         Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?.run(&plan, &mut ())?
     } else {

@@ -437,7 +437,14 @@ where
     if S::SHEARED && o.shear_rate != 0.0 {
         // Start near the steady temperature, as the ESMC route does, so weak dissipation
         // does not spend the warm-up heating.
-        config = config.with_steady_temperature(mix, o.shear_rate)?;
+        let start = granular_rheology::start::steady_temperature(mix, o.shear_rate)?;
+        if let granular_rheology::start::StartTemperature::Unknown(why) = &start {
+            eprintln!(
+                "note: MD starts at T = {} (no estimate of the steady temperature: {why})",
+                config.temperature
+            );
+        }
+        config.temperature = start.or(config.temperature);
     }
     let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
     let plan = run_plan(o);

@@ -66,6 +66,7 @@ pub mod preset;
 pub mod run;
 pub mod shear;
 pub mod solver;
+pub mod start;
 pub mod sweep;
 #[cfg(feature = "proptest")]
 pub mod testing;

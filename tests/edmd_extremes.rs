@@ -154,12 +154,12 @@ fn moderate_and_weak_dissipation() {
     let weak = mix(0.99);
     let e = sheared(&weak, 500, 1.0).expect_err("a transient from T = 1");
     assert!(matches!(e, Error::NotSteady { .. }), "{e}");
+    let start = granular_rheology::start::steady_temperature(&weak, 1.0).unwrap();
     let config = EdmdConfig {
         particles: 500,
+        temperature: start.or(1.0),
         ..EdmdConfig::default()
-    }
-    .with_steady_temperature(&weak, 1.0)
-    .unwrap();
+    };
     // T = θ m1 σ1² a² with m1 = σ1 = a = 1.
     let theta = granular_rheology::theory::navier_stokes_usf::<2>(&weak)
         .unwrap()

@@ -445,12 +445,12 @@ fn flow_index_is_one_at_rest_and_flags_the_vortices_of_a_cooling_box() {
         .packing_fraction(0.2)
         .build()
         .unwrap();
+    let start = granular_rheology::start::steady_temperature(&mix, 1.0).unwrap();
     let config = EdmdConfig {
         particles: 2000,
+        temperature: start.or(1.0),
         ..EdmdConfig::default()
-    }
-    .with_steady_temperature(&mix, 1.0)
-    .unwrap();
+    };
     let plan = RunPlan::steady_state()
         .warm_up(100.0)
         .measure(200.0)

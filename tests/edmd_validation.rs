@@ -410,9 +410,11 @@ fn single_run_error_bars_are_calibrated() {
     let reports: Vec<[(&str, Estimate); 6]> = (1..=80u64)
         .into_par_iter()
         .map(|seed| {
-            let config = config(2000, seed)
-                .with_steady_temperature(&mix, 1.0)
-                .unwrap();
+            let start = granular_rheology::start::steady_temperature(&mix, 1.0).unwrap();
+            let config = EdmdConfig {
+                temperature: start.or(1.0),
+                ..config(2000, seed)
+            };
             let shear = UniformShear::new(1.0).unwrap();
             let r = Edmd::<2>::new(&mix, shear, config)
                 .unwrap()

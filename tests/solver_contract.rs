@@ -340,3 +340,32 @@ fn md_states_fork_into_identical_runs() {
     assert_eq!(windows[0], original);
     assert_eq!(windows[1], original);
 }
+
+/// The start temperature says when it has no estimate instead of leaving T = 1 in silence.
+#[test]
+fn the_start_temperature_says_when_it_has_no_estimate() {
+    use granular_rheology::start::{StartTemperature, steady_temperature};
+    let ternary = DiscreteMixture::<3>::builder()
+        .species(1.0, 1.0, 0.3)
+        .species(2.0, 1.0, 0.3)
+        .species(4.0, 1.0, 0.4)
+        .restitution(0.9)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    match steady_temperature(&ternary, 1.0).unwrap() {
+        StartTemperature::Unknown(why) => assert!(why.contains("species"), "{why}"),
+        other => panic!("a ternary has no Navier-Stokes estimate yet: {other:?}"),
+    }
+    let binary = dilute_binary::<3>(0.9, 0.1);
+    let theta = granular_rheology::theory::navier_stokes_usf::<3>(&binary)
+        .unwrap()
+        .rheology()
+        .reduced_temperature
+        .unwrap()
+        .mean;
+    // T = θ m1 σ1² a² with m1 = σ1 = 1, a = 2.
+    let t = steady_temperature(&binary, 2.0).unwrap().or(f64::NAN);
+    assert!((t / (4.0 * theta) - 1.0).abs() < 1e-12, "{t} {theta}");
+    assert!(steady_temperature(&binary, 0.0).is_err());
+}

@@ -11,9 +11,7 @@
 use super::Edmd;
 use super::QueueKind;
 
-use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result, check};
-use crate::mixture::Mixture;
 
 /// Settings of [`Edmd`]. Every field has a documented default.
 ///
@@ -52,7 +50,8 @@ pub struct EdmdConfig {
     pub cell_size_factor: f64,
     /// Number of bins across y of the homogeneity profiles (default 16).
     pub profile_bins: usize,
-    /// Initial temperature (default 1).
+    /// Initial temperature (default 1). Under shear, start near the steady one:
+    /// [`crate::start::steady_temperature`].
     pub temperature: f64,
     /// Elastic collisions per particle that melt a lattice start (default 20); random
     /// insertion starts are not melted.
@@ -80,38 +79,6 @@ impl Default for EdmdConfig {
 }
 
 impl EdmdConfig {
-    /// Sets [`EdmdConfig::temperature`] to the Navier–Stokes estimate of the steady
-    /// temperature of uniform shear flow at `shear_rate`, T = θ m_1 σ_1² a² with θ from
-    /// [`crate::theory::navier_stokes_usf`], so the warm-up starts near the steady state.
-    /// From T = 1 weak dissipation (α near 1) heats for hundreds of collisions per particle
-    /// before it is steady. Leaves the temperature as it was when the theory has no
-    /// solution for the mixture (an error is returned only for a bad shear rate).
-    pub fn with_steady_temperature<const D: usize, M: Mixture<D> + ?Sized>(
-        mut self,
-        mixture: &M,
-        shear_rate: f64,
-    ) -> Result<Self>
-    where
-        Dim<D>: Dimension,
-    {
-        check(
-            "shear_rate",
-            shear_rate,
-            shear_rate.is_finite() && shear_rate != 0.0,
-            "a finite, nonzero shear rate",
-        )?;
-        let theta = crate::theory::navier_stokes_usf::<D>(mixture)
-            .ok()
-            .and_then(|ns| ns.rheology().reduced_temperature)
-            .map(|t| t.mean)
-            .filter(|t| t.is_finite() && *t > 0.0);
-        if let Some(theta) = theta {
-            let sigma = mixture.diameter(0);
-            self.temperature = theta * mixture.mass(0) * (sigma * shear_rate).powi(2);
-        }
-        Ok(self)
-    }
-
     pub(super) fn validate(&self) -> Result<()> {
         if self.particles < 2 || self.particles >= (u32::MAX / 2) as usize {
             return Err(Error::OutOfRange {
