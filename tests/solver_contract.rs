@@ -369,3 +369,69 @@ fn the_start_temperature_says_when_it_has_no_estimate() {
     assert!((t / (4.0 * theta) - 1.0).abs() < 1e-12, "{t} {theta}");
     assert!(steady_temperature(&binary, 0.0).is_err());
 }
+
+/// Continues a run from a copy of the solver and the progress taken at a checkpoint, and
+/// checks that it gives the uninterrupted run's report.
+fn resumes_exactly<S: Solver<2> + Clone>(mut solver: S, plan: &RunPlan) {
+    use granular_rheology::solver::{RunProgress, run_with_checkpoints};
+    let mut saved: Option<(S, RunProgress<2>)> = None;
+    let full = run_with_checkpoints(&mut solver, plan, &mut (), None, &mut |s, p| {
+        if p.windows_done == 3 {
+            saved = Some((s.clone(), p.clone()));
+        }
+        Ok(())
+    })
+    .unwrap();
+    let (mut restored, progress) = saved.expect("a checkpoint after window 3");
+    let resumed =
+        run_with_checkpoints(&mut restored, plan, &mut (), Some(progress), &mut |_, _| {
+            Ok(())
+        })
+        .unwrap();
+    assert_eq!(resumed.windows, full.windows);
+    assert_eq!(resumed.rheology, full.rheology);
+    assert_eq!(resumed.counters.collisions, full.counters.collisions);
+    assert_eq!(resumed.counters.candidates, full.counters.candidates);
+}
+
+#[test]
+fn runs_continue_from_a_checkpoint_as_if_uninterrupted() {
+    let mix = dilute_binary::<2>(0.8, 0.2);
+    let plan = RunPlan::steady_state()
+        .warm_up(20.0)
+        .measure(30.0)
+        .windows(6);
+    resumes_exactly(
+        Esmc::builder(&mix)
+            .config(EsmcConfig {
+                particles: 2000,
+                ..EsmcConfig::default()
+            })
+            .build()
+            .unwrap(),
+        &plan,
+    );
+    resumes_exactly(
+        Edmd::builder(&mix)
+            .config(EdmdConfig {
+                particles: 500,
+                temperature: 0.3,
+                ..EdmdConfig::default()
+            })
+            .build()
+            .unwrap(),
+        &plan,
+    );
+    let cooling = plan.clone().require_steady(false);
+    resumes_exactly(
+        Edmd::builder(&mix)
+            .shear(HomogeneousCooling)
+            .config(EdmdConfig {
+                particles: 500,
+                ..EdmdConfig::default()
+            })
+            .build()
+            .unwrap(),
+        &cooling,
+    );
+}

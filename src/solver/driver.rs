@@ -20,7 +20,7 @@ use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result};
 use crate::observe::{Observer, Rheology, WindowSample};
 use crate::run::{Progress, RunCounters, RunPlan, RunReport, Stage};
-use crate::solver::{Solver, Target};
+use crate::solver::{Mark, Solver, Target};
 
 /// Pieces the warm-up is cut into: the points where the driver checks the stop flag, reports
 /// progress and, for a solver that measures its warm-up, reads the energy balance.
@@ -40,25 +40,86 @@ pub fn run<const D: usize, S: Solver<D> + ?Sized>(
 where
     Dim<D>: Dimension,
 {
+    run_with_checkpoints(solver, plan, observer, None, &mut |_, _| Ok(()))
+}
+
+/// How far a run has come: with the solver's own state, what [`run_with_checkpoints`] needs to
+/// continue it.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RunProgress<const D: usize> {
+    /// Where the measurement began.
+    pub measure_start: Mark,
+    /// The measurement windows finished so far (empty windows included in the count).
+    pub windows_done: usize,
+    /// The windows measured so far, as the solver closed them.
+    pub windows: Vec<WindowSample<D>>,
+    /// The solver's counters when the run began.
+    pub counters_before: RunCounters,
+    /// Wall-clock seconds of the warm-up.
+    pub warm_up_seconds: f64,
+    /// Wall-clock seconds of the measurement so far.
+    pub measure_seconds: f64,
+}
+
+/// What [`run_with_checkpoints`] calls at every measurement window's end, with the solver
+/// and the run's progress: a point from which the run can be continued exactly.
+pub type CheckpointCallback<'a, S, const D: usize> =
+    dyn FnMut(&S, &RunProgress<D>) -> Result<()> + 'a;
+
+/// [`run`], calling `checkpoint` at the end of every measurement window, and continuing from
+/// `resume` when given: the progress saved beside the solver's state at such a point. A run
+/// continued from any checkpoint gives the report of the uninterrupted run, wall-clock fields
+/// aside, provided the solver was restored to the state saved with the progress. The
+/// observer sees only the windows measured after the restart.
+///
+/// Errors: those of [`run`], and what `checkpoint` returns (the run stops there).
+pub fn run_with_checkpoints<const D: usize, S: Solver<D> + ?Sized>(
+    solver: &mut S,
+    plan: &RunPlan,
+    observer: &mut dyn Observer<D>,
+    resume: Option<RunProgress<D>>,
+    checkpoint: &mut CheckpointCallback<'_, S, D>,
+) -> Result<RunReport<D>>
+where
+    Dim<D>: Dimension,
+{
     plan.validate()?;
     let sheared = solver.shear_rate() != 0.0 && !solver.cools_freely();
-    if plan.require_steady && sheared && solver.is_elastic() {
-        return Err(Error::NotSteady {
-            rate: solver.elastic_heating_rate()?,
-            time: solver.time(),
-        });
-    }
-    let before = solver.counters();
-    let started = Instant::now();
-    let finished = warm_up(solver, plan, sheared)?;
-    let warm_up_seconds = started.elapsed().as_secs_f64();
-
-    let measure_started = Instant::now();
-    let mut windows = Vec::with_capacity(plan.windows);
+    let (mut progress, finished) = match resume {
+        Some(progress) => (progress, true),
+        None => {
+            if plan.require_steady && sheared && solver.is_elastic() {
+                return Err(Error::NotSteady {
+                    rate: solver.elastic_heating_rate()?,
+                    time: solver.time(),
+                });
+            }
+            let counters_before = solver.counters();
+            let started = Instant::now();
+            let finished = warm_up(solver, plan, sheared)?;
+            let progress = RunProgress {
+                measure_start: solver.mark(),
+                windows_done: 0,
+                windows: Vec::with_capacity(plan.windows),
+                counters_before,
+                warm_up_seconds: started.elapsed().as_secs_f64(),
+                measure_seconds: 0.0,
+            };
+            (progress, finished)
+        }
+    };
     let mut stopped = !finished;
     if finished {
-        stopped = measure(solver, plan, observer, &mut windows)?;
+        stopped = measure(solver, plan, observer, &mut progress, checkpoint)?;
     }
+    let RunProgress {
+        mut windows,
+        counters_before: before,
+        warm_up_seconds,
+        measure_seconds,
+        ..
+    } = progress;
     if windows.is_empty() {
         return Err(Error::TooFewSamples {
             what: "measurement windows (the run was stopped or measured no time)",
@@ -92,7 +153,7 @@ where
             collisions: after.collisions - before.collisions,
             majorant_raises: after.majorant_raises - before.majorant_raises,
             warm_up_seconds,
-            measure_seconds: measure_started.elapsed().as_secs_f64(),
+            measure_seconds,
         },
         stopped,
     })
@@ -140,7 +201,7 @@ where
         if piece < WARM_UP_PIECES {
             solver.open_window(Stage::WarmUp);
         }
-        plan.report(&progress(solver, Stage::WarmUp, fraction));
+        plan.report(&progress_of(solver, Stage::WarmUp, fraction));
         if interrupted || plan.stop.is_stopped() {
             return Ok(false);
         }
@@ -151,22 +212,26 @@ where
     Ok(true)
 }
 
-/// The measurement windows; returns true when the stop flag ended it before the last one.
+/// The measurement windows from `progress.windows_done` on; returns true when the stop flag
+/// ended it before the last one.
 fn measure<const D: usize, S: Solver<D> + ?Sized>(
     solver: &mut S,
     plan: &RunPlan,
     observer: &mut dyn Observer<D>,
-    windows: &mut Vec<WindowSample<D>>,
+    progress: &mut RunProgress<D>,
+    checkpoint: &mut CheckpointCallback<'_, S, D>,
 ) -> Result<bool>
 where
     Dim<D>: Dimension,
 {
-    let start = solver.mark();
-    solver.begin_measurement();
-    for w in 1..=plan.windows {
+    if progress.windows_done == 0 {
+        solver.begin_measurement();
+    }
+    for w in progress.windows_done + 1..=plan.windows {
+        let started = Instant::now();
         let fraction = w as f64 / plan.windows as f64;
         let target = Target {
-            start,
+            start: progress.measure_start,
             length: plan.measure,
             fraction,
         };
@@ -179,17 +244,20 @@ where
         {
             observer.sample(&solver.snapshot());
             observer.window(&window);
-            windows.push(window);
+            progress.windows.push(window);
         }
-        plan.report(&progress(solver, Stage::Measure, fraction));
+        progress.measure_seconds += started.elapsed().as_secs_f64();
+        plan.report(&progress_of(solver, Stage::Measure, fraction));
         if interrupted || plan.stop.is_stopped() {
             return Ok(w < plan.windows);
         }
+        progress.windows_done = w;
+        checkpoint(solver, progress)?;
     }
     Ok(false)
 }
 
-fn progress<const D: usize, S: Solver<D> + ?Sized>(
+fn progress_of<const D: usize, S: Solver<D> + ?Sized>(
     solver: &S,
     stage: Stage,
     fraction: f64,

@@ -14,7 +14,7 @@
 
 mod driver;
 
-pub use driver::{WARM_UP_PIECES, run};
+pub use driver::{CheckpointCallback, RunProgress, WARM_UP_PIECES, run, run_with_checkpoints};
 
 use crate::dim::{Dim, Dimension, VecD};
 use crate::error::Result;
@@ -37,6 +37,7 @@ pub struct StepStats {
 
 /// Where a solver stands: its simulated time and the collisions it has accepted.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Mark {
     /// Simulated time.
     pub time: f64,
