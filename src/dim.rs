@@ -159,7 +159,11 @@ pub trait Dimension: sealed::Sealed + Samplers + Copy + Debug + Send + Sync + 's
     /// Human-readable name of the particle shape.
     const PARTICLE: &'static str;
     /// The vector type: `DVec2` or `DVec3`.
+    #[cfg(not(feature = "serde"))]
     type Vector: Vector;
+    /// The vector type: `DVec2` or `DVec3`, serialised by glam as a tuple of its components.
+    #[cfg(feature = "serde")]
+    type Vector: Vector + serde::Serialize + serde::de::DeserializeOwned;
 
     /// A unit vector uniformly distributed on the circle or sphere (exact, no bias).
     fn random_unit<R: Rng + ?Sized>(rng: &mut R) -> Self::Vector;
@@ -269,8 +273,31 @@ impl Dimension for Dim<3> {
 pub type VecD<const D: usize> = <Dim<D> as Dimension>::Vector;
 
 /// A D×D tensor: pressure tensors and outer products.
+///
+/// With the `serde` feature it serialises as a tuple of D rows, each a tuple of D components.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tensor<const D: usize>(pub [[f64; D]; D]);
+
+#[cfg(feature = "serde")]
+impl<const D: usize> serde::Serialize for Tensor<D> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut rows = serializer.serialize_tuple(D)?;
+        for row in &self.0 {
+            rows.serialize_element(&crate::serde_arrays::Ref(row))?;
+        }
+        rows.end()
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de, const D: usize> serde::Deserialize<'de> for Tensor<D> {
+    fn deserialize<De: serde::Deserializer<'de>>(deserializer: De) -> Result<Self, De::Error> {
+        use crate::serde_arrays::Owned;
+        let Owned(rows) = Owned::<Owned<f64, D>, D>::deserialize(deserializer)?;
+        Ok(Tensor(rows.map(|row| row.0)))
+    }
+}
 
 impl<const D: usize> Default for Tensor<D> {
     fn default() -> Self {

@@ -64,6 +64,8 @@ pub mod plot;
 mod prefetch;
 pub mod preset;
 pub mod run;
+#[cfg(feature = "serde")]
+mod serde_arrays;
 pub mod shear;
 pub mod solver;
 pub mod sweep;

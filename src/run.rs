@@ -11,6 +11,7 @@ use crate::observe::{PressureTensor, Rheology, WindowSample};
 
 /// How long a stage of a run lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum RunLength {
     /// Accepted collisions per particle (each collision counts for both particles).
     CollisionsPerParticle(f64),
@@ -34,6 +35,7 @@ impl RunLength {
 
 /// Which stage a run is in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Stage {
     /// Relaxation towards the steady (or scaled cooling) state, not measured.
     WarmUp,
@@ -233,6 +235,7 @@ impl RunPlan {
 
 /// Work counters of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RunCounters {
     /// Candidate pairs tested (ESMC) or events processed (event-driven MD).
     pub candidates: u64,
@@ -261,6 +264,7 @@ impl RunCounters {
 
 /// What a run returns.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RunReport<const D: usize>
 where
     Dim<D>: Dimension,

@@ -83,6 +83,7 @@ where
 
 /// Uniform shear flow at rate a, u = a y x̂ (Eq. (1)).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct UniformShear {
     rate: f64,
 }
@@ -132,6 +133,7 @@ where
 
 /// The homogeneous cooling state: no shear, and no cost for it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HomogeneousCooling;
 
 impl<const D: usize> ShearState<D> for HomogeneousCooling

@@ -124,6 +124,7 @@ where
 
 /// Smooth inelastic hard particles with constant normal restitution α_ij: the paper's model.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SmoothInelastic;
 
 impl EnskogCollision for SmoothInelastic {
@@ -156,6 +157,7 @@ impl EnskogCollision for SmoothInelastic {
 /// `K`'s [`EnskogCollision::collide_elastic`]. What the collapse guard and the lattice
 /// melting apply to a guarded contact; useful to equilibrate a state before a measurement.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Elastic<K>(pub K);
 
 impl<K: EnskogCollision> EnskogCollision for Elastic<K> {

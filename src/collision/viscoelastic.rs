@@ -33,6 +33,7 @@ use crate::mixture::PairParams;
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Viscoelastic {
     /// c for pairs without an entry of their own.
     coefficient: f64,

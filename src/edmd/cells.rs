@@ -51,11 +51,13 @@ impl Slide {
 
 /// A cell grid with linked lists of particles.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Grid<const D: usize>
 where
     Dim<D>: Dimension,
 {
     pub length: VecD<D>,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_arrays::array"))]
     pub n: [usize; D],
     pub width: VecD<D>,
     pub inv_width: VecD<D>,
@@ -63,6 +65,7 @@ where
     pub next: Vec<u32>,
     pub prev: Vec<u32>,
     pub cell_of: Vec<u32>,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_arrays::array_vec"))]
     pub coords_of: Vec<[u32; D]>,
     /// Rows of cells slide along x with the flow (sheared runs): every pair of adjacent rows
     /// is seen through a four-column window.

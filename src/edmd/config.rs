@@ -34,6 +34,7 @@ use crate::mixture::Mixture;
 /// Boxes of several thousand disks start to lose homogeneity at this state (clustering index
 /// above 1 at N = 8000): read [`Edmd::homogeneity`] of every run.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EdmdConfig {
     /// Number of particles N (default 1000); N_i follow the mole fractions.
     pub particles: usize,
@@ -154,6 +155,7 @@ impl EdmdConfig {
 
 /// Counts of executed events by kind, since construction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EventCounts {
     /// Events taken from the queue, stale ones included.
     pub processed: u64,

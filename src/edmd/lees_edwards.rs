@@ -15,6 +15,7 @@ use crate::shear::ShearState;
 
 /// Lees–Edwards bookkeeping: δ(t) = base + aL_y (t − t_ref) inside the current window.
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct LeesEdwards {
     /// Velocity aL_y of the image box above.
     pub(super) velocity: f64,

@@ -17,6 +17,7 @@ use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
 
 /// Running integrals of one measurement window.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct WindowAccumulator<const D: usize>
 where
     Dim<D>: Dimension,
@@ -84,6 +85,7 @@ where
 /// Density, flow and temperature profiles across the gradient direction y, and a clustering
 /// indicator, averaged over the snapshots recorded so far.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Homogeneity {
     /// Bin centres, measured from the box centre y = L_y/2.
     pub bin_centres: Vec<f64>,
@@ -114,6 +116,7 @@ pub struct Homogeneity {
 
 /// Accumulates [`Homogeneity`].
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct ProfileAccumulator {
     pub bins: usize,
     pub count: Vec<f64>,

@@ -92,6 +92,7 @@ use crate::{error::Error, observe::WindowSample};
 /// whole state, events and queue included, that continues exactly as the original would, so
 /// a steady state can be forked into several runs.
 #[derive(Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Edmd<const D: usize, K = SmoothInelastic, S = UniformShear, Q = QueueSelect>
 where
     Dim<D>: Dimension,
@@ -134,6 +135,9 @@ where
     measuring: bool,
     window: WindowAccumulator<D>,
     profiles: ProfileAccumulator,
+    /// Positions and peculiar velocities in particle order, built when first asked for
+    /// after an event; not part of a checkpoint.
+    #[cfg_attr(feature = "serde", serde(skip))]
     snapshot: OnceLock<SnapshotData<D>>,
     compact_limit: usize,
     /// The particle (as numbered outside) held in each storage slot. Every internal index is

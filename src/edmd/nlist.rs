@@ -19,6 +19,7 @@ const HEADROOM: usize = 1;
 
 /// Where one list lies in the arena.
 #[derive(Debug, Clone, Copy, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Span {
     start: u32,
     len: u16,
@@ -30,6 +31,7 @@ struct Span {
 /// is used up, the arena is compacted (lists in particle order, each with `SLACK` entries of
 /// slack, plus `HEADROOM` free entries per particle).
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct NeighbourLists<const D: usize>
 where
     Dim<D>: Dimension,

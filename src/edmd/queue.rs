@@ -23,6 +23,7 @@ const CROSSING: u32 = 1 << 31;
 
 /// One predicted event: a collision of `owner` with `other`, or a cell crossing of `owner`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Event {
     /// Absolute time of the event.
     pub time: f64,
@@ -148,6 +149,7 @@ pub trait EventQueue: Send + core::fmt::Debug {
 
 /// Which event queue [`crate::edmd::EdmdConfig`] selects.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum QueueKind {
     /// [`HeapQueue`]: every prediction in one binary heap (the reference).
     BinaryHeap,
@@ -158,6 +160,7 @@ pub enum QueueKind {
 }
 
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct HeapEntry(Event);
 
 impl PartialEq for HeapEntry {
@@ -180,6 +183,7 @@ impl Ord for HeapEntry {
 
 /// Every predicted event in one binary heap; stale events are skipped when popped.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HeapQueue {
     heap: BinaryHeap<HeapEntry>,
 }
@@ -231,6 +235,7 @@ impl EventQueue for HeapQueue {
 
 /// One collision and one crossing per particle, and a tournament tree over the particles.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SingleEventQueue {
     /// Each particle's two events, side by side in one cache line: the pop and the tree
     /// update read both, and in large systems each read of a particle's events misses the
@@ -247,6 +252,7 @@ pub struct SingleEventQueue {
 /// One particle's earliest collision and its next crossing (or list renewal).
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct EventPair {
     collision: Event,
     crossing: Event,
@@ -263,6 +269,7 @@ impl EventPair {
 /// (its earliest event time).
 #[derive(Debug, Clone, Copy)]
 #[repr(C)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Node {
     key: f64,
     winner: u32,
@@ -273,6 +280,7 @@ struct Node {
 /// level is one line.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Siblings([Node; 4]);
 
 /// The slot of the root: the last of group 0, so that the four children of the node in
@@ -489,6 +497,7 @@ impl EventQueue for SingleEventQueue {
 
 /// The queue chosen at run time by [`QueueKind`]: static dispatch through one `match`.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum QueueSelect {
     /// A [`HeapQueue`].
     BinaryHeap(HeapQueue),

@@ -23,6 +23,7 @@ const MAX_LIST_CAPACITY: usize = 16_384;
 /// so that a pair test reads one cache line per partner.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct State<const D: usize>
 where
     Dim<D>: Dimension,

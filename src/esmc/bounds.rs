@@ -61,6 +61,7 @@ const PARTICLES_PER_LEVEL: usize = 16;
 /// in the line the candidate's test has already read.
 #[derive(Debug, Clone, Copy)]
 #[repr(align(16))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Bound {
     /// b_k = max(F_k, current bound): what the thinning uses.
     pub(crate) total: f64,
@@ -84,6 +85,7 @@ impl Default for Bound {
 /// `keep`/2^32 (always when `keep` is `u32::MAX`), else take `alias`. While the table is
 /// built, a cell holds its entry's scaled weight instead (the bits of an f64).
 #[derive(Debug, Clone, Copy, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct AliasCell {
     keep: u32,
     alias: u32,
@@ -108,6 +110,7 @@ impl AliasCell {
 /// One member of a species' excess list: its excess E_k beside its storage index, so that a
 /// rejection try reads one entry of the short list and not the particle's bound.
 #[derive(Debug, Clone, Copy, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct ExcessEntry {
     excess: f64,
     particle: u32,
@@ -117,6 +120,7 @@ struct ExcessEntry {
 /// (in the level-ordered member list, or in the species for a uniform draw) of which one is
 /// taken uniformly.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Pick {
     /// The category's index.
     pub(crate) category: u32,
@@ -129,6 +133,7 @@ pub(crate) struct Pick {
 /// One alias cell with both outcomes written out, so that a draw needs one look-up.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(align(32))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct SamplerCell {
     /// Keep `kept` when 32 random bits are below this (always at 2^32), else take `other`.
     keep: u64,
@@ -139,6 +144,7 @@ struct SamplerCell {
 /// Draws a [`Pick`] with probability ∝ its weight from one random word: the epoch's frozen
 /// categories and levels together.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct FrozenSampler {
     picks: Vec<Pick>,
     weights: Vec<f64>,
@@ -212,6 +218,7 @@ impl FrozenSampler {
 
 /// The per-species grid, sums and excess list.
 #[derive(Debug, Clone, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct SpeciesTotals {
     offset: usize,
     count: usize,
@@ -252,6 +259,7 @@ impl SpeciesTotals {
 
 /// The epoch's bounds of all particles (storage order) and their level groups.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct EpochBounds {
     bounds: Vec<Bound>,
     /// Storage indices of each species' particles, in order of level.
@@ -317,6 +325,29 @@ impl EpochBounds {
             cursor: Vec::with_capacity(MAX_LEVELS),
             species,
         }
+    }
+
+    /// Whether the sizes fit the species stored at `offsets` (N = the last offset): what the
+    /// unchecked reads of the candidate loop rely on besides what every epoch rebuilds. A
+    /// restored checkpoint is checked with it.
+    #[cfg(feature = "serde")]
+    pub(crate) fn fits(&self, offsets: &[usize]) -> bool {
+        let n = offsets.last().copied().unwrap_or(0);
+        self.bounds.len() == n
+            && self.members.len() == n
+            && self.members.iter().all(|&m| (m as usize) < n)
+            && self.species.len() + 1 == offsets.len()
+            && self.species.iter().zip(offsets.windows(2)).all(|(s, w)| {
+                s.offset == w[0]
+                    && s.count == w[1] - w[0]
+                    && (2..=MAX_LEVELS + 1).contains(&s.level_starts.len())
+                    && s.level_starts.iter().all(|&p| p as usize <= n)
+                    && !s.excess_members.is_empty()
+                    && s.excess_members.iter().all(|e| (e.particle as usize) < n)
+                    && self.bounds[w[0]..w[1]].iter().all(|b| {
+                        (b.level as usize) < s.levels() && (b.slot as usize) < s.excess_members.len()
+                    })
+            })
     }
 
     /// Heap bytes held: bounds, level groups and the excess lists.

@@ -25,6 +25,7 @@ use crate::solver::StepStats;
 /// One proposal category of the bound majorant, with what [`Esmc::draw_frozen`] and
 /// [`Esmc::resolve`] need to select a pair from it without further look-ups.
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct Category {
     /// The velocity part's rate over the weight W = Σ c_k of `species`.
     coefficient: f64,
@@ -49,6 +50,23 @@ pub(super) struct Category {
 }
 
 impl Category {
+    /// Whether the category is one that [`Esmc::build_categories`] makes for its pair type
+    /// among `types`, with the species stored at `offsets`, as far as the particles it draws
+    /// go (a restored checkpoint is checked). The types' species must be below
+    /// `offsets.len() - 1`.
+    #[cfg(feature = "serde")]
+    pub(super) fn fits(&self, types: &[super::PairType], offsets: &[usize]) -> bool {
+        let Some(&super::PairType { i, j, .. }) = types.get(self.ty) else {
+            return false;
+        };
+        let range = |s: usize| (offsets[s], offsets[s + 1] - offsets[s]);
+        let (first, partner) = if self.swapped { (j, i) } else { (i, j) };
+        self.species == first
+            && self.same == (i == j)
+            && (self.offset, self.count) == range(first)
+            && (self.partner_offset, self.partner_count) == range(partner)
+    }
+
     /// Whether every candidate drawn from `pick` of this category has its particles and its
     /// pair type in range: the pick's member positions lie in the category's species, whose
     /// range and the partners' lie among the `particles`, a partner other than the first

@@ -4,6 +4,7 @@ use crate::error::{Error, Result, check};
 
 /// Time integration of the Enskog Monte Carlo process.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Scheme {
     /// Time-continuous jump process with a majorant (thinning): no time-step error, lazy
     /// exact streaming of each particle, exact time integrals of the kinetic tensor.
@@ -19,6 +20,7 @@ pub enum Scheme {
 
 /// How the exact scheme bounds the candidate rate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Majorant {
     /// |g| ≤ b_k + b_ℓ with per-particle bounds: b_k is the largest speed of particle k's
     /// own free flight over the epoch (rounded up to a fine grid of levels), raised when a
@@ -32,6 +34,7 @@ pub enum Majorant {
 
 /// How the temperature is treated during a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum TemperatureControl {
     /// Rescale under shear never, in the cooling state always (the default).
     Auto,
@@ -48,6 +51,7 @@ pub enum TemperatureControl {
 /// accumulated; the rheology reports them as missing (`None`) or, for the kinetic tensor,
 /// from a cheaper estimator.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Observables {
     /// Exact time integrals of the kinetic tensor over every free flight (default true).
     /// When false, the kinetic tensor and the partial temperatures are sampled from the
@@ -96,6 +100,7 @@ impl Observables {
 ///
 /// (CPU-seconds on the 2-core AMD EPYC named on that page.)
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EsmcConfig {
     /// Simulated particles N per replica (all species). The finite-N bias is O(1/N).
     pub particles: usize,

@@ -17,6 +17,7 @@ use crate::solver::Solver;
 
 /// Measurement sums of the current window.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct Accumulators<const D: usize> {
     start: f64,
     pub(super) kinetic: Vec<Tensor<D>>,
@@ -43,10 +44,19 @@ impl<const D: usize> Accumulators<D> {
     }
 }
 
+impl<const D: usize> Accumulators<D> {
+    /// Whether the sums are sized for `species` species (a restored checkpoint is checked).
+    #[cfg(feature = "serde")]
+    pub(super) fn fits(&self, species: usize) -> bool {
+        self.kinetic.len() == species && self.moments.len() == species
+    }
+}
+
 /// Sums of the velocities at a sync point, gathered while they are streamed to it: enough
 /// for the temperature, the momentum and a finiteness check, and per species for the next
 /// epoch's kinetic integral and the speed moments, without another pass.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct SyncSums<const D: usize>
 where
     Dim<D>: Dimension,

@@ -26,6 +26,8 @@
 mod bounds;
 mod bounds_loop;
 mod builder;
+#[cfg(feature = "serde")]
+mod checkpoint;
 mod config;
 mod flight;
 mod kernel;
@@ -58,6 +60,7 @@ use crate::solver::{Solver, StepStats};
 
 /// One unordered species pair (i ≤ j) of the candidate process.
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct PairType {
     i: usize,
     j: usize,

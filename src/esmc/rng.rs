@@ -10,6 +10,7 @@ use rand::TryRng;
 
 /// xoshiro256++ with SplitMix64 seeding and 2^128-step jumps between replica streams.
 #[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Xoshiro256PlusPlus {
     s: [u64; 4],
 }

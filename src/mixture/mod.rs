@@ -133,6 +133,7 @@ pub fn reduced_mass(m_i: f64, m_j: f64) -> f64 {
 
 /// Everything a collision between a particle of species i and one of species j needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PairParams {
     /// Species i.
     pub i: usize,
@@ -215,6 +216,7 @@ impl PairParams {
 /// A mixture compiled for the solvers: per-species arrays and an s×s table of
 /// [`PairParams`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PairTable {
     species: usize,
     pairs: Vec<PairParams>,
@@ -286,6 +288,17 @@ impl PairTable {
     /// True in the Boltzmann limit.
     pub fn is_dilute(&self) -> bool {
         self.dilute
+    }
+    /// Whether every table has one entry per species (pairs: s × s), as a compiled table
+    /// does; a deserialised one is checked with it.
+    #[cfg(feature = "serde")]
+    pub(crate) fn is_consistent(&self) -> bool {
+        let s = self.species;
+        s > 0
+            && s.checked_mul(s) == Some(self.pairs.len())
+            && self.masses.len() == s
+            && self.diameters.len() == s
+            && self.mole_fractions.len() == s
     }
 }
 

@@ -22,6 +22,7 @@
 /// Theory results carry `std_error = 0`. When fewer than two independent samples exist the
 /// error is unknown and `std_error` is infinite.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Estimate {
     /// The estimated value.
     pub mean: f64,

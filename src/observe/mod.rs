@@ -25,6 +25,7 @@ use crate::mixture::Mixture;
 
 /// Kinetic and collisional parts of the pressure tensor, Eq. (6).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PressureTensor<const D: usize> {
     /// P^k, Eq. (7).
     pub kinetic: Tensor<D>,
@@ -57,6 +58,7 @@ impl<const D: usize> PressureTensor<D> {
 /// The units of the paper's reduced quantities: species 1's mass m_1, diameter σ_1 and
 /// material density ϱ_1, and the mixture's number density n and dimension.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ReducedUnits {
     /// m_1.
     pub mass: f64,
@@ -85,6 +87,7 @@ impl ReducedUnits {
 
 /// Window averages a solver measured over one stretch of time, in physical units.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WindowSample<const D: usize> {
     /// Length of the window (its weight when windows are combined).
     pub duration: f64,
@@ -208,6 +211,7 @@ type WindowEstimator<'a, const D: usize> =
 ///
 /// Fields that need a shear rate are `None` in the homogeneous cooling state.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Rheology {
     /// Mean shear rate a.
     pub shear_rate: f64,
