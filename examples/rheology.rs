@@ -14,7 +14,14 @@
 //! `--scheme exact|stepped` [exact] · `--majorant bounds|maximum` [bounds; `classes` is its former name] · `--dt F` [0.05, mean free times, stepped scheme] ·
 //! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet` ·
 //! `--preset quick|standard|publication` [standard's lengths; see `granular_rheology::Preset`] ·
-//! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC].
+//! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC] ·
+//! `--checkpoint PATH` [off; ESMC and MD].
+//!
+//! With `--checkpoint PATH` the driver saves the solvers' states and the run's progress to
+//! PATH at every measurement window's end, atomically (a temporary file, then a rename).
+//! Started again with the same flags and an existing PATH, it continues from there: a run
+//! killed at any moment and restarted prints the JSON of the uninterrupted run, timing fields
+//! aside (`tools/checkpoint-kill.sh` checks this). A PATH written with other flags is refused.
 //!
 //! `--particles`, `--warmup`, `--collisions-per-particle` and `--windows` apply to ESMC and MD;
 //! `--replicas`, `--scheme`, `--majorant`, `--dt`, `--epoch` and `--observe` to ESMC only
@@ -43,10 +50,17 @@
 //! MD prints the fraction of collisions that its collapse guard made elastic (JSON
 //! `guarded_fraction`), and a note above 1 %, where the guard starts to bias the result.
 
+use std::path::Path;
 use std::process::ExitCode;
 
 use granular_rheology::prelude::*;
+use granular_rheology::solver::{RunProgress, run_with_checkpoints};
 use granular_rheology::{Edmd, EdmdConfig, RunCounters, Tensor, theory};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+#[path = "support/checkpoint.rs"]
+mod checkpoint;
 
 #[derive(Debug, Clone)]
 struct Options {
@@ -76,6 +90,10 @@ struct Options {
     json: bool,
     quiet: bool,
     observe_all: bool,
+    checkpoint: Option<String>,
+    /// The flags that decide the run (all but `--checkpoint`, `--json` and `--quiet`), as
+    /// given: a checkpoint holds them, so that another run does not continue it.
+    run_flags: String,
     /// The flags given on the command line, in order, for the notes on those that do not
     /// apply to the chosen method or scheme.
     given: Vec<String>,
@@ -110,6 +128,8 @@ impl Default for Options {
             json: false,
             quiet: false,
             observe_all: true,
+            checkpoint: None,
+            run_flags: String::new(),
             given: Vec::new(),
         }
     }
@@ -119,7 +139,7 @@ const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
 [--warmup C] [--windows W] [--scheme exact|stepped] [--majorant bounds|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
-[--preset quick|standard|publication] [--observe all|rheology]";
+[--preset quick|standard|publication] [--observe all|rheology] [--checkpoint PATH]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -214,6 +234,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
                     }
                 }
             }
+            "--checkpoint" => o.checkpoint = Some(value(flag, &mut it)?.clone()),
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
             "--help" | "-h" => {
@@ -223,6 +244,18 @@ fn parse(args: &[String]) -> Result<Options, String> {
             other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
         }
     }
+    let mut run_flags = Vec::new();
+    let mut rest = args.iter();
+    while let Some(a) = rest.next() {
+        match a.as_str() {
+            "--checkpoint" => {
+                rest.next();
+            }
+            "--json" | "--quiet" => {}
+            _ => run_flags.push(a.as_str()),
+        }
+    }
+    o.run_flags = run_flags.join(" ");
     if !matches!(o.method.as_str(), "esmc" | "md" | "grad" | "navier-stokes") {
         return Err(format!(
             "--method: '{}' is not a method; expected esmc, md, grad or navier-stokes",
@@ -391,6 +424,7 @@ fn run_esmc<const D: usize, S: ShearState<D> + Send + Sync>(
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
+    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
 {
     let config = EsmcConfig {
         particles: o.particles,
@@ -415,9 +449,86 @@ where
         ..EsmcConfig::default()
     };
     let plan = run_plan(o);
-    let report =
-        Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?;
+    let report = match &o.checkpoint {
+        None => {
+            Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
+        }
+        Some(path) => esmc_with_checkpoints(o, Path::new(path), mix, shear, config, &plan)?,
+    };
     Ok(Outcome::from_report(o, report))
+}
+
+/// Says on standard error (unless `--quiet`) how far each replica of the checkpointed run
+/// had come.
+fn resuming_note<const D: usize>(o: &Options, path: &Path, progress: &[Option<&RunProgress<D>>])
+where
+    Dim<D>: Dimension,
+{
+    if !o.quiet {
+        let done: Vec<String> = progress
+            .iter()
+            .map(|p| p.map_or(0, |p| p.windows_done).to_string())
+            .collect();
+        eprintln!(
+            "note: continuing from {} after {} of {} windows",
+            path.display(),
+            done.join(", "),
+            o.windows
+        );
+    }
+}
+
+/// The replicas of [`Esmc::run_replicas`], each on its own thread, with one checkpoint file
+/// holding every replica's latest state and progress.
+fn esmc_with_checkpoints<const D: usize, S: ShearState<D> + Send + Sync>(
+    o: &Options,
+    path: &Path,
+    mix: &DiscreteMixture<D>,
+    shear: S,
+    config: EsmcConfig,
+    plan: &RunPlan,
+) -> Result<RunReport<D>>
+where
+    Dim<D>: Dimension,
+    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+{
+    type Saved<const D: usize, S> = Vec<Option<(Esmc<D, SmoothInelastic, S>, RunProgress<D>)>>;
+    let saved: Saved<D, S> = checkpoint::read(path, &o.run_flags)?.unwrap_or_default();
+    if !saved.is_empty() {
+        let progress: Vec<_> = saved.iter().map(|s| s.as_ref().map(|(_, p)| p)).collect();
+        resuming_note(o, path, &progress);
+    }
+    let slots = std::sync::Mutex::new(saved);
+    slots.lock().unwrap().resize_with(config.replicas, || None);
+    let run_one = |r: usize| -> Result<RunReport<D>> {
+        let resumed = slots.lock().unwrap()[r].take();
+        let (mut solver, progress) = match resumed {
+            Some((solver, progress)) => (solver, Some(progress)),
+            None => (
+                Esmc::builder(mix)
+                    .shear(shear)
+                    .config(config)
+                    .replica(r as u64)
+                    .build()?,
+                None,
+            ),
+        };
+        run_with_checkpoints(&mut solver, plan, &mut (), progress, &mut |s, p| {
+            let mut slots = slots.lock().unwrap();
+            slots[r] = Some((s.clone(), p.clone()));
+            checkpoint::write(path, &o.run_flags, &*slots)
+        })
+    };
+    let reports = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..config.replicas)
+            .map(|r| scope.spawn(move || run_one(r)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a replica thread panicked"))
+            .collect::<Result<Vec<_>>>()
+    })?;
+    granular_rheology::esmc::combine_replicas(&ReducedUnits::of(mix), reports)
 }
 
 fn run_md<const D: usize, S: ShearState<D>>(
@@ -427,6 +538,7 @@ fn run_md<const D: usize, S: ShearState<D>>(
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
+    Edmd<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
 {
     let mut config = EdmdConfig {
         particles: o.particles,
@@ -446,9 +558,35 @@ where
         }
         config.temperature = start.or(config.temperature);
     }
-    let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
     let plan = run_plan(o);
-    let report = md.run(&plan, &mut ())?;
+    let (md, report) = match &o.checkpoint {
+        None => {
+            let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
+            let report = md.run(&plan, &mut ())?;
+            (md, report)
+        }
+        Some(path) => {
+            let path = Path::new(path);
+            let saved = checkpoint::read::<(Edmd<D, SmoothInelastic, S>, RunProgress<D>)>(
+                path,
+                &o.run_flags,
+            )?;
+            let (mut md, progress) = match saved {
+                Some((md, progress)) => {
+                    resuming_note(o, path, &[Some(&progress)]);
+                    (md, Some(progress))
+                }
+                None => (
+                    Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?,
+                    None,
+                ),
+            };
+            let report = run_with_checkpoints(&mut md, &plan, &mut (), progress, &mut |s, p| {
+                checkpoint::write(path, &o.run_flags, &(s, p))
+            })?;
+            (md, report)
+        }
+    };
     let h = md.homogeneity();
     let mut out = Outcome::from_report(o, report);
     out.homogeneity = Some((h.clustering_index, h.flow_index));
