@@ -1,9 +1,11 @@
-//! A user's own collision rule, observer and convergence loop, through the public API only.
+//! A user's own collision rule, observer, convergence loop and checkpoints, through the
+//! public API only (features `proptest` and `serde`).
 //!
 //! The rule is a restitution that falls with the impact speed, e(g_n) = 1/(1 + g_n/g₀),
-//! checked by the crate's published property checks. The observer tallies the impact
-//! speeds of the measured collisions. The loop measures windows of either route, held as a
-//! `Box<dyn Solver<2>>`, until the error of the mean temperature falls below 2 %.
+//! checked by the crate's published property checks. The observer counts the measured
+//! collisions. The loop runs either route, held as a box of the user's own extension of
+//! `Solver`, to the energy balance and then until the mean temperature is known to 2 %; then
+//! it saves the solver, restores it, and checks that both measure the same next window.
 //!
 //! ```sh
 //! cargo run --release --example custom_rule
@@ -11,9 +13,10 @@
 
 use granular_rheology::collision::normal_collision;
 use granular_rheology::prelude::*;
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 /// e(g_n) = 1/(1 + g_n/g₀): nearly elastic for slow impacts.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct SoftImpacts {
     g0: f64,
 }
@@ -40,49 +43,56 @@ impl EnskogCollision for SoftImpacts {
     }
 }
 
-/// Mean impact speed of the measured collisions.
+/// Counts the collisions of the measured windows.
 #[derive(Default)]
-struct ImpactSpeeds {
-    sum: f64,
-    count: u64,
-}
+struct Collisions(u64);
 
-impl<const D: usize> Observer<D> for ImpactSpeeds
-where
-    Dim<D>: Dimension,
-{
-    fn collision(&mut self, record: &CollisionRecord<D>) {
-        self.sum += record.normal_speed;
-        self.count += 1;
+impl Observer<2> for Collisions {
+    fn collision(&mut self, _record: &CollisionRecord<2>) {
+        self.0 += 1;
     }
     fn wants_collisions(&self) -> bool {
         true
     }
 }
 
+/// A solver that can also save itself and come back from the bytes.
+trait Checkpointed: Solver<2> {
+    fn save(&self) -> Vec<u8>;
+    fn restore(&self, bytes: &[u8]) -> Box<dyn Checkpointed>;
+}
+
+impl<T: Solver<2> + Serialize + DeserializeOwned + 'static> Checkpointed for T {
+    fn save(&self) -> Vec<u8> {
+        let mut bytes = Vec::new();
+        ciborium::into_writer(self, &mut bytes).expect("a solver serialises");
+        bytes
+    }
+    fn restore(&self, bytes: &[u8]) -> Box<dyn Checkpointed> {
+        Box::new(ciborium::from_reader::<T, _>(bytes).expect("bytes of this solver"))
+    }
+}
+
+const WINDOW: RunLength = RunLength::CollisionsPerParticle(20.0);
+
 /// Warms up until a window's viscous heating balances its cooling to 2 % (Eq. (2)), then
-/// measures windows until the standard error of the mean temperature is below `target` of
-/// it (at most 40 windows each).
+/// measures until the standard error of the mean temperature is below `target` of it.
 fn converge(solver: &mut dyn Solver<2>, target: f64) -> Result<(f64, f64, u64)> {
-    let length = RunLength::CollisionsPerParticle(20.0);
     for _ in 0..40 {
-        let w = solver.measure_window(length, &mut ())?;
-        let heating = -w.shear_rate * w.pressure.shear_stress();
-        if (heating / w.cooling_power - 1.0).abs() < 0.02 {
+        let w = solver.measure_window(WINDOW, &mut ())?;
+        if (-w.shear_rate * w.pressure.shear_stress() / w.cooling_power - 1.0).abs() < 0.02 {
             break;
         }
     }
-    let mut observer = ImpactSpeeds::default();
-    let mut temperatures = Vec::new();
+    let (mut observer, mut temperatures) = (Collisions::default(), Vec::new());
     loop {
-        let window = solver.measure_window(length, &mut observer)?;
-        temperatures.push(window.temperature());
+        temperatures.push(solver.measure_window(WINDOW, &mut observer)?.temperature());
         let n = temperatures.len() as f64;
         let mean = temperatures.iter().sum::<f64>() / n;
         let var = temperatures.iter().map(|t| (t - mean).powi(2)).sum::<f64>() / (n - 1.0);
         let error = (var / n).sqrt() / mean;
-        if (temperatures.len() >= 4 && error < target) || temperatures.len() >= 40 {
-            return Ok((mean, error, observer.count));
+        if (n >= 4.0 && error < target) || n >= 40.0 {
+            return Ok((mean, error, observer.0));
         }
     }
 }
@@ -97,44 +107,40 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
         .restitution(1.0)
         .packing_fraction(0.05)
         .build()?;
-    let shear = UniformShear::new(1.0)?;
-    let esmc_config = EsmcConfig {
+    let esmc = EsmcConfig {
         particles: 10_000,
         ..EsmcConfig::default()
     };
-    let md_config = EdmdConfig {
+    let md = EdmdConfig {
         particles: 1000,
         temperature: 10.0,
         ..EdmdConfig::default()
     };
-    let mut routes: Vec<(&str, Box<dyn Solver<2>>)> = vec![
+    let routes: Vec<(&str, Box<dyn Checkpointed>)> = vec![
         (
             "ESMC",
             Box::new(
                 Esmc::builder(&mix)
                     .rule(rule.clone())
-                    .shear(shear)
-                    .config(esmc_config)
+                    .config(esmc)
                     .build()?,
             ),
         ),
         (
             "MD",
-            Box::new(
-                Edmd::builder(&mix)
-                    .rule(rule)
-                    .shear(shear)
-                    .config(md_config)
-                    .build()?,
-            ),
+            Box::new(Edmd::builder(&mix).rule(rule).config(md).build()?),
         ),
     ];
-    for (name, solver) in &mut routes {
+    for (name, mut solver) in routes {
         let (t, error, collisions) = converge(solver.as_mut(), 0.02)?;
         println!(
-            "{name}: T = {t:.3} ± {:.1} %, {collisions} collisions observed",
+            "{name}: T = {t:.2} ± {:.1} %, {collisions} collisions observed",
             100.0 * error
         );
+        let mut restored = solver.restore(&solver.save());
+        let next = solver.measure_window(WINDOW, &mut ())?;
+        assert_eq!(next, restored.measure_window(WINDOW, &mut ())?);
+        println!("{name}: restored from its checkpoint, the next window is the same");
     }
     Ok(())
 }
