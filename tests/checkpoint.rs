@@ -126,7 +126,10 @@ fn esmc_restarts_exactly_with_the_stepped_scheme() {
 #[test]
 fn esmc_restarts_exactly_with_a_user_rule_and_the_species_maximum_in_3d() {
     let mix = binary::<3>(1.0, 0.25);
-    let rule = Viscoelastic::new(0.1).unwrap().with_pair(0, 1, 0.2).unwrap();
+    let rule = Viscoelastic::new(0.1)
+        .unwrap()
+        .with_pair(0, 1, 0.2)
+        .unwrap();
     let config = EsmcConfig {
         majorant: Majorant::SpeciesMaximum,
         temperature_control: TemperatureControl::Rescale,
@@ -149,7 +152,11 @@ fn esmc_restarts_exactly_while_cooling_freely_in_2d() {
     restart_is_exact(make(), make(), 4.0);
 }
 
-fn md<const D: usize, S>(mix: &DiscreteMixture<D>, shear: S, config: EdmdConfig) -> Edmd<D, SmoothInelastic, S>
+fn md<const D: usize, S>(
+    mix: &DiscreteMixture<D>,
+    shear: S,
+    config: EdmdConfig,
+) -> Edmd<D, SmoothInelastic, S>
 where
     Dim<D>: Dimension,
     S: ShearState<D>,
@@ -275,7 +282,10 @@ fn configurations_and_reports_round_trip() {
     assert_eq!(from_bytes::<Elastic<Viscoelastic>>(&to_bytes(&rule)), rule);
     let table = mix.pair_table().unwrap();
     assert_eq!(from_bytes::<PairTable>(&to_bytes(&table)), table);
-    let plan = RunPlan::steady_state().warm_up(5.0).measure(10.0).windows(4);
+    let plan = RunPlan::steady_state()
+        .warm_up(5.0)
+        .measure(10.0)
+        .windows(4);
     let report = esmc(&mix, SmoothInelastic, UniformShear::UNIT, config)
         .run(&plan, &mut ())
         .unwrap();

@@ -345,7 +345,8 @@ impl EpochBounds {
                     && !s.excess_members.is_empty()
                     && s.excess_members.iter().all(|e| (e.particle as usize) < n)
                     && self.bounds[w[0]..w[1]].iter().all(|b| {
-                        (b.level as usize) < s.levels() && (b.slot as usize) < s.excess_members.len()
+                        (b.level as usize) < s.levels()
+                            && (b.slot as usize) < s.excess_members.len()
                     })
             })
     }

@@ -104,19 +104,23 @@ where
         // earlier ones check).
         let checks: [(&dyn Fn() -> bool, &'static str); 6] = [
             (
-                &|| offsets.len() == s + 1
-                    && offsets[0] == 0
-                    && offsets.windows(2).all(|w| w[1] >= w[0] + 2)
-                    && offsets[s] == n
-                    && n == self.config.particles,
+                &|| {
+                    offsets.len() == s + 1
+                        && offsets[0] == 0
+                        && offsets.windows(2).all(|w| w[1] >= w[0] + 2)
+                        && offsets[s] == n
+                        && n == self.config.particles
+                },
                 "the species offsets do not fit the velocities",
             ),
             (
-                &|| self.species_of_type.len() == types
-                    && (0..s)
-                        .flat_map(|i| (i..s).map(move |j| (i, j)))
-                        .zip(&self.species_of_type)
-                        .all(|((i, j), t)| (t.i, t.j) == (i, j)),
+                &|| {
+                    self.species_of_type.len() == types
+                        && (0..s)
+                            .flat_map(|i| (i..s).map(move |j| (i, j)))
+                            .zip(&self.species_of_type)
+                            .all(|((i, j), t)| (t.i, t.j) == (i, j))
+                },
                 "the pair types do not fit the species",
             ),
             (
@@ -136,11 +140,13 @@ where
                 "the proposal categories do not fit the species",
             ),
             (
-                &|| self.accumulators.fits(s)
-                    && self
-                        .sync_sums
-                        .as_ref()
-                        .is_none_or(|sums| sums.species.is_empty() || sums.species.len() == s),
+                &|| {
+                    self.accumulators.fits(s)
+                        && self
+                            .sync_sums
+                            .as_ref()
+                            .is_none_or(|sums| sums.species.is_empty() || sums.species.len() == s)
+                },
                 "the measurement sums do not fit the species",
             ),
         ];
