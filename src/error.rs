@@ -154,6 +154,21 @@ pub enum Error {
         reason: &'static str,
     },
 
+    /// A user's initial state ([`crate::EsmcBuilder::velocities`],
+    /// [`crate::EdmdBuilder::initial_state`]) is refused.
+    ///
+    /// Fix: as the message says; it names the argument and the particle at fault, numbered
+    /// in species order.
+    #[error("{name}: {problem}; {fix}")]
+    InitialState {
+        /// The builder argument at fault: `velocities` or `positions`.
+        name: &'static str,
+        /// What is wrong, with the particle and the value concerned.
+        problem: String,
+        /// How to fix it.
+        fix: &'static str,
+    },
+
     /// A numerical solve (root finding, fixed point) did not converge.
     ///
     /// Fix: the parameters are outside the range where the approximation has a solution; the

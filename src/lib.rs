@@ -72,6 +72,7 @@ pub mod sweep;
 #[cfg(feature = "proptest")]
 pub mod testing;
 pub mod theory;
+mod user_state;
 
 pub use collision::{CollisionOutcome, Elastic, EnskogCollision, SmoothInelastic, Viscoelastic};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};

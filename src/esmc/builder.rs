@@ -1,11 +1,12 @@
 //! The one way to set up an ESMC solver: `Esmc::builder(&mixture)`, then the rule, the
-//! imposed state and the configuration, in the same order as for MD.
+//! imposed state and the configuration, in the same order as for MD, and if wanted the
+//! initial velocities.
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
-use crate::dim::{Dim, Dimension};
-use crate::error::Result;
+use crate::dim::{Dim, Dimension, VecD, Vector};
+use crate::error::{Error, Result};
 use crate::esmc::{Esmc, EsmcConfig};
-use crate::mixture::Mixture;
+use crate::mixture::{Mixture, PairTable};
 use crate::observe::Observer;
 use crate::run::{RunPlan, RunReport};
 use crate::shear::{ShearState, UniformShear};
@@ -13,8 +14,10 @@ use crate::shear::{ShearState, UniformShear};
 /// Sets up an [`Esmc`] solver or a set of replicas; made by [`Esmc::builder`].
 ///
 /// The rule defaults to [`SmoothInelastic`], the state to uniform shear at a = 1, the
-/// configuration to [`EsmcConfig::default`] and the replica to stream 0. Each setter may
-/// change the solver's type, so a user rule or the cooling state needs no type annotation:
+/// configuration to [`EsmcConfig::default`], the replica to stream 0 and the initial
+/// velocities to a Maxwellian draw ([`EsmcBuilder::velocities`] gives them instead). Each
+/// setter may change the solver's type, so a user rule or the cooling state needs no type
+/// annotation:
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -28,12 +31,16 @@ use crate::shear::{ShearState, UniformShear};
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct EsmcBuilder<'a, const D: usize, M: ?Sized, K, S> {
+pub struct EsmcBuilder<'a, const D: usize, M: ?Sized, K, S>
+where
+    Dim<D>: Dimension,
+{
     mixture: &'a M,
     rule: K,
     shear: S,
     config: EsmcConfig,
     replica: u64,
+    velocities: Option<Vec<VecD<D>>>,
 }
 
 impl<const D: usize> Esmc<D>
@@ -50,6 +57,7 @@ where
             shear: UniformShear::UNIT,
             config: EsmcConfig::default(),
             replica: 0,
+            velocities: None,
         }
     }
 }
@@ -69,6 +77,7 @@ where
             shear: self.shear,
             config: self.config,
             replica: self.replica,
+            velocities: self.velocities,
         }
     }
 
@@ -80,6 +89,7 @@ where
             shear,
             config: self.config,
             replica: self.replica,
+            velocities: self.velocities,
         }
     }
 
@@ -96,25 +106,56 @@ where
         self
     }
 
+    /// The initial peculiar velocities, instead of a Maxwellian draw: one per particle in
+    /// species order, [`Esmc::species_counts`] of each species one after another (the
+    /// largest-remainder apportionment of [`EsmcConfig::particles`] by the mole fractions;
+    /// ask a built solver, or take [`Esmc::velocities`] of one). They are taken as they are:
+    /// the initial temperature is theirs ([`EsmcConfig::initial_temperature`] is then
+    /// ignored, and a rescaling run keeps theirs), and the random streams are the same as
+    /// without them, less the draw.
+    ///
+    /// [`EsmcBuilder::build`] refuses them with [`Error::InitialState`] when their number is
+    /// not N, a component is not finite, all are zero, or the total momentum Σ m V is not
+    /// zero to within 1e-9 of Σ m |V| (subtract the drift Σ m V / Σ m from each).
+    ///
+    /// ```
+    /// use granular_rheology::prelude::*;
+    /// let mix = DiscreteMixture::<2>::binary().mass_ratio(2.0).restitution(0.9).build()?;
+    /// let config = EsmcConfig { particles: 1000, ..EsmcConfig::default() };
+    /// let first = Esmc::builder(&mix).config(config).build()?;
+    /// // The same velocities, on another random stream.
+    /// let second = Esmc::builder(&mix).config(config).replica(3)
+    ///     .velocities(first.velocities().to_vec()).build()?;
+    /// assert_eq!(second.velocities(), first.velocities());
+    /// # Ok::<(), granular_rheology::Error>(())
+    /// ```
+    pub fn velocities(mut self, velocities: Vec<VecD<D>>) -> Self {
+        self.velocities = Some(velocities);
+        self
+    }
+
     /// One solver. Errors: a bad configuration or mixture, too few particles for a
-    /// species.
+    /// species, refused initial velocities ([`EsmcBuilder::velocities`]).
     pub fn build(self) -> Result<Esmc<D, K, S>> {
-        Esmc::with_rule(
+        Esmc::construct(
             self.mixture,
             self.shear,
             self.rule,
             self.config,
             self.replica,
+            self.velocities,
         )
     }
 
     /// Runs [`EsmcConfig::replicas`] independent replicas (in parallel with the `rayon`
-    /// feature) and combines them: [`Esmc::run_replicas`].
+    /// feature) and combines them: [`Esmc::run_replicas`]. With
+    /// [`EsmcBuilder::velocities`], every replica starts from them, on its own stream.
     pub fn run_replicas(self, plan: &RunPlan) -> Result<RunReport<D>>
     where
         M: Sync,
     {
-        Esmc::run_replicas(self.mixture, self.shear, self.rule, self.config, plan)
+        self.run_replicas_observed(plan, |_| ())
+            .map(|(report, _)| report)
     }
 
     /// As [`EsmcBuilder::run_replicas`], with one observer per replica from
@@ -129,13 +170,47 @@ where
         O: Observer<D> + Send,
         F: Fn(usize) -> O + Sync,
     {
-        Esmc::run_replicas_observed(
+        Esmc::replicas_observed(
             self.mixture,
             self.shear,
             self.rule,
             self.config,
+            self.velocities.as_deref(),
             plan,
             make_observer,
         )
     }
+}
+
+/// A user's initial velocities checked against the species `counts` stored at `offsets`
+/// ([`EsmcBuilder::velocities`]), with their temperature.
+pub(super) fn check_velocities<const D: usize>(
+    velocities: Vec<VecD<D>>,
+    counts: &[usize],
+    offsets: &[usize],
+    table: &PairTable,
+) -> Result<(Vec<VecD<D>>, f64)>
+where
+    Dim<D>: Dimension,
+{
+    use crate::user_state::{check_count, check_finite, check_momentum};
+    check_count("velocities", velocities.len(), counts)?;
+    check_finite::<D>("velocities", &velocities)?;
+    check_momentum::<D>(&velocities, offsets, table.masses())?;
+    let mut energy = 0.0;
+    for (i, &m) in table.masses().iter().enumerate() {
+        energy += m * velocities[offsets[i]..offsets[i + 1]]
+            .iter()
+            .map(|v| v.length_squared())
+            .sum::<f64>();
+    }
+    let temperature = energy / (D as f64 * velocities.len() as f64);
+    if !(temperature > 0.0 && temperature.is_finite()) {
+        return Err(Error::InitialState {
+            name: "velocities",
+            problem: format!("their temperature is {temperature:e}"),
+            fix: "give velocities of a finite, positive temperature (not all at rest)",
+        });
+    }
+    Ok((velocities, temperature))
 }

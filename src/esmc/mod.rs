@@ -81,6 +81,41 @@ struct PairType {
     rate: f64,
 }
 
+/// `counts` Maxwellian peculiar velocities per species at `temperature`, stored one species
+/// after another at `offsets`, with the total momentum removed (the temperature is restored
+/// once the solver is built).
+fn maxwellian<const D: usize>(
+    rng: &mut Xoshiro256PlusPlus,
+    temperature: f64,
+    counts: &[usize],
+    offsets: &[usize],
+    table: &PairTable,
+) -> Vec<VecD<D>>
+where
+    Dim<D>: Dimension,
+{
+    let mut velocities = Vec::with_capacity(offsets[counts.len()]);
+    crate::huge_pages::advise(&mut velocities);
+    for (&m, &count) in table.masses().iter().zip(counts) {
+        let width = (temperature / m).sqrt();
+        for _ in 0..count {
+            velocities.push(Dim::<D>::random_gaussian(&mut *rng) * width);
+        }
+    }
+    // Remove the total momentum.
+    let mut momentum = VecD::<D>::ZERO;
+    let mut mass = 0.0;
+    for (i, &m) in table.masses().iter().enumerate() {
+        for v in &velocities[offsets[i]..offsets[i + 1]] {
+            momentum += *v * m;
+            mass += m;
+        }
+    }
+    let drift = momentum / mass;
+    velocities.iter_mut().for_each(|v| *v -= drift);
+    velocities
+}
+
 /// The larger of `a` and `b` as a single comparison. `f64::max` also orders NaN, which
 /// costs several instructions in the hot loops; a NaN there comes from a non-finite
 /// velocity, which the epoch's finiteness check reports.
@@ -183,6 +218,19 @@ where
         config: EsmcConfig,
         replica: u64,
     ) -> Result<Self> {
+        Self::construct(mixture, shear, rule, config, replica, None)
+    }
+
+    /// [`Esmc::with_rule`], starting from the peculiar velocities `initial` (in species
+    /// order, checked) where given, else from a Maxwellian draw.
+    pub(super) fn construct<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EsmcConfig,
+        replica: u64,
+        initial: Option<Vec<VecD<D>>>,
+    ) -> Result<Self> {
         config.validate()?;
         let table = mixture.pair_table()?;
         let s = table.species();
@@ -225,9 +273,16 @@ where
             crate::esmc::TemperatureControl::Free => false,
             crate::esmc::TemperatureControl::Rescale => true,
         };
-        let temperature = match config.initial_temperature {
-            Some(t) => t,
-            None if S::SHEARED && shear.shear_rate() != 0.0 => {
+        let given = match initial {
+            Some(v) => Some(builder::check_velocities::<D>(
+                v, &counts, &offsets, &table,
+            )?),
+            None => None,
+        };
+        let temperature = match (&given, config.initial_temperature) {
+            (Some((_, t)), _) => *t,
+            (None, Some(t)) => t,
+            (None, None) if S::SHEARED && shear.shear_rate() != 0.0 => {
                 let a1 = rough_steady_shear_rate::<D>(&table, 1.0);
                 if a1 > 0.0 {
                     (shear.shear_rate() / a1).powi(2)
@@ -235,29 +290,14 @@ where
                     1.0
                 }
             }
-            None => 1.0,
+            (None, None) => 1.0,
         };
         let mut rng = Xoshiro256PlusPlus::new(config.seed, replica);
-        let mut velocities = Vec::with_capacity(n);
-        crate::huge_pages::advise(&mut velocities);
-        for (&m, &count) in table.masses().iter().zip(&counts) {
-            let width = (temperature / m).sqrt();
-            for _ in 0..count {
-                velocities.push(Dim::<D>::random_gaussian(&mut rng) * width);
-            }
-        }
-        // Remove the total momentum, then restore the temperature exactly.
-        let mut momentum = VecD::<D>::ZERO;
-        let mut mass = 0.0;
-        for i in 0..s {
-            let m = table.masses()[i];
-            for v in &velocities[offsets[i]..offsets[i + 1]] {
-                momentum += *v * m;
-                mass += m;
-            }
-        }
-        let drift = momentum / mass;
-        velocities.iter_mut().for_each(|v| *v -= drift);
+        let drawn = given.is_none();
+        let velocities = match given {
+            Some((velocities, _)) => velocities,
+            None => maxwellian::<D>(&mut rng, temperature, &counts, &offsets, &table),
+        };
         let mut solver = Self {
             units: ReducedUnits::of(mixture),
             dilute: table.is_dilute(),
@@ -288,9 +328,12 @@ where
             table,
         };
         solver.elastic = solver.rule_is_elastic();
-        let t_now = Solver::temperature(&solver);
-        let factor = (temperature / t_now).sqrt();
-        solver.velocities.iter_mut().for_each(|v| *v *= factor);
+        if drawn {
+            // Restore the temperature exactly (a user's velocities are taken as they are).
+            let t_now = Solver::temperature(&solver);
+            let factor = (temperature / t_now).sqrt();
+            solver.velocities.iter_mut().for_each(|v| *v *= factor);
+        }
         for i in 0..s {
             for j in i..s {
                 let pair = solver.table.pair(i, j);
@@ -327,6 +370,15 @@ where
     /// The current shear state (its rate floats under [`TemperatureControl::Rescale`]).
     pub fn shear(&self) -> &S {
         &self.shear
+    }
+
+    /// The peculiar velocities at the current time, in species order
+    /// ([`Esmc::species_counts`] particles of each species, one species after another): what
+    /// [`crate::EsmcBuilder::velocities`] takes. During a step the stored velocities refer
+    /// to a time of the step; between calls they are current.
+    pub fn velocities(&self) -> &[VecD<D>] {
+        debug_assert_eq!(self.reference_time, self.time);
+        &self.velocities
     }
 
     /// Particles per species.

@@ -10,7 +10,7 @@
 
 use super::{Esmc, EsmcConfig};
 use crate::collision::EnskogCollision;
-use crate::dim::{Dim, Dimension, Vector};
+use crate::dim::{Dim, Dimension, VecD, Vector};
 use crate::error::Result;
 use crate::mixture::{Mixture, PairTable};
 use crate::observe::{Observer, ReducedUnits, Rheology, Snapshot, WindowSample};
@@ -106,13 +106,34 @@ where
         O: Observer<D> + Send,
         F: Fn(usize) -> O + Sync,
     {
+        Self::replicas_observed(mixture, shear, rule, config, None, plan, make_observer)
+    }
+
+    /// [`Esmc::run_replicas_observed`], every replica starting from the peculiar velocities
+    /// `initial` where given ([`crate::EsmcBuilder::velocities`]).
+    pub(super) fn replicas_observed<M, O, F>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EsmcConfig,
+        initial: Option<&[VecD<D>]>,
+        plan: &RunPlan,
+        make_observer: F,
+    ) -> Result<(RunReport<D>, Vec<O>)>
+    where
+        M: Mixture<D> + Sync + ?Sized,
+        O: Observer<D> + Send,
+        F: Fn(usize) -> O + Sync,
+    {
         // Zero replicas would otherwise reach the combination with nothing to combine, and
         // fail there without naming the parameter.
         config.validate()?;
         let replicas = config.replicas;
         let started = std::time::Instant::now();
         let run_one = |r: usize| -> Result<(RunReport<D>, O)> {
-            let mut solver = Self::with_rule(mixture, shear, rule.clone(), config, r as u64)?;
+            let initial = initial.map(<[VecD<D>]>::to_vec);
+            let mut solver =
+                Self::construct(mixture, shear, rule.clone(), config, r as u64, initial)?;
             let mut observer = make_observer(r);
             let report = Solver::run(&mut solver, plan, &mut observer)?;
             Ok((report, observer))
