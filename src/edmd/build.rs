@@ -39,6 +39,57 @@ const LIST_PACKING: [f64; 2] = [0.7, 0.45];
 const REORDER_PARTICLES: usize = 30_000;
 const REORDER_INTERVAL: f64 = 50.0;
 
+/// The volume (area) and side of the square (cubic) box holding `counts` particles of each
+/// species, of diameters `diameters`, at packing fraction `phi`.
+fn box_volume_and_side<const D: usize>(counts: &[usize], diameters: &[f64], phi: f64) -> (f64, f64)
+where
+    Dim<D>: Dimension,
+{
+    let solid: f64 = counts
+        .iter()
+        .zip(diameters)
+        .map(|(&c, d)| c as f64 * Dim::<D>::VOLUME_FACTOR * d.powi(D as i32))
+        .sum();
+    let volume = solid / phi;
+    (volume, volume.powf(1.0 / D as f64))
+}
+
+impl<const D: usize> Edmd<D>
+where
+    Dim<D>: Dimension,
+{
+    /// The box lengths and the particles per species of a solver of `particles` particles of
+    /// `mixture`, without building one: where the positions of
+    /// [`crate::EdmdBuilder::initial_state`] must lie, [0, L_a) along each axis a, and how
+    /// many of each species they hold, one species after another. The same as
+    /// [`Edmd::box_lengths`] and [`Edmd::species_counts`] of a built solver.
+    ///
+    /// Errors: [`Error::OutOfRange`] for fewer than 2 particles or a species left without
+    /// one, and the errors of [`Mixture::pair_table`].
+    pub fn box_for<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        particles: usize,
+    ) -> Result<(VecD<D>, Vec<usize>)> {
+        EdmdConfig {
+            particles,
+            ..EdmdConfig::default()
+        }
+        .validate()?;
+        let pairs = mixture.pair_table()?;
+        let counts = init::composition(pairs.mole_fractions(), particles);
+        if counts.contains(&0) {
+            return Err(Error::OutOfRange {
+                name: "particles",
+                value: particles as f64,
+                expected: "enough particles that every species has at least 1 (N >= 1/x_min)",
+            });
+        }
+        let phi = mixture.packing_fraction();
+        let (_, side) = box_volume_and_side::<D>(&counts, pairs.diameters(), phi);
+        Ok((VecD::<D>::from_fn(|_| side), counts))
+    }
+}
+
 impl<const D: usize, S> Edmd<D, SmoothInelastic, S, QueueSelect>
 where
     Dim<D>: Dimension,
@@ -92,6 +143,19 @@ where
         config: EdmdConfig,
         queue: Q,
     ) -> Result<Self> {
+        Self::construct(mixture, shear, rule, config, queue, None)
+    }
+
+    /// [`Edmd::with_queue`], starting from the positions and peculiar velocities `initial`
+    /// (in species order, checked) where given, else from a random or lattice start.
+    pub(super) fn construct<M: Mixture<D> + ?Sized>(
+        mixture: &M,
+        shear: S,
+        rule: K,
+        config: EdmdConfig,
+        queue: Q,
+        initial: Option<(Vec<VecD<D>>, Vec<VecD<D>>)>,
+    ) -> Result<Self> {
         config.validate()?;
         if mixture.is_dilute() {
             return Err(Error::NotModelled {
@@ -130,11 +194,7 @@ where
             .flat_map(|i| core::iter::repeat_n(i as u32, counts[i]))
             .collect();
         let diam = pairs.diameters().to_vec();
-        let solid: f64 = (0..s)
-            .map(|i| counts[i] as f64 * Dim::<D>::VOLUME_FACTOR * diam[i].powi(D as i32))
-            .sum();
-        let volume = solid / phi;
-        let side = volume.powf(1.0 / D as f64);
+        let (volume, side) = box_volume_and_side::<D>(&counts, &diam, phi);
         let length = VecD::<D>::from_fn(|_| side);
         let mut sigma2 = vec![0.0; s * s];
         let mut sigma_max: f64 = 0.0;
@@ -206,9 +266,23 @@ where
         let mut rng = Pcg64::seed_from_u64(config.seed);
         let particle_diam: Vec<f64> = species.iter().map(|&i| diam[i as usize]).collect();
         let rsa_limit = if D == 2 { 0.5 } else { 0.36 };
+        let masses = pairs.masses().to_vec();
+        let mut temperature = config.temperature;
+        let mut given = None;
+        if let Some((positions, velocities)) = initial {
+            temperature = init::check_user_state::<D>(
+                (&positions, &velocities),
+                &counts,
+                &offsets,
+                &masses,
+                length,
+            )?;
+            given = Some((positions, velocities));
+        }
+        let user_state = given.is_some();
         let mut positions = None;
         let mut lattice_start = false;
-        if phi <= rsa_limit {
+        if !user_state && phi <= rsa_limit {
             // Insert the largest particles first.
             let mut order: Vec<usize> = (0..n).collect();
             order.sort_by(|&a, &b| particle_diam[b].total_cmp(&particle_diam[a]));
@@ -223,9 +297,14 @@ where
                 positions = Some(placed);
             }
         }
-        let positions = match positions {
-            Some(p) => p,
-            None => {
+        let (positions, peculiar) = match (given, positions) {
+            (Some(state), _) => state,
+            (None, Some(p)) => {
+                let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
+                let v = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
+                (p, v)
+            }
+            (None, None) => {
                 lattice_start = true;
                 let (mut sites, gap) = init::lattice::<D>(length, n);
                 if gap < sigma_max * (1.0 + 1e-9) {
@@ -235,12 +314,12 @@ where
                 }
                 init::shuffle(&mut sites, &mut rng);
                 sites.truncate(n);
-                sites
+                let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
+                let v = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
+                (sites, v)
             }
         };
-        let masses = pairs.masses().to_vec();
         let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
-        let peculiar = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
         let centre = 0.5 * length[1];
         let state: Vec<State<D>> = positions
             .iter()
@@ -255,7 +334,7 @@ where
             .collect();
 
         let lambda = mixture.mean_free_path().min(mixture.diameter(0));
-        let time_scale = lambda / (config.temperature / masses[0]).sqrt();
+        let time_scale = lambda / (temperature / masses[0]).sqrt();
         let mut md = Self {
             rule,
             shear,
@@ -308,6 +387,9 @@ where
             md.grid.insert(k, idx);
         }
         md.elastic = md.rule_is_elastic();
+        if user_state {
+            md.check_consistency().map_err(init::refused_overlap)?;
+        }
         md.rebuild_queue();
         if lattice_start && md.config.melt_collisions > 0.0 {
             md.force_elastic = true;

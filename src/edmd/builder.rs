@@ -1,9 +1,9 @@
 //! The one way to set up an MD solver: `Edmd::builder(&mixture)`, then the rule, the imposed
-//! state, the configuration and, if wanted, a queue of the user's own, in the same order as
-//! for ESMC.
+//! state, the configuration and, if wanted, a queue of the user's own and the initial
+//! state, in the same order as for ESMC.
 
 use crate::collision::{EnskogCollision, SmoothInelastic};
-use crate::dim::{Dim, Dimension};
+use crate::dim::{Dim, Dimension, VecD};
 use crate::edmd::{Edmd, EdmdConfig, EventQueue, QueueSelect};
 use crate::error::Result;
 use crate::mixture::Mixture;
@@ -42,7 +42,9 @@ impl<Q: EventQueue> QueueSource for GivenQueue<Q> {
 /// Sets up an [`Edmd`] solver; made by [`Edmd::builder`].
 ///
 /// The rule defaults to [`SmoothInelastic`], the state to uniform shear at a = 1, the
-/// configuration to [`EdmdConfig::default`], the queue to the one the configuration names.
+/// configuration to [`EdmdConfig::default`], the queue to the one the configuration names,
+/// and the initial state to the configuration's random or lattice start
+/// ([`EdmdBuilder::initial_state`] gives one instead).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -57,12 +59,16 @@ impl<Q: EventQueue> QueueSource for GivenQueue<Q> {
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct EdmdBuilder<'a, const D: usize, M: ?Sized, K, S, Q> {
+pub struct EdmdBuilder<'a, const D: usize, M: ?Sized, K, S, Q>
+where
+    Dim<D>: Dimension,
+{
     mixture: &'a M,
     rule: K,
     shear: S,
     config: EdmdConfig,
     queue: Q,
+    initial: Option<(Vec<VecD<D>>, Vec<VecD<D>>)>,
 }
 
 impl<const D: usize> Edmd<D>
@@ -79,6 +85,7 @@ where
             shear: UniformShear::UNIT,
             config: EdmdConfig::default(),
             queue: ConfiguredQueue,
+            initial: None,
         }
     }
 }
@@ -99,6 +106,7 @@ where
             shear: self.shear,
             config: self.config,
             queue: self.queue,
+            initial: self.initial,
         }
     }
 
@@ -110,6 +118,7 @@ where
             shear,
             config: self.config,
             queue: self.queue,
+            initial: self.initial,
         }
     }
 
@@ -127,13 +136,66 @@ where
             shear: self.shear,
             config: self.config,
             queue: GivenQueue(queue),
+            initial: self.initial,
         }
     }
 
-    /// The solver, with its initial state built and (from a lattice) melted: see
-    /// [`Edmd::with_queue`] for the errors.
+    /// The initial state, instead of the configuration's start: the positions and the
+    /// *peculiar* velocities V = v − a (y − L_y/2) x̂ (the frame of [`crate::Snapshot`]), one
+    /// of each per particle in species order, [`Edmd::species_counts`] of each species one
+    /// after another. The positions lie in the box [0, L_a) along each axis, whose lengths
+    /// depend on N and the mixture only: [`Edmd::box_for`] gives them with the species
+    /// counts, as do [`Edmd::box_lengths`] and [`Edmd::species_counts`] of a built solver.
+    /// [`Edmd::positions`] and [`Edmd::peculiar_velocities`] of a solver give a state back.
+    ///
+    /// The state is taken as it is, at time 0: no melting, the temperature its own
+    /// ([`EdmdConfig::temperature`], [`EdmdConfig::seed`] and
+    /// [`EdmdConfig::melt_collisions`] are not used). A running solver is continued exactly
+    /// by a checkpoint (the `serde` feature), not by its state: the state holds neither the
+    /// time, nor the Lees–Edwards offset, nor the event queue.
+    ///
+    /// [`EdmdBuilder::build`] refuses it with [`Error::InitialState`] when there are not N
+    /// positions or velocities, a value is not finite, a position lies outside the box, two
+    /// particles overlap by more than 1e-9 of their contact distance, the total momentum
+    /// Σ m V is not zero to within 1e-9 of Σ m |V| (subtract the drift Σ m V / Σ m from each
+    /// velocity), or the temperature is zero.
+    ///
+    /// ```
+    /// use granular_rheology::prelude::*;
+    /// let mix = DiscreteMixture::<2>::binary().mass_ratio(2.0).restitution(0.9)
+    ///     .packing_fraction(0.2).build()?;
+    /// let config = EdmdConfig { particles: 200, ..EdmdConfig::default() };
+    /// let first = Edmd::builder(&mix).shear(HomogeneousCooling).config(config.clone())
+    ///     .build()?;
+    /// let mut second = Edmd::builder(&mix).shear(HomogeneousCooling).config(config)
+    ///     .initial_state(first.positions(), first.peculiar_velocities())
+    ///     .build()?;
+    /// let mut first = first;
+    /// // The same state: the same events.
+    /// for _ in 0..100 {
+    ///     assert_eq!(first.next_event()?, second.next_event()?);
+    /// }
+    /// # Ok::<(), granular_rheology::Error>(())
+    /// ```
+    ///
+    /// [`Error::InitialState`]: crate::Error::InitialState
+    pub fn initial_state(mut self, positions: Vec<VecD<D>>, velocities: Vec<VecD<D>>) -> Self {
+        self.initial = Some((positions, velocities));
+        self
+    }
+
+    /// The solver, with its initial state built and (from a lattice) melted, or the given
+    /// one checked: see [`Edmd::with_queue`] and [`EdmdBuilder::initial_state`] for the
+    /// errors.
     pub fn build(self) -> Result<Edmd<D, K, S, Q::Queue>> {
         let queue = self.queue.into_queue(&self.config);
-        Edmd::with_queue(self.mixture, self.shear, self.rule, self.config, queue)
+        Edmd::construct(
+            self.mixture,
+            self.shear,
+            self.rule,
+            self.config,
+            queue,
+            self.initial,
+        )
     }
 }

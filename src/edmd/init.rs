@@ -12,6 +12,8 @@ use rand::{Rng, RngExt};
 
 use super::cells::{Grid, NIL, Slide, Visit};
 use crate::dim::{Dim, Dimension, VecD, Vector};
+use crate::error::{Error, Result};
+use crate::user_state::{check_count, check_finite, check_momentum};
 
 /// N_i from the mole fractions by largest remainders, summing to `total`.
 pub(crate) fn composition(mole_fractions: &[f64], total: usize) -> Vec<usize> {
@@ -192,6 +194,73 @@ pub(crate) fn shuffle<T, R: Rng + ?Sized>(items: &mut [T], rng: &mut R) {
     for k in (1..items.len()).rev() {
         let j = (rng.random::<f64>() * (k + 1) as f64) as usize;
         items.swap(k, j.min(k));
+    }
+}
+
+/// Checks a user's initial state ([`crate::EdmdBuilder::initial_state`]): one position and
+/// one peculiar velocity per particle of the species `counts` (stored at `offsets`, of masses
+/// `masses`), finite, the positions inside the box [0, L_a) of lengths `length`, no total
+/// momentum and a positive temperature, which it returns. Overlaps are checked once the
+/// particles are in their cells ([`refused_overlap`]).
+pub(crate) fn check_user_state<const D: usize>(
+    (positions, velocities): (&[VecD<D>], &[VecD<D>]),
+    counts: &[usize],
+    offsets: &[usize],
+    masses: &[f64],
+    length: VecD<D>,
+) -> Result<f64>
+where
+    Dim<D>: Dimension,
+{
+    check_count("positions", positions.len(), counts)?;
+    check_count("velocities", velocities.len(), counts)?;
+    check_finite::<D>("positions", positions)?;
+    check_finite::<D>("velocities", velocities)?;
+    if let Some(k) = positions
+        .iter()
+        .position(|r| (0..D).any(|a| !(0.0..length[a]).contains(&r[a])))
+    {
+        return Err(Error::InitialState {
+            name: "positions",
+            problem: format!(
+                "particle {k} at {:?} lies outside the box [0, L) with L = {length:?}",
+                positions[k]
+            ),
+            fix: "fold positions into the box (x mod L along each axis; the box lengths are                   those of Edmd::box_for or of a built solver's box_lengths())",
+        });
+    }
+    check_momentum::<D>(velocities, offsets, masses)?;
+    let mut energy = 0.0;
+    for (i, &m) in masses.iter().enumerate() {
+        for v in &velocities[offsets[i]..offsets[i + 1]] {
+            energy += m * v.length_squared();
+        }
+    }
+    let temperature = energy / (D as f64 * velocities.len() as f64);
+    if !(temperature > 0.0 && temperature.is_finite()) {
+        return Err(Error::InitialState {
+            name: "velocities",
+            problem: format!("their temperature is {temperature:e}"),
+            fix: "give peculiar velocities of a finite, positive temperature (not all at rest)",
+        });
+    }
+    Ok(temperature)
+}
+
+/// The refusal of a user's state that the overlap check of `check_consistency` found
+/// overlapping; other errors pass through.
+pub(crate) fn refused_overlap(error: Error) -> Error {
+    match error {
+        Error::Overlap { k, l, depth, .. } => Error::InitialState {
+            name: "positions",
+            problem: format!(
+                "particles {k} and {l} overlap by {depth:e}, more than 1e-9 of their contact \
+                 distance"
+            ),
+            fix: "move them apart: no two particles closer than their contact distance \
+                  (sigma_i + sigma_j)/2, the periodic images included",
+        },
+        other => other,
     }
 }
 

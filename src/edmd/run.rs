@@ -87,6 +87,16 @@ where
         }
     }
 
+    /// The positions at the current time, folded into the box [0, L_a), in particle order
+    /// (species order): the snapshot's, as a `Vec` for [`crate::EdmdBuilder::initial_state`].
+    pub fn positions(&self) -> Vec<VecD<D>> {
+        self.snapshot_data().positions.clone()
+    }
+    /// The peculiar velocities V = v − a (y − L_y/2) x̂ at the current time, in particle
+    /// order (species order): the snapshot's, as a `Vec` for [`crate::EdmdBuilder::initial_state`].
+    pub fn peculiar_velocities(&self) -> Vec<VecD<D>> {
+        self.snapshot_data().velocities.clone()
+    }
     fn snapshot_data(&self) -> &SnapshotData<D> {
         self.snapshot.get_or_init(|| {
             let n = self.state.len();
