@@ -47,6 +47,9 @@
 //! - `progress` (default): a terminal progress bar for [`sweep`]s.
 //! - `plot` (default): four-panel SVG figures (`plot`).
 //! - `proptest`: the `testing` module, property checks for user collision rules.
+//! - `serde`: `Serialize`/`Deserialize` for [`Esmc`] and [`Edmd`] (checkpoints: a restored
+//!   solver continues bit for bit) and for the configurations, rules, states and reports
+//!   (`docs/checkpoints.md`).
 
 #![warn(missing_docs)]
 #![warn(clippy::undocumented_unsafe_blocks)]
@@ -122,3 +125,8 @@ pub mod prelude {
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The checkpoint example of `docs/checkpoints.md`, compiled and run as a doctest.
+#[cfg(all(doctest, feature = "serde"))]
+#[doc = include_str!("../docs/checkpoints.md")]
+pub struct CheckpointDoctests;

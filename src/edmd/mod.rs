@@ -26,6 +26,13 @@
 //! frame, the collisional tensor from the impulses at contact, partial temperatures, the
 //! cooling power, collision frequencies and speed moments, see [`WindowSample`].
 //!
+//! A solver starts from a random insertion or a melted lattice, or from positions and
+//! peculiar velocities of the user's own ([`EdmdBuilder::initial_state`], checked for
+//! overlaps), and gives them back with [`Edmd::positions`] and [`Edmd::peculiar_velocities`].
+//! With the `serde` feature an [`Edmd`] is a checkpoint of itself: particles, cells,
+//! Lees–Edwards data and the event queue with every pending event serialise, and a restored
+//! solver executes the same events as the original (`docs/checkpoints.md`).
+//!
 //! ```
 //! use granular_rheology::prelude::*;
 //! use granular_rheology::edmd::{Edmd, EdmdConfig};
@@ -90,7 +97,9 @@ use crate::{error::Error, observe::WindowSample};
 ///
 /// `Clone` and `Sync` (for rules and queues that are): a clone is an independent copy of the
 /// whole state, events and queue included, that continues exactly as the original would, so
-/// a steady state can be forked into several runs.
+/// a steady state can be forked into several runs. With the `serde` feature it is
+/// `Serialize` and `Deserialize` (for rules, states and queues that are): a checkpoint of
+/// itself, from which a restored solver continues exactly (`docs/checkpoints.md`).
 #[derive(Clone)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Edmd<const D: usize, K = SmoothInelastic, S = UniformShear, Q = QueueSelect>

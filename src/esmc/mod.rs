@@ -22,6 +22,12 @@
 //! time), the collisional tensor (8) from σ_ij σ̂ ⊗ J σ̂ of accepted collisions (Eq. (12); the
 //! pair scheme counts each collision once, so there is no factor 1/2), partial temperatures (9),
 //! and the cooling rate (10) from the energy dissipated in collisions.
+//!
+//! A solver starts from a Maxwellian draw or from velocities of the user's own
+//! ([`EsmcBuilder::velocities`], checked), and gives them back with [`Esmc::velocities`].
+//! With the `serde` feature an [`Esmc`] is a checkpoint of itself: its whole state, random
+//! stream included, serialises, and a restored solver continues bit for bit
+//! (`docs/checkpoints.md`).
 
 mod bounds;
 mod bounds_loop;
@@ -131,6 +137,10 @@ fn smaller(a: f64, b: f64) -> f64 {
 }
 
 /// Enskog Simulation Monte Carlo solver for one replica.
+///
+/// With the `serde` feature it is `Serialize` and `Deserialize` (for rules and states that
+/// are): a checkpoint of itself, from which a restored solver continues bit for bit
+/// (`docs/checkpoints.md`; a checkpoint whose sizes do not fit is refused).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
