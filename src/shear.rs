@@ -83,9 +83,28 @@ where
 
 /// Uniform shear flow at rate a, u = a y x̂ (Eq. (1)).
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "UniformShearFields")
+)]
 pub struct UniformShear {
     rate: f64,
+}
+
+/// What a serialised [`UniformShear`] holds, checked by [`UniformShear::new`] when read.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct UniformShearFields {
+    rate: f64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<UniformShearFields> for UniformShear {
+    type Error = crate::error::Error;
+    fn try_from(fields: UniformShearFields) -> Result<Self> {
+        Self::new(fields.rate)
+    }
 }
 
 impl UniformShear {

@@ -317,3 +317,39 @@ fn a_damaged_esmc_checkpoint_is_refused() {
     let err = ciborium::from_reader::<Esmc<2>, _>(bytes.as_slice()).unwrap_err();
     assert!(err.to_string().contains("not an ESMC checkpoint"), "{err}");
 }
+
+/// The checked constructors of the rules and states also check what is read.
+#[test]
+fn out_of_range_rules_and_states_are_refused_when_read() {
+    use ciborium::Value;
+    let write = |value: Value| {
+        let mut bytes = Vec::new();
+        ciborium::into_writer(&value, &mut bytes).unwrap();
+        bytes
+    };
+    let rate = |r: f64| write(Value::Map(vec![("rate".into(), Value::Float(r))]));
+    assert_eq!(
+        from_bytes::<UniformShear>(&rate(0.5)),
+        UniformShear::new(0.5).unwrap()
+    );
+    assert!(ciborium::from_reader::<UniformShear, _>(rate(f64::NAN).as_slice()).is_err());
+    let rule = Viscoelastic::new(0.1)
+        .unwrap()
+        .with_pair(1, 0, 0.3)
+        .unwrap();
+    let Value::Map(mut fields) = from_bytes::<Value>(&to_bytes(&rule)) else {
+        panic!("a rule is a map of its fields");
+    };
+    assert_eq!(
+        from_bytes::<Viscoelastic>(&write(Value::Map(fields.clone()))),
+        rule
+    );
+    for (key, value) in &mut fields {
+        if key.as_text() == Some("floor") {
+            *value = Value::Float(1.5);
+        }
+    }
+    assert!(
+        ciborium::from_reader::<Viscoelastic, _>(write(Value::Map(fields)).as_slice()).is_err()
+    );
+}

@@ -33,13 +33,39 @@ use crate::mixture::PairParams;
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "ViscoelasticFields")
+)]
 pub struct Viscoelastic {
     /// c for pairs without an entry of their own.
     coefficient: f64,
     /// (i, j, c_ij) with i ≤ j.
     pairs: Vec<(usize, usize, f64)>,
     floor: f64,
+}
+
+/// What a serialised [`Viscoelastic`] holds, checked by its constructors when read (which
+/// rebuild the pair entries in their order).
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct ViscoelasticFields {
+    coefficient: f64,
+    pairs: Vec<(usize, usize, f64)>,
+    floor: f64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<ViscoelasticFields> for Viscoelastic {
+    type Error = Error;
+    fn try_from(fields: ViscoelasticFields) -> Result<Self> {
+        let mut rule = Self::new(fields.coefficient)?;
+        for (i, j, c) in fields.pairs {
+            rule = rule.with_pair(i, j, c)?;
+        }
+        rule.floor(fields.floor)
+    }
 }
 
 impl Viscoelastic {
