@@ -267,19 +267,14 @@ where
         let particle_diam: Vec<f64> = species.iter().map(|&i| diam[i as usize]).collect();
         let rsa_limit = if D == 2 { 0.5 } else { 0.36 };
         let masses = pairs.masses().to_vec();
+        let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
+        // A user's state brings its own temperature.
         let mut temperature = config.temperature;
-        let mut given = None;
-        if let Some((positions, velocities)) = initial {
-            temperature = init::check_user_state::<D>(
-                (&positions, &velocities),
-                &counts,
-                &offsets,
-                &masses,
-                length,
-            )?;
-            given = Some((positions, velocities));
+        if let Some((positions, velocities)) = &initial {
+            let state = (positions.as_slice(), velocities.as_slice());
+            temperature = init::check_user_state::<D>(state, &counts, &offsets, &masses, length)?;
         }
-        let user_state = given.is_some();
+        let user_state = initial.is_some();
         let mut positions = None;
         let mut lattice_start = false;
         if !user_state && phi <= rsa_limit {
@@ -297,10 +292,9 @@ where
                 positions = Some(placed);
             }
         }
-        let (positions, peculiar) = match (given, positions) {
+        let (positions, peculiar) = match (initial, positions) {
             (Some(state), _) => state,
             (None, Some(p)) => {
-                let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
                 let v = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
                 (p, v)
             }
@@ -314,12 +308,10 @@ where
                 }
                 init::shuffle(&mut sites, &mut rng);
                 sites.truncate(n);
-                let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
                 let v = init::maxwellian::<D, _>(&particle_mass, config.temperature, &mut rng);
                 (sites, v)
             }
         };
-        let particle_mass: Vec<f64> = species.iter().map(|&i| masses[i as usize]).collect();
         let centre = 0.5 * length[1];
         let state: Vec<State<D>> = positions
             .iter()

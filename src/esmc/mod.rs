@@ -283,12 +283,10 @@ where
             crate::esmc::TemperatureControl::Free => false,
             crate::esmc::TemperatureControl::Rescale => true,
         };
-        let given = match initial {
-            Some(v) => Some(builder::check_velocities::<D>(
-                v, &counts, &offsets, &table,
-            )?),
-            None => None,
-        };
+        // A user's velocities, checked, with their temperature.
+        let given = initial
+            .map(|v| builder::check_velocities::<D>(v, &counts, &offsets, &table))
+            .transpose()?;
         let temperature = match (&given, config.initial_temperature) {
             (Some((_, t)), _) => *t,
             (None, Some(t)) => t,
