@@ -91,8 +91,8 @@ struct Options {
     quiet: bool,
     observe_all: bool,
     checkpoint: Option<String>,
-    /// The flags that decide the run (all but `--checkpoint`, `--json` and `--quiet`), as
-    /// given: a checkpoint holds them, so that another run does not continue it.
+    /// The settings that decide the run (all but `--checkpoint`, `--json` and `--quiet`), in
+    /// one canonical text: a checkpoint holds it, so that another run does not continue it.
     run_flags: String,
     /// The flags given on the command line, in order, for the notes on those that do not
     /// apply to the chosen method or scheme.
@@ -244,18 +244,14 @@ fn parse(args: &[String]) -> Result<Options, String> {
             other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
         }
     }
-    let mut run_flags = Vec::new();
-    let mut rest = args.iter();
-    while let Some(a) = rest.next() {
-        match a.as_str() {
-            "--checkpoint" => {
-                rest.next();
-            }
-            "--json" | "--quiet" => {}
-            _ => run_flags.push(a.as_str()),
-        }
-    }
-    o.run_flags = run_flags.join(" ");
+    // The settings that decide the run, after the preset and the defaults, whatever the
+    // order of the flags.
+    let mut decisive = o.clone();
+    decisive.json = false;
+    decisive.quiet = false;
+    decisive.checkpoint = None;
+    decisive.given.clear();
+    o.run_flags = format!("{decisive:?}");
     if !matches!(o.method.as_str(), "esmc" | "md" | "grad" | "navier-stokes") {
         return Err(format!(
             "--method: '{}' is not a method; expected esmc, md, grad or navier-stokes",
@@ -1043,6 +1039,34 @@ mod tests {
             ignored(&["--method", "navier-stokes", "--preset", "quick"]),
             ["--preset"]
         );
+    }
+
+    #[test]
+    fn checkpoints_belong_to_the_settings_not_the_order_of_the_flags() {
+        let a = options(&["--method", "md", "--seed", "3", "--particles", "500"]);
+        let b = options(&[
+            "--particles",
+            "500",
+            "--json",
+            "--method",
+            "md",
+            "--seed",
+            "3",
+        ]);
+        let c = options(&["--method", "md", "--seed", "4", "--particles", "500"]);
+        let d = options(&[
+            "--checkpoint",
+            "x",
+            "--method",
+            "md",
+            "--seed",
+            "3",
+            "--particles",
+            "5e2",
+        ]);
+        assert_eq!(a.run_flags, b.run_flags);
+        assert_eq!(a.run_flags, d.run_flags);
+        assert_ne!(a.run_flags, c.run_flags);
     }
 
     #[test]
