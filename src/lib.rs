@@ -78,7 +78,9 @@ pub mod testing;
 pub mod theory;
 mod user_state;
 
-pub use collision::{CollisionOutcome, Elastic, EnskogCollision, SmoothInelastic, Viscoelastic};
+pub use collision::{
+    CollisionOutcome, Elastic, EnskogCollision, SmoothInelastic, Spin, Viscoelastic,
+};
 pub use dim::{Dim, Dimension, Tensor, VecD, Vector};
 pub use edmd::{Edmd, EdmdBuilder, EdmdConfig};
 pub use error::{Error, Result};

@@ -435,3 +435,110 @@ fn runs_continue_from_a_checkpoint_as_if_uninterrupted() {
         &cooling,
     );
 }
+
+/// The smooth rule with a spin that counts its particle's collisions: each collision adds ẑ
+/// to both spins. It exercises the solvers' spin storage, not rough physics.
+#[derive(Debug, Clone)]
+struct CountingSpins;
+
+impl EnskogCollision for CountingSpins {
+    const SPIN: bool = true;
+    fn collide<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        n: VecD<D>,
+        gn: f64,
+    ) -> CollisionOutcome<D>
+    where
+        Dim<D>: Dimension,
+    {
+        SmoothInelastic.collide(pair, v1, v2, n, gn)
+    }
+    fn restitution(&self, pair: &PairParams, _gn: f64) -> f64 {
+        pair.alpha
+    }
+    fn is_elastic(&self, pair: &PairParams) -> bool {
+        pair.alpha == 1.0
+    }
+    fn collide_with_spin<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        spins: [granular_rheology::Spin; 2],
+        n: VecD<D>,
+        gn: f64,
+    ) -> (CollisionOutcome<D>, [granular_rheology::Spin; 2])
+    where
+        Dim<D>: Dimension,
+    {
+        let z = granular_rheology::Spin::Z;
+        (
+            self.collide(pair, v1, v2, n, gn),
+            [spins[0] + z, spins[1] + z],
+        )
+    }
+}
+
+/// Collisions of each particle, by the numbers the solver reports.
+struct PerParticle(Vec<f64>);
+
+impl Observer<2> for PerParticle {
+    fn collision(&mut self, record: &CollisionRecord<2>) {
+        self.0[record.k] += 1.0;
+        self.0[record.l] += 1.0;
+    }
+    fn wants_collisions(&self) -> bool {
+        true
+    }
+}
+
+/// Solvers keep a spin per particle only for a rule that has them, and keep it with its
+/// particle: through MD's renumbering of the storage too.
+#[test]
+fn spins_are_stored_only_where_the_rule_has_them_and_follow_their_particles() {
+    let mix = dilute_binary::<2>(0.8, 0.2);
+    let length = RunLength::CollisionsPerParticle(10.0);
+    let config = EsmcConfig {
+        particles: 2000,
+        ..EsmcConfig::default()
+    };
+    let smooth = Esmc::builder(&mix).config(config).build().unwrap();
+    let mut spinning = Esmc::builder(&mix)
+        .rule(CountingSpins)
+        .config(config)
+        .build()
+        .unwrap();
+    assert!(smooth.spins().is_empty());
+    assert!(spinning.memory_per_particle() > smooth.memory_per_particle());
+    let mut counts = PerParticle(vec![0.0; 2000]);
+    spinning.measure_window(length, &mut counts).unwrap();
+    let spins: Vec<f64> = spinning.spins().iter().map(|w| w.z).collect();
+    assert_eq!(spins, counts.0);
+
+    let md_config = EdmdConfig {
+        particles: 1000,
+        temperature: 0.3,
+        ..EdmdConfig::default()
+    };
+    let smooth = Edmd::builder(&mix)
+        .config(md_config.clone())
+        .build()
+        .unwrap();
+    let mut spinning = Edmd::builder(&mix)
+        .rule(CountingSpins)
+        .config(md_config)
+        .build()
+        .unwrap();
+    assert!(smooth.spins().is_empty());
+    assert!(spinning.memory_bytes() > smooth.memory_bytes());
+    // Renumber the storage by position every collision per particle.
+    spinning.set_reorder_interval(Some(1.0)).unwrap();
+    let mut counts = PerParticle(vec![0.0; 1000]);
+    spinning.measure_window(length, &mut counts).unwrap();
+    let spins: Vec<f64> = spinning.spins().iter().map(|w| w.z).collect();
+    assert!(counts.0.iter().sum::<f64>() > 9000.0);
+    assert_eq!(spins, counts.0);
+}

@@ -30,6 +30,10 @@ pub use viscoelastic::Viscoelastic;
 use crate::dim::{Dim, Dimension, VecD};
 use crate::mixture::PairParams;
 
+/// The spin ω of a particle, its angular velocity; disks spin about ẑ and use only the z
+/// component. Solvers store spins only for rules with [`EnskogCollision::SPIN`].
+pub type Spin = glam::DVec3;
+
 /// What a collision did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CollisionOutcome<const D: usize>
@@ -54,6 +58,13 @@ where
 /// momentum conservation, its own [`EnskogCollision::restitution`], the energy and impulse
 /// it reports, and exchange symmetry.
 pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
+    /// True for a rule that reads and changes the particles' spins (rough particles). The
+    /// solvers store a spin per particle only for such a rule and call
+    /// [`EnskogCollision::collide_with_spin`]; for every other rule they allocate no spin and
+    /// their loops carry no spin code, since the branch on this constant is resolved at
+    /// compile time.
+    const SPIN: bool = false;
+
     /// Post-collision state of a pair in contact.
     ///
     /// `n` is the unit vector from particle 1 to particle 2, and `gn > 0` the normal
@@ -95,6 +106,47 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
         Dim<D>: Dimension,
     {
         normal_collision(pair, 1.0, v1, v2, n, gn)
+    }
+
+    /// The collision of a pair whose spins are `spins`: the outcome and the spins after it.
+    /// What the solvers call for a rule with [`EnskogCollision::SPIN`]; the default is
+    /// [`EnskogCollision::collide`] with the spins unchanged. The outcome's energy loss is then
+    /// the loss of translational and rotational energy together.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn collide_with_spin<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        spins: [Spin; 2],
+        n: VecD<D>,
+        gn: f64,
+    ) -> (CollisionOutcome<D>, [Spin; 2])
+    where
+        Dim<D>: Dimension,
+    {
+        (self.collide(pair, v1, v2, n, gn), spins)
+    }
+
+    /// The energy-conserving counterpart of [`EnskogCollision::collide_with_spin`], for the
+    /// collapse guard and the lattice melting of a rule with [`EnskogCollision::SPIN`]; the
+    /// default is [`EnskogCollision::collide_elastic`] with the spins unchanged.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn collide_elastic_with_spin<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        spins: [Spin; 2],
+        n: VecD<D>,
+        gn: f64,
+    ) -> (CollisionOutcome<D>, [Spin; 2])
+    where
+        Dim<D>: Dimension,
+    {
+        (self.collide_elastic(pair, v1, v2, n, gn), spins)
     }
 }
 
@@ -161,6 +213,8 @@ impl EnskogCollision for SmoothInelastic {
 pub struct Elastic<K>(pub K);
 
 impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
+    const SPIN: bool = K::SPIN;
+
     #[inline]
     fn collide<const D: usize>(
         &self,
@@ -197,6 +251,38 @@ impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
         Dim<D>: Dimension,
     {
         self.0.collide_elastic(pair, v1, v2, n, gn)
+    }
+
+    #[inline]
+    fn collide_with_spin<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        spins: [Spin; 2],
+        n: VecD<D>,
+        gn: f64,
+    ) -> (CollisionOutcome<D>, [Spin; 2])
+    where
+        Dim<D>: Dimension,
+    {
+        self.0.collide_elastic_with_spin(pair, v1, v2, spins, n, gn)
+    }
+
+    #[inline]
+    fn collide_elastic_with_spin<const D: usize>(
+        &self,
+        pair: &PairParams,
+        v1: VecD<D>,
+        v2: VecD<D>,
+        spins: [Spin; 2],
+        n: VecD<D>,
+        gn: f64,
+    ) -> (CollisionOutcome<D>, [Spin; 2])
+    where
+        Dim<D>: Dimension,
+    {
+        self.0.collide_elastic_with_spin(pair, v1, v2, spins, n, gn)
     }
 }
 

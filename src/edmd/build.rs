@@ -348,6 +348,11 @@ where
             } else {
                 Vec::new()
             },
+            spins: if K::SPIN {
+                vec![crate::collision::Spin::ZERO; n]
+            } else {
+                Vec::new()
+            },
             offsets,
             masses,
             sigma2,

@@ -38,7 +38,14 @@ where
         };
         let lists = self.lists.as_ref().map_or(0, |l| l.memory_bytes());
         let guard = self.last_collision.len() * 8;
-        n * per_particle + self.grid.cells() * 4 + self.row_base.len() * 16 + queue + lists + guard
+        let spins = self.spins.capacity() * core::mem::size_of::<crate::collision::Spin>();
+        n * per_particle
+            + self.grid.cells() * 4
+            + self.row_base.len() * 16
+            + queue
+            + lists
+            + guard
+            + spins
     }
 
     /// The homogeneity diagnostics accumulated since the last

@@ -195,7 +195,18 @@ where
         }
         // The guard and the melting of a lattice start wrap the rule: its own elastic
         // counterpart, whatever its restitution law.
-        let out = if self.force_elastic || guarded {
+        let out = if K::SPIN {
+            let spins = [self.spins[k], self.spins[l]];
+            let (out, after) = if self.force_elastic || guarded {
+                self.rule
+                    .collide_elastic_with_spin::<D>(&pair, vk, vl, spins, n, gn)
+            } else {
+                self.rule
+                    .collide_with_spin::<D>(&pair, vk, vl, spins, n, gn)
+            };
+            [self.spins[k], self.spins[l]] = after;
+            out
+        } else if self.force_elastic || guarded {
             self.rule.collide_elastic::<D>(&pair, vk, vl, n, gn)
         } else {
             self.rule.collide::<D>(&pair, vk, vl, n, gn)

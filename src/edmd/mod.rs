@@ -127,6 +127,9 @@ where
     stamps: Vec<u64>,
     /// Time of each particle's last collision, for the TC model (empty without it).
     last_collision: Vec<f64>,
+    /// Spins by storage slot, for a rule with [`crate::EnskogCollision::SPIN`] only (empty
+    /// otherwise); free flight does not change them.
+    spins: Vec<crate::collision::Spin>,
     offsets: Vec<usize>,
     masses: Vec<f64>,
     sigma2: Vec<f64>,

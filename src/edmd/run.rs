@@ -97,6 +97,16 @@ where
     pub fn peculiar_velocities(&self) -> Vec<VecD<D>> {
         self.snapshot_data().velocities.clone()
     }
+
+    /// The particles' spins in particle order: empty unless the rule has
+    /// [`EnskogCollision::SPIN`].
+    pub fn spins(&self) -> Vec<crate::collision::Spin> {
+        let mut spins = vec![crate::collision::Spin::ZERO; self.spins.len()];
+        for (k, w) in self.spins.iter().enumerate() {
+            spins[self.id(k)] = *w;
+        }
+        spins
+    }
     fn snapshot_data(&self) -> &SnapshotData<D> {
         self.snapshot.get_or_init(|| {
             let n = self.state.len();

@@ -325,6 +325,9 @@ where
         }
         self.state = permuted(&self.state, &order);
         self.stamps = permuted(&self.stamps, &order);
+        if !self.spins.is_empty() {
+            self.spins = permuted(&self.spins, &order);
+        }
         if !self.last_collision.is_empty() {
             self.last_collision = permuted(&self.last_collision, &order);
         }

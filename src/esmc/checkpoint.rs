@@ -19,6 +19,7 @@ use super::bounds_loop::Category;
 use super::measure::{Accumulators, SyncSums};
 use super::rng::Xoshiro256PlusPlus;
 use super::{Esmc, EsmcConfig, PairType};
+use crate::collision::Spin;
 use crate::dim::{Dim, Dimension, VecD};
 use crate::mixture::PairTable;
 use crate::observe::ReducedUnits;
@@ -39,6 +40,7 @@ where
     units: ReducedUnits,
     dilute: bool,
     velocities: Vec<VecD<D>>,
+    spins: Vec<Spin>,
     reference_time: f64,
     offsets: Vec<usize>,
     species_of_type: Vec<PairType>,

@@ -123,7 +123,14 @@ where
     ) -> (VecD<D>, VecD<D>) {
         let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
-        let out = self.rule.collide::<D>(&pair, vk, vl, n, s);
+        let out = if K::SPIN {
+            let spins = [self.spins[k], self.spins[l]];
+            let (out, after) = self.rule.collide_with_spin::<D>(&pair, vk, vl, spins, n, s);
+            [self.spins[k], self.spins[l]] = after;
+            out
+        } else {
+            self.rule.collide::<D>(&pair, vk, vl, n, s)
+        };
         if S::SHEARED {
             self.velocities[k] = self.shear.stream(out.v1, -lag);
             self.velocities[l] = self.shear.stream(out.v2, -lag);

@@ -55,7 +55,7 @@ pub use run::combine_replicas;
 
 use rand_distr::{Distribution, Exp1};
 
-use crate::collision::{EnskogCollision, SmoothInelastic};
+use crate::collision::{EnskogCollision, SmoothInelastic, Spin};
 use crate::dim::{Dim, Dimension, VecD, Vector};
 use crate::error::{Error, Result};
 use crate::mixture::{Mixture, PairTable};
@@ -172,6 +172,9 @@ where
     /// the time since the reference). No per-particle time stamp is needed. At every sync
     /// point `reference_time` is the current time and these are the velocities themselves.
     velocities: Vec<VecD<D>>,
+    /// Spins of the particles, for a rule with [`EnskogCollision::SPIN`] only (empty
+    /// otherwise). Free flight does not change them.
+    spins: Vec<Spin>,
     /// The time the stored velocities refer to: the current time at a sync point; during an
     /// exact-scheme epoch its start (bound majorant) or, under shear with the species
     /// maximum, its midpoint (so that no candidate streams a velocity by more than half the
@@ -312,6 +315,11 @@ where
             rule,
             shear,
             config,
+            spins: if K::SPIN {
+                vec![Spin::ZERO; n]
+            } else {
+                Vec::new()
+            },
             velocities,
             reference_time: 0.0,
             offsets,
@@ -389,6 +397,12 @@ where
         &self.velocities
     }
 
+    /// The particles' spins, in the order of [`Esmc::velocities`]: empty unless the rule has
+    /// [`EnskogCollision::SPIN`].
+    pub fn spins(&self) -> &[Spin] {
+        &self.spins
+    }
+
     /// Particles per species.
     pub fn species_counts(&self) -> Vec<usize> {
         self.offsets.windows(2).map(|w| w[1] - w[0]).collect()
@@ -409,7 +423,8 @@ where
     pub fn memory_per_particle(&self) -> f64 {
         let n = self.velocities.len() as f64;
         let vectors = self.velocities.capacity() * core::mem::size_of::<VecD<D>>();
-        (vectors + self.bounds.heap_bytes()) as f64 / n
+        let spins = self.spins.capacity() * core::mem::size_of::<Spin>();
+        (vectors + spins + self.bounds.heap_bytes()) as f64 / n
     }
 
     /// The Maxwellian collision frequency per particle at temperature `t`:
