@@ -150,6 +150,16 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
     }
 }
 
+/// True when `rule` conserves energy for every pair of species of `table`: a sheared state
+/// of such pairs only heats ([`EnskogCollision::is_elastic`]).
+pub fn is_elastic_for<K: EnskogCollision + ?Sized>(
+    rule: &K,
+    table: &crate::mixture::PairTable,
+) -> bool {
+    let s = table.species();
+    (0..s).all(|i| (i..s).all(|j| rule.is_elastic(table.pair(i, j))))
+}
+
 /// The smooth collision with normal restitution `e`: the map of the module notes. Public so
 /// that a rule with its own e(g_n) needs to supply only e.
 #[inline(always)]

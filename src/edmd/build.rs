@@ -383,7 +383,7 @@ where
             let idx = md.grid.index(c);
             md.grid.insert(k, idx);
         }
-        md.elastic = md.rule_is_elastic();
+        md.elastic = crate::collision::is_elastic_for(&md.rule, &md.pairs);
         if user_state {
             md.check_consistency().map_err(init::refused_overlap)?;
         }

@@ -140,12 +140,6 @@ where
             RunLength::Time(_) => StageEnd::Time(target.time().unwrap_or(self.time)),
         }
     }
-
-    /// True when every pair's collisions conserve energy, as the rule says.
-    pub(super) fn rule_is_elastic(&self) -> bool {
-        let s = self.pairs.species();
-        (0..s).all(|i| (0..s).all(|j| self.rule.is_elastic(self.pairs.pair(i, j))))
-    }
 }
 
 impl<const D: usize, K, S, Q> Solver<D> for Edmd<D, K, S, Q>

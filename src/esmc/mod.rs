@@ -343,7 +343,7 @@ where
             majorant_raises: 0,
             table,
         };
-        solver.elastic = solver.rule_is_elastic();
+        solver.elastic = crate::collision::is_elastic_for(&solver.rule, &solver.table);
         if drawn {
             // Restore the temperature exactly (a user's velocities are taken as they are).
             let t_now = Solver::temperature(&solver);

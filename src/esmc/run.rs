@@ -70,12 +70,6 @@ where
         Ok(false)
     }
 
-    /// True when every pair's collisions conserve energy, as the rule says.
-    pub(super) fn rule_is_elastic(&self) -> bool {
-        let s = self.table.species();
-        (0..s).all(|i| (i..s).all(|j| self.rule.is_elastic(self.table.pair(i, j))))
-    }
-
     /// Runs `config.replicas` independent replicas of this solver's set-up (streams
     /// 0..replicas of the seed), in parallel when the `rayon` feature is on, and combines
     /// them: the error bars come from the scatter of the replica averages. The same seed and
