@@ -200,6 +200,7 @@ impl Spec {
                         ..EdmdConfig::default()
                     },
                     run: RunSettings::collisions(100.0, 300.0, 10),
+                    steady_start: true,
                 },
             )
         } else {
@@ -218,6 +219,7 @@ impl Spec {
                         ..EdmdConfig::default()
                     },
                     run: RunSettings::collisions(200.0, 1500.0, 20),
+                    steady_start: true,
                 },
             )
         };

@@ -542,17 +542,15 @@ where
         collapse_guard: o.tc,
         ..EdmdConfig::default()
     };
-    if S::SHEARED && o.shear_rate != 0.0 {
-        // Start near the steady temperature, as the ESMC route does, so weak dissipation
-        // does not spend the warm-up heating.
-        let start = granular_rheology::start::steady_temperature(mix, o.shear_rate)?;
-        if let granular_rheology::start::StartTemperature::Unknown(why) = &start {
-            eprintln!(
-                "note: MD starts at T = {} (no estimate of the steady temperature: {why})",
-                config.temperature
-            );
+    if S::SHEARED {
+        // Start near the steady temperature, as the sweeps do, so weak dissipation does not
+        // spend the warm-up heating.
+        let (t, note) =
+            granular_rheology::start::start_temperature(mix, o.shear_rate, config.temperature)?;
+        if let Some(note) = note {
+            eprintln!("note: MD {note}");
         }
-        config.temperature = start.or(config.temperature);
+        config.temperature = t;
     }
     let plan = run_plan(o);
     let (md, report) = match &o.checkpoint {

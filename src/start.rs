@@ -79,3 +79,53 @@ where
         ),
     })
 }
+
+/// The temperature a run at `shear_rate` starts from, and a note for the user when it falls
+/// back to `fallback`: the steady estimate of [`steady_temperature`] under shear, `fallback`
+/// in the cooling state (`shear_rate` zero) or where the theory has no estimate.
+///
+/// This is the one decision the command-line driver and the sweeps share for MD, so that a
+/// state point and a seed give one answer in both. (ESMC, given no temperature, makes the
+/// same kind of estimate from its own collision table; see
+/// [`crate::EsmcConfig::initial_temperature`].)
+///
+/// Errors: [`crate::Error::OutOfRange`] for a shear rate that is not finite.
+///
+/// ```
+/// use granular_rheology::prelude::*;
+/// use granular_rheology::start::{start_temperature, steady_temperature};
+/// let mix = DiscreteMixture::<3>::binary().restitution(0.7).packing_fraction(0.1).build()?;
+/// let (t, note) = start_temperature(&mix, 1.0, 1.0)?;
+/// assert_eq!(t, steady_temperature(&mix, 1.0)?.or(f64::NAN));
+/// assert!(note.is_none());
+/// // The cooling state keeps the configured temperature.
+/// assert_eq!(start_temperature(&mix, 0.0, 2.5)?, (2.5, None));
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+pub fn start_temperature<const D: usize, M: Mixture<D> + ?Sized>(
+    mixture: &M,
+    shear_rate: f64,
+    fallback: f64,
+) -> Result<(f64, Option<String>)>
+where
+    Dim<D>: Dimension,
+{
+    check(
+        "shear_rate",
+        shear_rate,
+        shear_rate.is_finite(),
+        "a finite shear rate",
+    )?;
+    if shear_rate == 0.0 {
+        return Ok((fallback, None));
+    }
+    Ok(match steady_temperature(mixture, shear_rate)? {
+        StartTemperature::Steady(t) => (t, None),
+        StartTemperature::Unknown(why) => (
+            fallback,
+            Some(format!(
+                "starts at T = {fallback} (no estimate of the steady temperature: {why})"
+            )),
+        ),
+    })
+}

@@ -364,6 +364,7 @@ fn md_points_run_and_reproduce() {
             require_steady: false,
             ..RunSettings::collisions(10.0, 20.0, 4)
         },
+        steady_start: true,
     };
     let sweep = Sweep::new(3)
         .point(StatePoint::new(2).packing_fraction(0.1).mass_ratio(2.0))
@@ -387,9 +388,13 @@ fn free_cooling_sweeps_do_not_resume_raw_window_files() {
     use granular_rheology::Preset;
     use granular_rheology::esmc::TemperatureControl;
     use granular_rheology::sweep::{MdSettings, MethodSettings};
+    // Started at the configured temperature, as every MD sweep did before the steady start.
     let md = MethodSpec {
         label: "md".into(),
-        settings: MethodSettings::Md(MdSettings::preset(Preset::Quick)),
+        settings: MethodSettings::Md(MdSettings {
+            steady_start: false,
+            ..MdSettings::preset(Preset::Quick)
+        }),
     };
     let sheared = StatePoint::new(2).packing_fraction(0.1);
     let cooling = sheared.shear_rate(0.0);
@@ -415,4 +420,65 @@ fn free_cooling_sweeps_do_not_resume_raw_window_files() {
     );
     assert_ne!(md_cooling.fingerprint(), "95827aae23e9cec2fcd2e5398a1f800f");
     assert_ne!(esmc_free.fingerprint(), "ab8e2ba88ede32ae5034bd6cbb00229a");
+}
+
+/// One state point and seed give one answer: an MD sweep point starts where the `rheology`
+/// driver starts, at the shared start temperature, and its files do not mix with those of
+/// sweeps that started at T = 1.
+#[test]
+fn md_sweep_points_start_at_the_shared_start_temperature() {
+    use granular_rheology::prelude::*;
+    use granular_rheology::start::start_temperature;
+    use granular_rheology::sweep::MdSettings;
+    let settings = MdSettings {
+        config: EdmdConfig {
+            particles: 200,
+            ..EdmdConfig::default()
+        },
+        run: RunSettings {
+            require_steady: false,
+            ..RunSettings::collisions(5.0, 10.0, 2)
+        },
+        steady_start: true,
+    };
+    let point = StatePoint::new(2)
+        .packing_fraction(0.1)
+        .mass_ratio(2.0)
+        .restitution(0.95);
+    let sweep = Sweep::new(3)
+        .point(point)
+        .method(MethodSpec::md(settings.clone()));
+    let task = sweep.task(0).unwrap();
+    let record = sweep.run_task(&task, &StopFlag::new()).unwrap();
+    let by_sweep = record.rheology.expect("the point ran");
+
+    // The same point by hand, through the library, at the shared start temperature.
+    let mix = point.mixture::<2>().unwrap();
+    let (t, note) = start_temperature(&mix, 1.0, 1.0).unwrap();
+    assert!(note.is_none());
+    // At alpha = 0.95 the steady temperature is far from 1, so the start matters.
+    assert!(t > 5.0, "steady estimate {t}");
+    let config = EdmdConfig {
+        seed: task.seed,
+        temperature: t,
+        ..settings.config.clone()
+    };
+    let plan = settings.run.plan(StopFlag::new());
+    let by_hand = Edmd::<2>::new(&mix, UniformShear::new(1.0).unwrap(), config)
+        .unwrap()
+        .run(&plan, &mut ())
+        .unwrap()
+        .rheology;
+    let theta = |r: &granular_rheology::observe::Rheology| r.reduced_temperature.unwrap().mean;
+    assert_eq!(theta(&by_sweep), theta(&by_hand));
+    let mu = |r: &granular_rheology::observe::Rheology| r.reduced_viscosity.unwrap().mean;
+    assert_eq!(mu(&by_sweep), mu(&by_hand));
+
+    let from_one = Sweep::new(3)
+        .point(point)
+        .method(MethodSpec::md(MdSettings {
+            steady_start: false,
+            ..settings
+        }));
+    assert_ne!(sweep.fingerprint(), from_one.fingerprint());
 }

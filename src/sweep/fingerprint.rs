@@ -104,11 +104,18 @@ impl MethodSpec {
                 } else {
                     format!(" steady_tolerance={tolerance:?}")
                 };
+                // Written only when on, so fingerprints of sweeps that started at
+                // `temperature` (all of them before the setting existed) stay valid.
+                let start = if s.steady_start {
+                    " start=steady-estimate"
+                } else {
+                    ""
+                };
                 format!(
                     "md particles={particles} queue={queue} collapse_guard={collapse_guard:?} \
                      cell_size_factor={cell_size_factor:?} profile_bins={profile_bins} \
                      temperature={temperature:?} melt_collisions={melt_collisions:?} \
-                     sliding_cells={sliding_cells}{tolerance} {}",
+                     sliding_cells={sliding_cells}{tolerance}{start} {}",
                     run(&s.run)
                 )
             }

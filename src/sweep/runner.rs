@@ -123,8 +123,15 @@ where
             }
         }
         MethodSettings::Md(s) => {
+            let temperature = if s.steady_start {
+                // A sweep's points are binary, where the theory always has an estimate.
+                crate::start::start_temperature(&mix, point.shear_rate, s.config.temperature)?.0
+            } else {
+                s.config.temperature
+            };
             let config = EdmdConfig {
                 seed,
+                temperature,
                 ..s.config.clone()
             };
             let plan = s.run.plan(stop.clone());

@@ -226,6 +226,7 @@ impl MdSettings {
         Self {
             config: preset.md_config(),
             run: RunSettings::from(&preset.md_plan()),
+            steady_start: true,
         }
     }
 }
@@ -243,13 +244,28 @@ impl From<&RunPlan> for RunSettings {
     }
 }
 
-/// Event-driven MD settings of a sweep. The config's `seed` is replaced by each point's seed.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// Event-driven MD settings of a sweep. The config's `seed` is replaced by each point's seed,
+/// and, with `steady_start`, its temperature by the point's start temperature.
+#[derive(Debug, Clone, PartialEq)]
 pub struct MdSettings {
     /// Particles, queue, collapse guard.
     pub config: EdmdConfig,
     /// Run length.
     pub run: RunSettings,
+    /// Start each sheared point at [`crate::start::start_temperature`], as the `rheology`
+    /// driver does, instead of at `config.temperature` (default: true). Off, weak
+    /// dissipation spends much of its warm-up heating from T = 1.
+    pub steady_start: bool,
+}
+
+impl Default for MdSettings {
+    fn default() -> Self {
+        Self {
+            config: EdmdConfig::default(),
+            run: RunSettings::default(),
+            steady_start: true,
+        }
+    }
 }
 
 /// The four routes to a [`Rheology`].
