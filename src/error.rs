@@ -210,6 +210,20 @@ pub enum Error {
         fix: &'static str,
     },
 
+    /// A collision rule that carries per-species data of its own was built for another
+    /// mixture than the solver's.
+    ///
+    /// Fix: build the rule from the mixture the solver runs.
+    #[error(
+        "the {rule} rule does not fit this mixture: {reason}; build it from the mixture the solver runs"
+    )]
+    RuleMismatch {
+        /// The rule.
+        rule: &'static str,
+        /// What differs.
+        reason: String,
+    },
+
     /// A file could not be read or written, or holds a line that is not a sweep record.
     ///
     /// Fix: check that the path exists and is writable (for sweep output, that its folder

@@ -141,6 +141,7 @@ fn window(s: f64, t: f64) -> granular_rheology::WindowSample<2> {
         cooling_power: 0.3 + 0.01 * s,
         speed_moments: vec![[2.2, 9.7], [1.8, 6.5]],
         collision_frequency: 1.0,
+        spin: None,
     }
 }
 

@@ -470,12 +470,12 @@ impl EnskogCollision for CountingSpins {
         spins: [granular_rheology::Spin; 2],
         n: VecD<D>,
         gn: f64,
-    ) -> (CollisionOutcome<D>, [granular_rheology::Spin; 2])
+    ) -> granular_rheology::collision::SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
         let z = granular_rheology::Spin::Z;
-        (
+        granular_rheology::collision::SpinOutcome::spinless(
             self.collide(pair, v1, v2, n, gn),
             [spins[0] + z, spins[1] + z],
         )

@@ -23,11 +23,13 @@
 //! [`EnskogCollision::collide_elastic`] ([`Elastic`] is that substitution as a rule of its
 //! own), never a rewritten `pair.alpha`.
 
+mod rough;
 mod viscoelastic;
 
+pub use rough::RoughInelastic;
 pub use viscoelastic::Viscoelastic;
 
-use crate::dim::{Dim, Dimension, VecD};
+use crate::dim::{Dim, Dimension, VecD, Vector};
 use crate::mixture::PairParams;
 
 /// The spin ω of a particle, its angular velocity; disks spin about ẑ and use only the z
@@ -49,6 +51,84 @@ where
     pub normal_impulse: f64,
     /// Kinetic energy dissipated, the contribution to the cooling rate of Eq. (10).
     pub energy_loss: f64,
+}
+
+/// Rotational degrees of freedom of a particle in `d` dimensions: 1 for disks (spin about
+/// ẑ), 3 for spheres.
+pub const fn rotational_dof(d: usize) -> usize {
+    if d == 2 { 1 } else { 3 }
+}
+
+/// Spins at equipartition with a translational temperature `temperature`: every rotational
+/// component normal with variance T/I_i, so T_rot,i = T (disks spin about ẑ only). The
+/// solvers draw them from a random stream of their own, so that a rough run starts from
+/// the very translational state a smooth run with the same seed draws.
+pub(crate) fn equipartition_spins<const D: usize, K, R>(
+    rule: &K,
+    species_of: impl IntoIterator<Item = usize>,
+    temperature: f64,
+    rng: &mut R,
+) -> Vec<Spin>
+where
+    K: EnskogCollision + ?Sized,
+    R: rand::Rng + ?Sized,
+{
+    use rand::RngExt;
+    species_of
+        .into_iter()
+        .map(|i| {
+            let inertia = rule.moment_of_inertia(i);
+            let spread = if inertia > 0.0 && inertia.is_finite() {
+                (temperature / inertia).sqrt()
+            } else {
+                0.0
+            };
+            let mut normal = || rng.sample::<f64, _>(rand_distr::StandardNormal) * spread;
+            if D == 2 {
+                Spin::new(0.0, 0.0, normal())
+            } else {
+                Spin::new(normal(), normal(), normal())
+            }
+        })
+        .collect()
+}
+
+/// The seed of the spins' random stream, derived from a run's seed ("spin" in ASCII).
+pub(crate) fn spin_seed(seed: u64) -> u64 {
+    seed ^ 0x7370_696e_0000_0000
+}
+
+/// What a collision of a rule with [`EnskogCollision::SPIN`] did: the outcome, the pair's
+/// spins after it, and the part of the impulse that is not along σ̂.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinOutcome<const D: usize>
+where
+    Dim<D>: Dimension,
+{
+    /// Velocities, normal impulse and the energy dissipated, translational and rotational
+    /// together.
+    pub outcome: CollisionOutcome<D>,
+    /// Spins of particles 1 and 2 after the collision.
+    pub spins: [Spin; 2],
+    /// The impulse particle 2 receives perpendicular to σ̂ (particle 1 receives its
+    /// opposite). The collisional pressure tensor accumulates σ_ij σ̂ ⊗ (J σ̂ + this), which
+    /// is not symmetric for rough particles.
+    pub tangential_impulse: VecD<D>,
+}
+
+impl<const D: usize> SpinOutcome<D>
+where
+    Dim<D>: Dimension,
+{
+    /// An outcome that leaves the spins as they were and pushes only along σ̂.
+    #[inline(always)]
+    pub fn spinless(outcome: CollisionOutcome<D>, spins: [Spin; 2]) -> Self {
+        Self {
+            outcome,
+            spins,
+            tangential_impulse: VecD::<D>::ZERO,
+        }
+    }
 }
 
 /// A binary collision rule for the Enskog kernel and for event-driven dynamics.
@@ -122,11 +202,11 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
-    ) -> (CollisionOutcome<D>, [Spin; 2])
+    ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
-        (self.collide(pair, v1, v2, n, gn), spins)
+        SpinOutcome::spinless(self.collide(pair, v1, v2, n, gn), spins)
     }
 
     /// The energy-conserving counterpart of [`EnskogCollision::collide_with_spin`], for the
@@ -142,11 +222,28 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
-    ) -> (CollisionOutcome<D>, [Spin; 2])
+    ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
-        (self.collide_elastic(pair, v1, v2, n, gn), spins)
+        SpinOutcome::spinless(self.collide_elastic(pair, v1, v2, n, gn), spins)
+    }
+
+    /// The moment of inertia I_i of a particle of `species`, which weighs its spin in the
+    /// rotational temperature T_rot,i = I_i⟨(ω − ⟨ω⟩_i)²⟩/d_rot. Zero (the default) for a
+    /// rule without spins.
+    fn moment_of_inertia(&self, species: usize) -> f64 {
+        let _ = species;
+        0.0
+    }
+
+    /// Checks that the rule fits the mixture a solver is built for (`table`): a rule that
+    /// carries per-species data of its own refuses a table whose species differ, instead of
+    /// giving silently wrong collisions. Both solvers call it when they are built; the
+    /// default accepts every table.
+    fn check_mixture(&self, table: &crate::mixture::PairTable) -> crate::error::Result<()> {
+        let _ = table;
+        Ok(())
     }
 }
 
@@ -272,7 +369,7 @@ impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
-    ) -> (CollisionOutcome<D>, [Spin; 2])
+    ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
@@ -288,11 +385,19 @@ impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
-    ) -> (CollisionOutcome<D>, [Spin; 2])
+    ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
         self.0.collide_elastic_with_spin(pair, v1, v2, spins, n, gn)
+    }
+
+    fn moment_of_inertia(&self, species: usize) -> f64 {
+        self.0.moment_of_inertia(species)
+    }
+
+    fn check_mixture(&self, table: &crate::mixture::PairTable) -> crate::error::Result<()> {
+        self.0.check_mixture(table)
     }
 }
 

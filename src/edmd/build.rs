@@ -327,6 +327,19 @@ where
 
         let lambda = mixture.mean_free_path().min(mixture.diameter(0));
         let time_scale = lambda / (temperature / masses[0]).sqrt();
+        rule.check_mixture(&pairs)?;
+        let spins = if K::SPIN {
+            let mut stream = Pcg64::seed_from_u64(crate::collision::spin_seed(config.seed));
+            let species = species.iter().map(|&i| i as usize);
+            crate::collision::equipartition_spins::<D, _, _>(
+                &rule,
+                species,
+                temperature,
+                &mut stream,
+            )
+        } else {
+            Vec::new()
+        };
         let mut md = Self {
             rule,
             shear,
@@ -348,11 +361,7 @@ where
             } else {
                 Vec::new()
             },
-            spins: if K::SPIN {
-                vec![crate::collision::Spin::ZERO; n]
-            } else {
-                Vec::new()
-            },
+            spins,
             offsets,
             masses,
             sigma2,

@@ -195,17 +195,24 @@ where
         }
         // The guard and the melting of a lattice start wrap the rule: its own elastic
         // counterpart, whatever its restitution law.
+        let mut tangential = VecD::<D>::ZERO;
         let out = if K::SPIN {
             let spins = [self.spins[k], self.spins[l]];
-            let (out, after) = if self.force_elastic || guarded {
+            let rough = if self.force_elastic || guarded {
                 self.rule
                     .collide_elastic_with_spin::<D>(&pair, vk, vl, spins, n, gn)
             } else {
                 self.rule
                     .collide_with_spin::<D>(&pair, vk, vl, spins, n, gn)
             };
-            [self.spins[k], self.spins[l]] = after;
-            out
+            [self.spins[k], self.spins[l]] = rough.spins;
+            tangential = rough.tangential_impulse;
+            if self.measuring {
+                let spin = &mut self.window.spin;
+                spin.change(si, spins[0], rough.spins[0], now);
+                spin.change(sj, spins[1], rough.spins[1], now);
+            }
+            rough.outcome
         } else if self.force_elastic || guarded {
             self.rule.collide_elastic::<D>(&pair, vk, vl, n, gn)
         } else {
@@ -237,6 +244,9 @@ where
             self.window
                 .collisional
                 .add_outer(1.0, dr, n * (-out.normal_impulse));
+            if K::SPIN {
+                self.window.collisional.add_outer(-1.0, dr, tangential);
+            }
             self.window.loss += out.energy_loss;
             self.window.collisions += 1;
             if observer.wants_collisions() {

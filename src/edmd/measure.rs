@@ -29,6 +29,8 @@ where
     pub collisional: Tensor<D>,
     pub loss: f64,
     pub collisions: u64,
+    /// Spin integrals, kept only for a rule with spins (empty otherwise).
+    pub spin: crate::observe::SpinIntegrals,
 }
 
 impl<const D: usize> WindowAccumulator<D>
@@ -44,6 +46,7 @@ where
             collisional: Tensor::ZERO,
             loss: 0.0,
             collisions: 0,
+            spin: Default::default(),
         }
     }
 

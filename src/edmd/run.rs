@@ -37,6 +37,15 @@ where
     fn begin_window(&mut self) {
         self.sync_all();
         self.window.clear(self.time);
+        if K::SPIN {
+            let species = self.pairs.species();
+            let spins = (0..species).flat_map(|i| {
+                self.spins[self.offsets[i]..self.offsets[i + 1]]
+                    .iter()
+                    .map(move |w| (i, *w))
+            });
+            self.window.spin = crate::observe::SpinIntegrals::open(species, spins, self.time);
+        }
         self.measuring = true;
     }
 
@@ -44,6 +53,14 @@ where
     fn finish_window(&mut self) -> WindowSample<D> {
         let tau = self.time - self.window.start;
         let s = self.pairs.species();
+        let spin = K::SPIN.then(|| {
+            let counts = self.species_counts();
+            let inertia = (0..s).map(|i| self.rule.moment_of_inertia(i)).collect();
+            let time = self.time;
+            self.window
+                .spin
+                .close(time, &counts, inertia, crate::collision::rotational_dof(D))
+        });
         let n = self.state.len();
         let rate = self.shear.shear_rate();
         let scale = 1.0 / (self.volume * tau);
@@ -84,6 +101,7 @@ where
             cooling_power: self.window.loss * scale,
             speed_moments,
             collision_frequency: 2.0 * self.window.collisions as f64 / (n as f64 * tau),
+            spin,
         }
     }
 

@@ -123,11 +123,29 @@ where
     ) -> (VecD<D>, VecD<D>) {
         let pt = self.species_of_type[ty];
         let pair = *self.table.pair(pt.i, pt.j);
+        let mut tangential = VecD::<D>::ZERO;
         let out = if K::SPIN {
             let spins = [self.spins[k], self.spins[l]];
-            let (out, after) = self.rule.collide_with_spin::<D>(&pair, vk, vl, spins, n, s);
-            [self.spins[k], self.spins[l]] = after;
-            out
+            // The rule sees the whole relative velocity at contact: particle 2's, in the
+            // frame of particle 1, carries the flow's a σ_ij σ̂_y x̂ (whose normal part is
+            // the shift in `s`), and its tangential part turns spins.
+            let flow = VecD::<D>::UNIT_X * (pt.shift_scale * n[1]);
+            let shifted = if SHIFT { vl + flow } else { vl };
+            let mut rough = self
+                .rule
+                .collide_with_spin::<D>(&pair, vk, shifted, spins, n, s);
+            if SHIFT {
+                rough.outcome.v2 -= flow;
+            }
+            [self.spins[k], self.spins[l]] = rough.spins;
+            tangential = rough.tangential_impulse;
+            if self.measuring {
+                let t = self.time;
+                let spin = &mut self.accumulators.spin;
+                spin.change(pt.i, spins[0], rough.spins[0], t);
+                spin.change(pt.j, spins[1], rough.spins[1], t);
+            }
+            rough.outcome
         } else {
             self.rule.collide::<D>(&pair, vk, vl, n, s)
         };
@@ -156,6 +174,9 @@ where
             if SHIFT || !self.dilute {
                 acc.collisional
                     .add_outer(pair.sigma * out.normal_impulse, n, n);
+                if K::SPIN {
+                    acc.collisional.add_outer(pair.sigma, n, tangential);
+                }
             }
             if observer.wants_collisions() {
                 observer.collision(&CollisionRecord {

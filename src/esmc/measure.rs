@@ -11,7 +11,7 @@ use super::Esmc;
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, Tensor, VecD, Vector};
 use crate::error::{Error, Result};
-use crate::observe::WindowSample;
+use crate::observe::{SpinIntegrals, WindowSample};
 use crate::shear::ShearState;
 use crate::solver::Solver;
 
@@ -27,6 +27,8 @@ pub(super) struct Accumulators<const D: usize> {
     pub(super) shear_integral: f64,
     moments: Vec<[f64; 2]>,
     moment_samples: u64,
+    /// Spin integrals, kept only for a rule with spins (empty otherwise).
+    pub(super) spin: SpinIntegrals,
 }
 
 impl<const D: usize> Accumulators<D> {
@@ -40,6 +42,7 @@ impl<const D: usize> Accumulators<D> {
             shear_integral: 0.0,
             moments: vec![[0.0; 2]; species],
             moment_samples: 0,
+            spin: SpinIntegrals::default(),
         }
     }
 }
@@ -186,6 +189,10 @@ where
             self.rescale_pass::<false>(drift, factor)
         };
         self.shear = self.shear.scaled(factor);
+        if K::SPIN {
+            // Spins scale with the velocities: the similarity of the cooling state.
+            self.spins.iter_mut().for_each(|w| *w *= factor);
+        }
         self.sync_sums = Some(SyncSums {
             momentum: VecD::<D>::ZERO,
             energy: energy * factor * factor,
@@ -286,10 +293,33 @@ where
 
     pub(super) fn begin_window(&mut self) {
         self.accumulators = Accumulators::new(self.table.species(), self.time);
+        if K::SPIN {
+            let species = self.table.species();
+            let spins = (0..species).flat_map(|i| {
+                self.spins[self.offsets[i]..self.offsets[i + 1]]
+                    .iter()
+                    .map(move |w| (i, *w))
+            });
+            self.accumulators.spin = SpinIntegrals::open(species, spins, self.time);
+        }
         self.measuring = true;
     }
 
     pub(super) fn close_window_sample(&mut self) -> WindowSample<D> {
+        let spin = K::SPIN.then(|| {
+            let species = self.table.species();
+            let counts: Vec<usize> = (0..species).map(|i| self.species_count(i)).collect();
+            let inertia = (0..species)
+                .map(|i| self.rule.moment_of_inertia(i))
+                .collect();
+            let time = self.time;
+            self.accumulators.spin.close(
+                time,
+                &counts,
+                inertia,
+                crate::collision::rotational_dof(D),
+            )
+        });
         let acc = &self.accumulators;
         let duration = self.time - acc.start;
         let n = self.velocities.len() as f64;
@@ -329,6 +359,7 @@ where
                 Vec::new()
             },
             collision_frequency: 2.0 * acc.collisions as f64 / (n * duration),
+            spin,
         }
     }
 }

@@ -309,17 +309,27 @@ where
             Some((velocities, _)) => velocities,
             None => maxwellian::<D>(&mut rng, temperature, &counts, &offsets, &table),
         };
+        rule.check_mixture(&table)?;
+        let spins = if K::SPIN {
+            let mut stream =
+                Xoshiro256PlusPlus::new(crate::collision::spin_seed(config.seed), replica);
+            let species = (0..counts.len()).flat_map(|i| core::iter::repeat_n(i, counts[i]));
+            crate::collision::equipartition_spins::<D, _, _>(
+                &rule,
+                species,
+                temperature,
+                &mut stream,
+            )
+        } else {
+            Vec::new()
+        };
         let mut solver = Self {
             units: ReducedUnits::of(mixture),
             dilute: table.is_dilute(),
             rule,
             shear,
             config,
-            spins: if K::SPIN {
-                vec![Spin::ZERO; n]
-            } else {
-                Vec::new()
-            },
+            spins,
             velocities,
             reference_time: 0.0,
             offsets,

@@ -338,6 +338,9 @@ where
     fn rescale_temperature(&mut self, ratio: f64) -> bool {
         let lambda = ratio.sqrt();
         self.velocities.iter_mut().for_each(|v| *v *= lambda);
+        if K::SPIN {
+            self.spins.iter_mut().for_each(|w| *w *= lambda);
+        }
         self.sync_sums = None;
         if self.rescale {
             self.reference_temperature *= ratio;

@@ -13,11 +13,15 @@
 //! forming every ratio as a ratio of averages with a jackknife error.
 
 mod estimate;
+mod spin;
 
 pub use estimate::{
     Autocorrelation, BlockAverager, BlockLevel, Calibration, Estimate, calibration, gamma_method,
     jackknife, jackknife_series,
 };
+
+pub(crate) use spin::SpinIntegrals;
+pub use spin::SpinMoments;
 
 use crate::dim::{Dim, Dimension, Tensor, VecD};
 use crate::error::{Error, Result};
@@ -107,6 +111,9 @@ pub struct WindowSample<const D: usize> {
     pub speed_moments: Vec<[f64; 2]>,
     /// Collisions per particle per unit time.
     pub collision_frequency: f64,
+    /// Per species, the mean spin and the rotational temperature (`None` for a rule without
+    /// spins).
+    pub spin: Option<SpinMoments>,
 }
 
 impl<const D: usize> WindowSample<D> {
@@ -119,9 +126,24 @@ impl<const D: usize> WindowSample<D> {
             .sum()
     }
 
-    /// Cooling rate ζ = (energy dissipated per volume and time)/((d/2) n T), Eq. (10).
+    /// Cooling rate ζ = (energy dissipated per volume and time)/((d/2) n T), Eq. (10). For
+    /// rough particles the energy is the translational and rotational one together,
+    /// (d/2) n T + Σ_i n_i (d_rot/2) T_rot,i, so ζ is the rate at which all temperatures
+    /// fall in the cooling state.
     pub fn cooling_rate(&self) -> f64 {
-        self.cooling_power / (0.5 * D as f64 * self.number_density * self.temperature())
+        let translational = 0.5 * D as f64 * self.number_density * self.temperature();
+        let rotational = self.spin.as_ref().map_or(0.0, |spin| {
+            let dof = 0.5 * spin.rotational_dof as f64;
+            (0..self.mole_fractions.len())
+                .map(|i| {
+                    self.mole_fractions[i]
+                        * self.number_density
+                        * dof
+                        * spin.rotational_temperature(i)
+                })
+                .sum()
+        });
+        self.cooling_power / (translational + rotational)
     }
 
     /// The window as it would be at mixture temperature `temperature`, by the similarity of
@@ -162,6 +184,7 @@ impl<const D: usize> WindowSample<D> {
                 .map(|m| [m[0] * l2, m[1] * l2 * l2])
                 .collect(),
             collision_frequency: self.collision_frequency * l,
+            spin: self.spin.as_ref().map(|spin| spin.scaled(l)),
         }
     }
 
@@ -170,17 +193,23 @@ impl<const D: usize> WindowSample<D> {
         let first = samples[0].1;
         let s = first.partial_temperatures.len();
         let total: f64 = samples.iter().map(|(w, _)| w).sum();
-        let mut out = WindowSample {
-            duration: 0.0,
-            shear_rate: 0.0,
-            number_density: 0.0,
-            mole_fractions: vec![0.0; s],
-            pressure: PressureTensor::default(),
-            partial_temperatures: vec![0.0; s],
-            cooling_power: 0.0,
-            speed_moments: vec![[0.0; 2]; first.speed_moments.len()],
-            collision_frequency: 0.0,
-        };
+        let mut out =
+            WindowSample {
+                duration: 0.0,
+                shear_rate: 0.0,
+                number_density: 0.0,
+                mole_fractions: vec![0.0; s],
+                pressure: PressureTensor::default(),
+                partial_temperatures: vec![0.0; s],
+                cooling_power: 0.0,
+                speed_moments: vec![[0.0; 2]; first.speed_moments.len()],
+                collision_frequency: 0.0,
+                spin: first.spin.as_ref().map(|_| {
+                    SpinMoments::weighted_average(samples.iter().filter_map(|(w, sample)| {
+                        sample.spin.as_ref().map(|spin| (w / total, spin))
+                    }))
+                }),
+            };
         for (w, sample) in samples {
             let w = w / total;
             out.duration += sample.duration;
@@ -237,8 +266,16 @@ pub struct Rheology {
     pub second_normal_stress_difference: Option<Estimate>,
     /// Velocity cumulant a_2 = d⟨V⁴⟩/((d+2)⟨V²⟩²) − 1 per species (`None` if not sampled).
     pub kurtosis: Vec<Option<Estimate>>,
-    /// Steady-state energy balance −a P_xy / ((d/2) n T ζ), 1 in steady USF (Eq. (2)).
+    /// Steady-state energy balance −a P_xy / ((d/2) n T ζ), 1 in steady USF (Eq. (2)). For
+    /// rough particles −a P_yx over the translational and rotational dissipation, P_yx
+    /// being the component that does the work (`docs/model.md`).
     pub energy_balance: Option<Estimate>,
+    /// T_rot,i/T_i per species for rough particles; empty for a rule without spins.
+    pub rotational_temperature_ratios: Vec<Estimate>,
+    /// The mean spin ⟨ω_z⟩_i per species for rough particles, about the vorticity axis ẑ
+    /// (uniform shear u = a y x̂ has vorticity −a ẑ, whose half is −a/2); empty for a rule
+    /// without spins.
+    pub mean_spins: Vec<Estimate>,
 }
 
 impl Rheology {
@@ -331,6 +368,8 @@ impl Rheology {
         let pressure = |w: &WindowSample<D>| w.pressure.pressure();
         let reduced =
             |f: &dyn Fn(&WindowSample<D>) -> f64| -> Option<Estimate> { sheared.then(|| est(f)) };
+        let spinning = samples.iter().all(|w| w.spin.is_some());
+        let spin = |w: &WindowSample<D>| w.spin.clone().expect("every window has spins");
         let has_moments = samples
             .iter()
             .all(|w| w.speed_moments.len() == s && w.speed_moments.iter().all(|m| m[0] > 0.0));
@@ -375,9 +414,27 @@ impl Rheology {
                 })
                 .collect(),
             energy_balance: reduced(&|w| {
-                -w.shear_rate * w.pressure.shear_stress()
-                    / (0.5 * d * w.number_density * w.temperature() * w.cooling_rate())
+                if w.spin.is_some() {
+                    -w.shear_rate * w.pressure.total().get(1, 0) / w.cooling_power
+                } else {
+                    -w.shear_rate * w.pressure.shear_stress()
+                        / (0.5 * d * w.number_density * w.temperature() * w.cooling_rate())
+                }
             }),
+            rotational_temperature_ratios: if spinning {
+                (0..s)
+                    .map(|i| {
+                        est(&|w| spin(w).rotational_temperature(i) / w.partial_temperatures[i])
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            mean_spins: if spinning {
+                (0..s).map(|i| est(&|w| spin(w).mean_spin[i].z)).collect()
+            } else {
+                Vec::new()
+            },
         })
     }
 }
@@ -432,6 +489,18 @@ impl Rheology {
                 .map(|(a, b)| pick_opt(*a, b))
                 .collect(),
             energy_balance: pick_opt(self.energy_balance, &other.energy_balance),
+            rotational_temperature_ratios: self
+                .rotational_temperature_ratios
+                .iter()
+                .zip(&other.rotational_temperature_ratios)
+                .map(|(a, b)| pick(*a, b))
+                .collect(),
+            mean_spins: self
+                .mean_spins
+                .iter()
+                .zip(&other.mean_spins)
+                .map(|(a, b)| pick(*a, b))
+                .collect(),
         }
     }
 }

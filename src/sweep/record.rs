@@ -384,6 +384,8 @@ fn write_rheology(s: &mut String, r: &Rheology) {
         second_normal_stress_difference,
         kurtosis,
         energy_balance,
+        rotational_temperature_ratios,
+        mean_spins,
     } = r;
     s.push_str("{\"shear_rate\": ");
     json::write_f64(s, *shear_rate);
@@ -429,6 +431,23 @@ fn write_rheology(s: &mut String, r: &Rheology) {
     }
     s.push_str("], \"energy_balance\": ");
     write_optional(s, energy_balance);
+    // Written only for rough particles, so records of smooth ones stay as they were.
+    for (name, list) in [
+        ("trot_over_ttr", rotational_temperature_ratios),
+        ("mean_spin", mean_spins),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let _ = write!(s, ", \"{name}\": [");
+        for (i, e) in list.iter().enumerate() {
+            if i > 0 {
+                s.push_str(", ");
+            }
+            write_estimate(s, e);
+        }
+        s.push(']');
+    }
     s.push('}');
 }
 
@@ -480,5 +499,15 @@ fn read_rheology(v: &Json) -> Option<Rheology> {
             })
             .collect::<Option<_>>()?,
         energy_balance: read_optional(v, "energy_balance")?,
+        rotational_temperature_ratios: read_list(v, "trot_over_ttr")?,
+        mean_spins: read_list(v, "mean_spin")?,
     })
+}
+
+/// A list of estimates that records of smooth particles leave out: empty when absent.
+fn read_list(v: &Json, name: &str) -> Option<Vec<Estimate>> {
+    match v.get(name) {
+        None => Some(Vec::new()),
+        Some(list) => list.as_array()?.iter().map(read_estimate).collect(),
+    }
 }

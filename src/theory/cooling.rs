@@ -222,6 +222,8 @@ impl CoolingState {
             second_normal_stress_difference: (self.dimension == 3).then(|| Estimate::exact(0.0)),
             kurtosis,
             energy_balance: None,
+            rotational_temperature_ratios: Vec::new(),
+            mean_spins: Vec::new(),
         }
     }
 

@@ -129,6 +129,8 @@ impl SteadyShear<'_> {
             energy_balance: Some(Estimate::exact(
                 -a * self.shear_stress / (0.5 * self.dimension as f64 * n * self.cooling_rate),
             )),
+            rotational_temperature_ratios: Vec::new(),
+            mean_spins: Vec::new(),
         }
     }
 }
