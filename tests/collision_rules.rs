@@ -252,3 +252,62 @@ fn rules_that_misreport_or_create_energy_are_rejected() {
     let out = rule.collide::<3>(&pair, v1, v2, VecD::<3>::X, 2.0);
     assert!((out.energy_loss - 0.5 * pair.reduced_mass * (1.0 - e * e) * 4.0).abs() < 1e-14);
 }
+
+/// The rough rule keeps momentum and the angular momentum about the contact point, scales
+/// the contact point's normal and tangential slip by −α and −β, and loses exactly the closed
+/// form, over the public strategies, for disks and spheres.
+#[test]
+fn rough_rule_keeps_its_invariants() {
+    granular_rheology::testing::check_rough_rule::<2>(2000).unwrap();
+    granular_rheology::testing::check_rough_rule::<3>(2000).unwrap();
+}
+
+/// β = −1 is the smooth rule, bit for bit, whatever the spins.
+#[test]
+fn smooth_rough_rule_is_the_smooth_rule() {
+    use granular_rheology::collision::RoughInelastic;
+    use granular_rheology::testing::{approaching_pair, arbitrary_spin};
+    use proptest::test_runner::{Config, TestRunner};
+    let mix = granular_rheology::DiscreteMixture::<3>::binary()
+        .size_ratio(2.0)
+        .build()
+        .unwrap();
+    let rough = RoughInelastic::new(&mix);
+    let mut runner = TestRunner::new(Config::with_cases(500));
+    runner
+        .run(
+            &(approaching_pair::<3>(), arbitrary_spin(), arbitrary_spin()),
+            |((pair, v1, v2, n), w1, w2)| {
+                let gn = n.dot(v1 - v2);
+                let smooth = SmoothInelastic.collide::<3>(&pair, v1, v2, n, gn);
+                let out =
+                    rough.collide_with_spin::<3>(&pair, v1, v2, [w1, w2], n, gn, glam::DVec3::ZERO);
+                assert_eq!(out.outcome, smooth);
+                assert_eq!(out.spins, [w1, w2]);
+                Ok(())
+            },
+        )
+        .unwrap();
+}
+
+/// Rough rules built for one mixture refuse a solver of another.
+#[test]
+fn rough_rule_of_another_mixture_is_refused() {
+    use granular_rheology::collision::RoughInelastic;
+    let mix = granular_rheology::DiscreteMixture::<2>::binary()
+        .mass_ratio(2.0)
+        .build()
+        .unwrap();
+    let other = granular_rheology::DiscreteMixture::<2>::binary()
+        .mass_ratio(3.0)
+        .build()
+        .unwrap();
+    let rule = RoughInelastic::new(&other).beta(0.5).unwrap();
+    let err = Esmc::builder(&mix).rule(rule.clone()).build().unwrap_err();
+    assert!(err.to_string().contains("RoughInelastic"), "{err}");
+    let err = Edmd::builder(&mix).rule(rule).build().unwrap_err();
+    assert!(
+        err.to_string().contains("build it from the mixture"),
+        "{err}"
+    );
+}

@@ -470,6 +470,7 @@ impl EnskogCollision for CountingSpins {
         spins: [granular_rheology::Spin; 2],
         n: VecD<D>,
         gn: f64,
+        _shift: VecD<D>,
     ) -> granular_rheology::collision::SpinOutcome<D>
     where
         Dim<D>: Dimension,

@@ -93,6 +93,25 @@ where
         .collect()
 }
 
+/// Checks spins given by a user: `particles` of them, all finite.
+pub(crate) fn check_spins(spins: &[Spin], particles: usize) -> crate::error::Result<()> {
+    if spins.len() != particles {
+        return Err(crate::error::Error::InitialState {
+            name: "spins",
+            problem: format!("{} spins for {particles} particles", spins.len()),
+            fix: "give one spin per particle, in the order the solver's spins() returns",
+        });
+    }
+    if let Some(k) = spins.iter().position(|w| !w.is_finite()) {
+        return Err(crate::error::Error::InitialState {
+            name: "spins",
+            problem: format!("spin {k} is {}", spins[k]),
+            fix: "give finite spins",
+        });
+    }
+    Ok(())
+}
+
 /// The seed of the spins' random stream, derived from a run's seed ("spin" in ASCII).
 pub(crate) fn spin_seed(seed: u64) -> u64 {
     seed ^ 0x7370_696e_0000_0000
@@ -192,6 +211,12 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
     /// What the solvers call for a rule with [`EnskogCollision::SPIN`]; the default is
     /// [`EnskogCollision::collide`] with the spins unchanged. The outcome's energy loss is then
     /// the loss of translational and rotational energy together.
+    ///
+    /// `shift` is the part of the relative velocity at contact that `v1 − v2` lacks: the
+    /// flow's −a σ_ij σ̂_y x̂ where ESMC evaluates the Enskog kernel with its contact shift
+    /// (whose normal part `gn` already holds), zero in MD, whose velocities are those of the
+    /// particles at their positions. A rule that needs the tangential relative velocity at
+    /// contact takes `v1 − v2 + shift`; the velocities it returns are the particles' own.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     fn collide_with_spin<const D: usize>(
@@ -202,10 +227,12 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
+        let _ = shift;
         SpinOutcome::spinless(self.collide(pair, v1, v2, n, gn), spins)
     }
 
@@ -222,10 +249,12 @@ pub trait EnskogCollision: Send + Sync + core::fmt::Debug {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
+        let _ = shift;
         SpinOutcome::spinless(self.collide_elastic(pair, v1, v2, n, gn), spins)
     }
 
@@ -369,11 +398,13 @@ impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
-        self.0.collide_elastic_with_spin(pair, v1, v2, spins, n, gn)
+        self.0
+            .collide_elastic_with_spin(pair, v1, v2, spins, n, gn, shift)
     }
 
     #[inline]
@@ -385,11 +416,13 @@ impl<K: EnskogCollision> EnskogCollision for Elastic<K> {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
-        self.0.collide_elastic_with_spin(pair, v1, v2, spins, n, gn)
+        self.0
+            .collide_elastic_with_spin(pair, v1, v2, spins, n, gn, shift)
     }
 
     fn moment_of_inertia(&self, species: usize) -> f64 {

@@ -43,7 +43,7 @@ use crate::mixture::{Mixture, PairParams, PairTable};
 /// let pair = PairParams::new(1.0, 1.0, 1.0, 0.9, 1.0)?;
 /// // A grazing contact at a spin-free pair: the tangential slip is reversed to −β g_t.
 /// let (v1, v2) = (glam::DVec3::new(1.0, 1.0, 0.0), glam::DVec3::ZERO);
-/// let out = rule.collide_with_spin::<3>(&pair, v1, v2, [glam::DVec3::ZERO; 2], glam::DVec3::X, 1.0);
+/// let out = rule.collide_with_spin::<3>(&pair, v1, v2, [glam::DVec3::ZERO; 2], glam::DVec3::X, 1.0, glam::DVec3::ZERO);
 /// let g = out.outcome.v1 - out.outcome.v2;
 /// let slip = g.y + 0.5 * (out.spins[0].cross(glam::DVec3::X).y + out.spins[1].cross(glam::DVec3::X).y);
 /// assert!((slip + 0.5).abs() < 1e-14);
@@ -130,6 +130,12 @@ impl RoughInelastic {
         self.inertia[i]
     }
 
+    /// σ_i, the diameter the rule takes for species i: the contact point lies σ_i/2 from
+    /// the centre.
+    pub fn diameter(&self, i: usize) -> f64 {
+        self.diameters[i]
+    }
+
     /// Number of species the rule was built for.
     pub fn species(&self) -> usize {
         self.species
@@ -203,8 +209,7 @@ impl RoughInelastic {
         beta: f64,
         (v1, v2): (VecD<D>, VecD<D>),
         spins: [Spin; 2],
-        n: VecD<D>,
-        gn: f64,
+        (n, gn, shift): (VecD<D>, f64, VecD<D>),
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
@@ -222,12 +227,14 @@ impl RoughInelastic {
         } else {
             ri * spins[0].cross(n3) + rj * spins[1].cross(n3)
         };
-        let contact = lift::<D>(v1 - v2) + rolling;
+        let contact = lift::<D>(v1 - v2 + shift) + rolling;
         let slip = contact - contact.dot(n3) * n3;
-        let tangential_mass = self.tangential_mass(i, j);
+        // The pair's masses, not the rule's copies: one wall-like infinite mass is allowed.
+        let (mi, mj) = (pair.mass_i, pair.mass_j);
+        let tangential_mass =
+            1.0 / ((1.0 + 1.0 / self.inertia[i]) / mi + (1.0 + 1.0 / self.inertia[j]) / mj);
         // Impulse on particle 1 perpendicular to σ̂.
         let kick = -(tangential_mass * (1.0 + beta)) * slip;
-        let (mi, mj) = (self.masses[i], self.masses[j]);
         let turn = n3.cross(kick);
         let mut after = [
             spins[0] + turn / (self.inertia[i] * mi * ri),
@@ -270,7 +277,7 @@ impl EnskogCollision for RoughInelastic {
     where
         Dim<D>: Dimension,
     {
-        self.collide_with_spin(pair, v1, v2, [Spin::ZERO; 2], n, gn)
+        self.collide_with_spin(pair, v1, v2, [Spin::ZERO; 2], n, gn, VecD::<D>::ZERO)
             .outcome
     }
 
@@ -295,7 +302,7 @@ impl EnskogCollision for RoughInelastic {
     where
         Dim<D>: Dimension,
     {
-        self.collide_elastic_with_spin(pair, v1, v2, [Spin::ZERO; 2], n, gn)
+        self.collide_elastic_with_spin(pair, v1, v2, [Spin::ZERO; 2], n, gn, VecD::<D>::ZERO)
             .outcome
     }
 
@@ -308,12 +315,13 @@ impl EnskogCollision for RoughInelastic {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
     {
         let beta = self.tangential_restitution(pair.i, pair.j);
-        self.rough_collision(pair, pair.alpha, beta, (v1, v2), spins, n, gn)
+        self.rough_collision(pair, pair.alpha, beta, (v1, v2), spins, (n, gn, shift))
     }
 
     /// α = 1 with the energy-conserving β nearer the pair's own: +1 for a pair rougher than
@@ -328,6 +336,7 @@ impl EnskogCollision for RoughInelastic {
         spins: [Spin; 2],
         n: VecD<D>,
         gn: f64,
+        shift: VecD<D>,
     ) -> SpinOutcome<D>
     where
         Dim<D>: Dimension,
@@ -337,7 +346,7 @@ impl EnskogCollision for RoughInelastic {
         } else {
             -1.0
         };
-        self.rough_collision(pair, 1.0, beta, (v1, v2), spins, n, gn)
+        self.rough_collision(pair, 1.0, beta, (v1, v2), spins, (n, gn, shift))
     }
 
     fn moment_of_inertia(&self, species: usize) -> f64 {

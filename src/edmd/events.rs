@@ -199,11 +199,18 @@ where
         let out = if K::SPIN {
             let spins = [self.spins[k], self.spins[l]];
             let rough = if self.force_elastic || guarded {
-                self.rule
-                    .collide_elastic_with_spin::<D>(&pair, vk, vl, spins, n, gn)
+                self.rule.collide_elastic_with_spin::<D>(
+                    &pair,
+                    vk,
+                    vl,
+                    spins,
+                    n,
+                    gn,
+                    VecD::<D>::ZERO,
+                )
             } else {
                 self.rule
-                    .collide_with_spin::<D>(&pair, vk, vl, spins, n, gn)
+                    .collide_with_spin::<D>(&pair, vk, vl, spins, n, gn, VecD::<D>::ZERO)
             };
             [self.spins[k], self.spins[l]] = rough.spins;
             tangential = rough.tangential_impulse;
@@ -245,7 +252,7 @@ where
                 .collisional
                 .add_outer(1.0, dr, n * (-out.normal_impulse));
             if K::SPIN {
-                self.window.collisional.add_outer(-1.0, dr, tangential);
+                self.window.tangential.add_outer(-1.0, dr, tangential);
             }
             self.window.loss += out.energy_loss;
             self.window.collisions += 1;

@@ -31,6 +31,8 @@ where
     pub collisions: u64,
     /// Spin integrals, kept only for a rule with spins (empty otherwise).
     pub spin: crate::observe::SpinIntegrals,
+    /// The collisional transfer of the impulses perpendicular to σ̂ (rules with spins).
+    pub tangential: Tensor<D>,
 }
 
 impl<const D: usize> WindowAccumulator<D>
@@ -47,6 +49,7 @@ where
             loss: 0.0,
             collisions: 0,
             spin: Default::default(),
+            tangential: Tensor::ZERO,
         }
     }
 
@@ -56,6 +59,7 @@ where
         self.drift.iter_mut().for_each(|b| *b = VecD::<D>::ZERO);
         self.curvature.iter_mut().for_each(|c| *c = 0.0);
         self.collisional = Tensor::ZERO;
+        self.tangential = Tensor::ZERO;
         self.loss = 0.0;
         self.collisions = 0;
     }

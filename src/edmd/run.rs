@@ -57,10 +57,20 @@ where
             let counts = self.species_counts();
             let inertia = (0..s).map(|i| self.rule.moment_of_inertia(i)).collect();
             let time = self.time;
-            self.window
-                .spin
-                .close(time, &counts, inertia, crate::collision::rotational_dof(D))
+            let mut spin =
+                self.window
+                    .spin
+                    .close(time, &counts, inertia, crate::collision::rotational_dof(D));
+            spin.antisymmetric_stress = crate::observe::antisymmetric_part(
+                &self.window.tangential.scaled(1.0 / (self.volume * tau)),
+            );
+            spin
         });
+        let collisional = if K::SPIN {
+            self.window.collisional + self.window.tangential
+        } else {
+            self.window.collisional
+        };
         let n = self.state.len();
         let rate = self.shear.shear_rate();
         let scale = 1.0 / (self.volume * tau);
@@ -95,7 +105,7 @@ where
                 .collect(),
             pressure: PressureTensor {
                 kinetic: kinetic.scaled(scale),
-                collisional: self.window.collisional.scaled(scale),
+                collisional: collisional.scaled(scale),
             },
             partial_temperatures,
             cooling_power: self.window.loss * scale,
@@ -125,6 +135,26 @@ where
         }
         spins
     }
+    /// Replaces the spins, given in particle order (that of [`Edmd::spins`]), for example to
+    /// start far from equipartition. Spins do not move particles: no event changes.
+    ///
+    /// Errors: [`Error::NotModelled`] for a rule without spins, [`Error::InitialState`] for
+    /// a wrong count or a spin that is not finite.
+    pub fn set_spins(&mut self, spins: &[crate::collision::Spin]) -> Result<()> {
+        if !K::SPIN {
+            return Err(Error::NotModelled {
+                solver: "event-driven MD",
+                what: "spins for a rule without them",
+                fix: "use a rule with EnskogCollision::SPIN, such as RoughInelastic",
+            });
+        }
+        crate::collision::check_spins(spins, self.state.len())?;
+        for k in 0..self.spins.len() {
+            self.spins[k] = spins[self.id(k)];
+        }
+        Ok(())
+    }
+
     fn snapshot_data(&self) -> &SnapshotData<D> {
         self.snapshot.get_or_init(|| {
             let n = self.state.len();

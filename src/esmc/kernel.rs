@@ -126,17 +126,16 @@ where
         let mut tangential = VecD::<D>::ZERO;
         let out = if K::SPIN {
             let spins = [self.spins[k], self.spins[l]];
-            // The rule sees the whole relative velocity at contact: particle 2's, in the
-            // frame of particle 1, carries the flow's a σ_ij σ̂_y x̂ (whose normal part is
-            // the shift in `s`), and its tangential part turns spins.
-            let flow = VecD::<D>::UNIT_X * (pt.shift_scale * n[1]);
-            let shifted = if SHIFT { vl + flow } else { vl };
-            let mut rough = self
+            // The flow's relative velocity at the contact, −a σ_ij σ̂_y x̂, whose normal part
+            // is the shift already in `s`: its tangential part turns spins.
+            let shift = if SHIFT {
+                VecD::<D>::UNIT_X * (-pt.shift_scale * n[1])
+            } else {
+                VecD::<D>::ZERO
+            };
+            let rough = self
                 .rule
-                .collide_with_spin::<D>(&pair, vk, shifted, spins, n, s);
-            if SHIFT {
-                rough.outcome.v2 -= flow;
-            }
+                .collide_with_spin::<D>(&pair, vk, vl, spins, n, s, shift);
             [self.spins[k], self.spins[l]] = rough.spins;
             tangential = rough.tangential_impulse;
             if self.measuring {
@@ -175,7 +174,7 @@ where
                 acc.collisional
                     .add_outer(pair.sigma * out.normal_impulse, n, n);
                 if K::SPIN {
-                    acc.collisional.add_outer(pair.sigma, n, tangential);
+                    acc.tangential.add_outer(pair.sigma, n, tangential);
                 }
             }
             if observer.wants_collisions() {

@@ -29,6 +29,8 @@ pub(super) struct Accumulators<const D: usize> {
     moment_samples: u64,
     /// Spin integrals, kept only for a rule with spins (empty otherwise).
     pub(super) spin: SpinIntegrals,
+    /// The collisional transfer of the impulses perpendicular to σ̂ (rules with spins).
+    pub(super) tangential: Tensor<D>,
 }
 
 impl<const D: usize> Accumulators<D> {
@@ -43,6 +45,7 @@ impl<const D: usize> Accumulators<D> {
             moments: vec![[0.0; 2]; species],
             moment_samples: 0,
             spin: SpinIntegrals::default(),
+            tangential: Tensor::ZERO,
         }
     }
 }
@@ -192,6 +195,10 @@ where
         if K::SPIN {
             // Spins scale with the velocities: the similarity of the cooling state.
             self.spins.iter_mut().for_each(|w| *w *= factor);
+            if self.measuring {
+                let t = self.time;
+                self.accumulators.spin.rescale(factor, t);
+            }
         }
         self.sync_sums = Some(SyncSums {
             momentum: VecD::<D>::ZERO,
@@ -325,6 +332,13 @@ where
         let n = self.velocities.len() as f64;
         let volume = n / self.table.number_density();
         let norm = 1.0 / (volume * duration);
+        let mut collisional = acc.collisional;
+        let spin = spin.map(|mut spin| {
+            collisional += acc.tangential;
+            spin.antisymmetric_stress =
+                crate::observe::antisymmetric_part(&acc.tangential.scaled(norm));
+            spin
+        });
         let mut kinetic = Tensor::ZERO;
         for t in &acc.kinetic {
             kinetic += *t;
@@ -342,7 +356,7 @@ where
                 .collect(),
             pressure: crate::observe::PressureTensor {
                 kinetic: kinetic.scaled(norm),
-                collisional: acc.collisional.scaled(norm),
+                collisional: collisional.scaled(norm),
             },
             partial_temperatures: (0..species)
                 .map(|i| {

@@ -412,6 +412,23 @@ where
     pub fn spins(&self) -> &[Spin] {
         &self.spins
     }
+    /// Replaces the spins, given in the order of [`Esmc::spins`], for example to start far
+    /// from equipartition.
+    ///
+    /// Errors: [`Error::NotModelled`] for a rule without spins, [`Error::InitialState`] for
+    /// a wrong count or a spin that is not finite.
+    pub fn set_spins(&mut self, spins: &[Spin]) -> Result<()> {
+        if !K::SPIN {
+            return Err(Error::NotModelled {
+                solver: "ESMC",
+                what: "spins for a rule without them",
+                fix: "use a rule with EnskogCollision::SPIN, such as RoughInelastic",
+            });
+        }
+        crate::collision::check_spins(spins, self.velocities.len())?;
+        self.spins.copy_from_slice(spins);
+        Ok(())
+    }
 
     /// Particles per species.
     pub fn species_counts(&self) -> Vec<usize> {

@@ -340,6 +340,10 @@ where
         self.velocities.iter_mut().for_each(|v| *v *= lambda);
         if K::SPIN {
             self.spins.iter_mut().for_each(|w| *w *= lambda);
+            if self.measuring {
+                let t = self.time;
+                self.accumulators.spin.rescale(lambda, t);
+            }
         }
         self.sync_sums = None;
         if self.rescale {

@@ -20,7 +20,7 @@ pub use estimate::{
     jackknife, jackknife_series,
 };
 
-pub(crate) use spin::SpinIntegrals;
+pub(crate) use spin::{SpinIntegrals, antisymmetric_part};
 pub use spin::SpinMoments;
 
 use crate::dim::{Dim, Dimension, Tensor, VecD};
@@ -126,24 +126,15 @@ impl<const D: usize> WindowSample<D> {
             .sum()
     }
 
-    /// Cooling rate ζ = (energy dissipated per volume and time)/((d/2) n T), Eq. (10). For
-    /// rough particles the energy is the translational and rotational one together,
-    /// (d/2) n T + Σ_i n_i (d_rot/2) T_rot,i, so ζ is the rate at which all temperatures
-    /// fall in the cooling state.
+    /// Cooling rate ζ = (energy dissipated per volume and time)/((d/2) n T), Eq. (10), with T
+    /// the translational temperature. For rough particles the dissipation is translational
+    /// and rotational together; in their cooling state every temperature then falls at the
+    /// common rate ζ (d/2) n T / E, E the translational plus rotational energy density
+    /// ([`SpinMoments::rotational_temperature`]), which is what the rough cooling-state
+    /// theory calls ζ. Kept in translational units so that β = −1, where spins do not
+    /// couple, gives the smooth rule's ζ.
     pub fn cooling_rate(&self) -> f64 {
-        let translational = 0.5 * D as f64 * self.number_density * self.temperature();
-        let rotational = self.spin.as_ref().map_or(0.0, |spin| {
-            let dof = 0.5 * spin.rotational_dof as f64;
-            (0..self.mole_fractions.len())
-                .map(|i| {
-                    self.mole_fractions[i]
-                        * self.number_density
-                        * dof
-                        * spin.rotational_temperature(i)
-                })
-                .sum()
-        });
-        self.cooling_power / (translational + rotational)
+        self.cooling_power / (0.5 * D as f64 * self.number_density * self.temperature())
     }
 
     /// The window as it would be at mixture temperature `temperature`, by the similarity of
@@ -414,12 +405,16 @@ impl Rheology {
                 })
                 .collect(),
             energy_balance: reduced(&|w| {
-                if w.spin.is_some() {
-                    -w.shear_rate * w.pressure.total().get(1, 0) / w.cooling_power
-                } else {
-                    -w.shear_rate * w.pressure.shear_stress()
-                        / (0.5 * d * w.number_density * w.temperature() * w.cooling_rate())
-                }
+                // Rough particles: P_yx does the work (P_ab = Σ σ σ̂_a P_b, P the impulse
+                // particle 2 receives; docs/model.md); smooth ones have P symmetric.
+                let work = match &w.spin {
+                    // P_yx = P_xy − 2 A_xy, A from the tangential impulses alone (zero for
+                    // β = −1, where this is the smooth expression bit for bit).
+                    Some(spin) => w.pressure.shear_stress() - 2.0 * spin.antisymmetric_stress.z,
+                    None => w.pressure.shear_stress(),
+                };
+                -w.shear_rate * work
+                    / (0.5 * d * w.number_density * w.temperature() * w.cooling_rate())
             }),
             rotational_temperature_ratios: if spinning {
                 (0..s)

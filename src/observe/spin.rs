@@ -21,6 +21,11 @@ pub struct SpinMoments {
     pub inertia: Vec<f64>,
     /// Rotational degrees of freedom d_rot: 1 for disks, 3 for spheres.
     pub rotational_dof: usize,
+    /// The antisymmetric part A = (P − Pᵀ)/2 of the pressure tensor as the axial vector
+    /// (A_yz, A_zx, A_xy) (disks: A_xy only), from the impulses perpendicular to σ̂: the
+    /// rate at which collisions change the spin angular momentum density, zero on average
+    /// in a steady state. Included in the window's pressure tensor.
+    pub antisymmetric_stress: Spin,
 }
 
 impl SpinMoments {
@@ -38,6 +43,7 @@ impl SpinMoments {
             mean_square: self.mean_square.iter().map(|w| w * speed * speed).collect(),
             inertia: self.inertia.clone(),
             rotational_dof: self.rotational_dof,
+            antisymmetric_stress: self.antisymmetric_stress * (speed * speed),
         }
     }
 
@@ -51,8 +57,10 @@ impl SpinMoments {
             mean_square: vec![0.0; s],
             inertia: first.inertia.clone(),
             rotational_dof: first.rotational_dof,
+            antisymmetric_stress: Spin::ZERO,
         };
         for (w, sample) in samples {
+            out.antisymmetric_stress += sample.antisymmetric_stress * w;
             for i in 0..s {
                 out.mean_spin[i] += sample.mean_spin[i] * w;
                 out.mean_square[i] += sample.mean_square[i] * w;
@@ -116,6 +124,13 @@ impl SpinIntegrals {
         self.square[species] += new.length_squared() - old.length_squared();
     }
 
+    /// Every spin was multiplied by `factor` at time `t` (a rescaling of the temperature).
+    pub(crate) fn rescale(&mut self, factor: f64, t: f64) {
+        self.advance(t);
+        self.sum.iter_mut().for_each(|w| *w *= factor);
+        self.square.iter_mut().for_each(|w| *w *= factor * factor);
+    }
+
     /// Closes the window at `t`: the averages over its duration and the `counts` particles of
     /// each species.
     pub(crate) fn close(
@@ -135,6 +150,7 @@ impl SpinIntegrals {
                 mean_square: vec![0.0; s],
                 inertia,
                 rotational_dof,
+                antisymmetric_stress: Spin::ZERO,
             };
         }
         SpinMoments {
@@ -142,7 +158,18 @@ impl SpinIntegrals {
             mean_square: (0..s).map(|i| self.integral_square[i] * per(i)).collect(),
             inertia,
             rotational_dof,
+            antisymmetric_stress: Spin::ZERO,
         }
+    }
+}
+
+/// The axial vector (A_yz, A_zx, A_xy) of the antisymmetric part of `tensor` (disks: A_xy).
+pub(crate) fn antisymmetric_part<const D: usize>(tensor: &crate::dim::Tensor<D>) -> Spin {
+    let a = |k: usize, l: usize| 0.5 * (tensor.get(k, l) - tensor.get(l, k));
+    if D == 2 {
+        Spin::new(0.0, 0.0, a(0, 1))
+    } else {
+        Spin::new(a(1, 2), a(2, 0), a(0, 1))
     }
 }
 
