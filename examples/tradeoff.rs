@@ -825,6 +825,23 @@ fn throughput<const D: usize, S: ShearState<D> + Send + Sync>(
 where
     Dim<D>: Dimension,
 {
+    throughput_of(mix, SmoothInelastic, shear, md, config, observables, seed)
+}
+
+/// [`throughput`] with the collision rule `rule`.
+#[allow(clippy::too_many_arguments)]
+fn throughput_of<const D: usize, K: EnskogCollision + Clone, S: ShearState<D> + Send + Sync>(
+    mix: &DiscreteMixture<D>,
+    rule: K,
+    shear: S,
+    md: bool,
+    config: RunSize,
+    observables: Observables,
+    seed: u64,
+) -> Result<(f64, f64)>
+where
+    Dim<D>: Dimension,
+{
     let (particles, replicas, warm_up, measure, windows) = config;
     let plan = RunPlan::steady_state()
         .warm_up(warm_up)
@@ -837,7 +854,11 @@ where
             seed,
             ..EdmdConfig::default()
         };
-        let mut solver = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
+        let mut solver = Edmd::builder(mix)
+            .rule(rule)
+            .shear(shear)
+            .config(config)
+            .build()?;
         let cpu = cpu_seconds();
         let counters = solver.run(&plan, &mut ())?.counters;
         let collisions = counters.collisions as f64;
@@ -854,14 +875,12 @@ where
             ..EsmcConfig::default()
         };
         let cpu = cpu_seconds();
-        let counters = Esmc::<D, SmoothInelastic, S>::run_replicas(
-            mix,
-            shear,
-            SmoothInelastic,
-            config,
-            &plan,
-        )?
-        .counters;
+        let counters = Esmc::builder(mix)
+            .rule(rule)
+            .shear(shear)
+            .config(config)
+            .run_replicas(&plan)?
+            .counters;
         let collisions = counters.collisions as f64;
         Ok((
             collisions / (cpu_seconds() - cpu),
@@ -936,6 +955,8 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
     };
     let (enskog, dilute, single, single_dilute) =
         (binary(false)?, binary(true)?, one(false)?, one(true)?);
+    // The full model made rough: what spins cost.
+    let rough = granular_rheology::collision::RoughInelastic::new(&enskog).beta(0.5)?;
     let shear = UniformShear::new(1.0)?;
     let size = plan.throughput;
     let t = (
@@ -987,6 +1008,10 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
             "all four: one species, Boltzmann, zero shear, rheology only",
             Box::new(|s| throughput(&single_dilute, HomogeneousCooling, false, t, only, s)),
         ),
+        (
+            "rough particles added (β = 0.5): spins stored, turned and observed",
+            Box::new(|s| throughput_of(&enskog, rough.clone(), shear, false, t, all, s)),
+        ),
     ];
     let md: Vec<Scene> = vec![
         (
@@ -1000,6 +1025,10 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
         (
             "one species, shear",
             Box::new(|s| throughput(&single, shear, true, tm, all, s)),
+        ),
+        (
+            "rough particles added (β = 0.5): spins stored, turned and observed",
+            Box::new(|s| throughput_of(&enskog, rough.clone(), shear, true, tm, all, s)),
         ),
     ];
     let repeats = size.rounds;
@@ -1132,6 +1161,20 @@ fn pay_for_what_you_model(plan: &Plan, page: &mut String, quiet: bool) -> Result
         md_work[2],
         md_work[0],
         esmc_relative[4],
+    )
+    .unwrap();
+    // The last row of each table adds an ingredient instead of removing one.
+    writeln!(
+        page,
+        "What spin costs: the rough rows add an ingredient. Rough particles (`RoughInelastic`) \
+         store a spin per particle, evaluate the contact point's slip and turn both spins in \
+         every collision, and integrate the spin moments over the window: ×{:.2} the smooth \
+         full model in ESMC and ×{:.2} in MD. A smooth run carries none of it: the solvers \
+         branch on the rule's `SPIN` constant at compile time and allocate no spin, and with \
+         β = −1 the rough rule gives the smooth run's numbers bit for bit \
+         (`tests/rough.rs`).\n",
+        esmc_relative[esmc_relative.len() - 1],
+        md_relative[md_relative.len() - 1],
     )
     .unwrap();
     Ok(())

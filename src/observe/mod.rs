@@ -20,8 +20,8 @@ pub use estimate::{
     jackknife, jackknife_series,
 };
 
-pub(crate) use spin::{SpinIntegrals, antisymmetric_part};
 pub use spin::SpinMoments;
+pub(crate) use spin::{SpinIntegrals, antisymmetric_part};
 
 use crate::dim::{Dim, Dimension, Tensor, VecD};
 use crate::error::{Error, Result};
