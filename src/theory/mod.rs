@@ -1,7 +1,7 @@
 //! Kinetic theory of granular mixtures: the analytic route to the same [`Rheology`](crate::Rheology) that the
 //! Enskog Monte Carlo and event-driven solvers measure.
 //!
-//! Four models, all generic over the dimension (`D = 2` disks, `D = 3` spheres) and all
+//! Five models, all generic over the dimension (`D = 2` disks, `D = 3` spheres) and all
 //! evaluated at the temperature unit T = 1:
 //!
 //! * [`dilute_grad`]: the Boltzmann limit of steady uniform shear flow (paper Eq. (1)) in
@@ -14,6 +14,11 @@
 //!   cooling rates (the Maxwellian form of Eq. (10) species by species, contact values (16)-(17)),
 //!   the temperature ratio from ζ_1 = ζ_2, and the first-Sonine (fourth-cumulant) correction;
 //!   [`haff_temperature`] is Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
+//! * [`rough_cooling_state`]: the homogeneous cooling state of a mixture of rough particles
+//!   ([`RoughInelastic`](crate::collision::RoughInelastic), any number of species) in the
+//!   Maxwellian approximation: translational and rotational temperatures of every species,
+//!   all decaying at one rate ζ (Huthmann & Zippelius, Phys. Rev. E 56, R6275 (1997);
+//!   Santos, Kremer & Garzó, Prog. Theor. Phys. Suppl. 184, 31 (2010)).
 //! * [`enskog_compressibility`]: the Enskog equation of state p/(nT) with partial
 //!   temperatures, the trace of the collisional transfer (8) at zero shear.
 //! * [`shear_viscosity`] and [`navier_stokes_usf`]: the Chapman–Enskog Navier–Stokes shear viscosity of the moderately
@@ -53,6 +58,7 @@ mod eos;
 mod grad;
 mod navier_stokes;
 mod numerics;
+mod rough_cooling;
 
 pub use cooling::{
     CoolingState, SonineCooling, cooling_state, haff_temperature, partial_cooling_rates,
@@ -64,6 +70,7 @@ pub use navier_stokes::{
     ChapmanEnskogReference, NavierStokesSolution, ShearViscosity, navier_stokes_usf,
     navier_stokes_usf_with, shear_viscosity,
 };
+pub use rough_cooling::{RoughCoolingState, rough_cooling_state};
 
 use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result};

@@ -1,0 +1,1192 @@
+//! Homogeneous cooling state (HCS) of a mixture of rough inelastic hard disks or spheres.
+//!
+//! The collision rule is [`RoughInelastic`] (Lun, J. Fluid Mech. 233, 539 (1991)): with σ̂
+//! from particle 1 (species i) to particle 2 (species j), g = v₁ − v₂ and the slip of the
+//! contact points g_c = g + (σ_i/2) ω₁ × σ̂ + (σ_j/2) ω₂ × σ̂, particle 1 receives
+//!
+//! J = −κⁿ_ij g_n σ̂ − κᵗ_ij g_ct,  κⁿ_ij = m_ij (1 + α_ij),  κᵗ_ij = M_t,ij (1 + β_ij),
+//!
+//! with g_ct the part of g_c perpendicular to σ̂, m_ij the reduced mass and
+//! 1/M_t,ij = 1/m_ij + 1/(q_i m_i) + 1/(q_j m_j) (moment of inertia I_i = q_i m_i (σ_i/2)²).
+//! The energy of particle 1 changes by ΔE_tr = J·v₁ + |J|²/(2m_i) and
+//! ΔE_rot = J·w₁ + |J_t|²/(2 q_i m_i), w₁ = (σ_i/2) ω₁ × σ̂.
+//!
+//! In the Maxwellian approximation every species has Maxwellian velocities at its
+//! translational temperature T_i and Maxwellian spins at its rotational temperature R_i
+//! (T_rot,i), uncorrelated, and pairs meet with the Enskog contact values χ_ij. The
+//! tangential vector w₁ is then Gaussian with variance R_i/(q_i m_i) in each of the d − 1
+//! directions perpendicular to σ̂. An i–j collision happens at the rate
+//! ν_ij = n_j χ_ij σ_ij^(d−1) S_d √(G_ij/(2π)), and averaged over collisions (weight g_n
+//! for g_n > 0: ⟨g_n²⟩ = 2G, ⟨|g_t|²⟩ = (d−1)G, ⟨|w|²⟩ = (d−1)W)
+//!
+//! (d/2) dT_i/dt = Σ_j ν_ij [−(T_i/m_i)(2κⁿ + (d−1)κᵗ) + (2κⁿ² + (d−1)κᵗ²) G/(2m_i)
+//!                 + (d−1) κᵗ² W/(2m_i)],
+//!
+//! (d_r/2) dR_i/dt = Σ_j ν_ij (d−1) κᵗ [−R_i/(q_i m_i) + κᵗ (G + W)/(2 q_i m_i)],
+//!
+//! G_ij = T_i/m_i + T_j/m_j, W_ij = R_i/(q_i m_i) + R_j/(q_j m_j), with d_r = 1 rotational
+//! degree of freedom for disks (spin about ẑ) and 3 for spheres. At β_ij = −1 (κᵗ = 0) the
+//! first line is the smooth Maxwellian rate of [`super::cooling_state`]. The same
+//! approximation for one species is Huthmann & Zippelius, Phys. Rev. E 56, R6275 (1997)
+//! (spheres) and Luding, Huthmann, McNamara & Zippelius, Phys. Rev. E 58, 3416 (1998)
+//! (disks and spheres); for mixtures of spheres, Santos, Kremer & Garzó, Prog. Theor. Phys.
+//! Suppl. 184, 31 (2010).
+//!
+//! In the HCS all 2s temperatures decay at one rate, dT_i/dt = −ζ T_i and dR_i/dt = −ζ R_i,
+//! so ζ is also the energy dissipated per volume and time over the energy density
+//! Σ_i n_i (d T_i + d_r R_i)/2. One species of spheres has the closed form (Huthmann &
+//! Zippelius) dT/dt = (4ν/3)(−A T + B R), dR/dt = (4ν/3)(B T − C R), ν = 4√π n χ σ² √(T/m),
+//!
+//! η = q(1+β)/(2(1+q)), A = (1−α²)/4 + η(1−η), B = η²/q, C = (η/q)(1 − η/q),
+//! R/T = [(A − C) + √((A − C)² + 4B²)]/(2B),
+//!
+//! and one species of disks dT/dt = ν(−A₂ T + B R), dR/dt = 2ν(B T − C R),
+//! ν = 2√π n χ σ √(T/m), A₂ = (1−α²)/2 + η(1−η), so
+//! R/T = [(A₂ − 2C) + √((A₂ − 2C)² + 8B²)]/(2B). Elastic perfectly rough particles
+//! (α = β = 1) keep equipartition, R/T = 1, ζ = 0.
+//!
+//! The right-hand sides are A(T) Y for Y = (T_1, …, T_s, R_1, …, R_s), with A depending on
+//! the translational temperatures only through √G_ij and non-negative off its diagonal, so
+//! the HCS is the eigenvector of A(T) with positive entries (Perron–Frobenius). It is found by
+//! shifted inverse iteration (the shift the largest rate F_k/Y_k, an upper bound of that
+//! eigenvalue) and polished by Newton's method in ln Y to a spread of the rates F_k/Y_k of
+//! 1e−13 ζ, or to their rounding. Newton starts from equipartition, so where the equations
+//! have several positive solutions it returns the one that iteration reaches.
+//!
+//! The smooth limit is singular. As β → −1 the spins lose their energy at a rate ∝ (1 + β)
+//! but feed translation only ∝ (1 + β)², so in the HCS R/T grows like (1 + β)⁻² (one species:
+//! (1 − α²)(1 + q)²/(q (1 + β)²) for spheres, twice that for disks) and ζ* falls to zero like
+//! (1 + β): the translational state is carried by a slowly draining rotational reservoir and
+//! does not tend to the smooth HCS, whose cooling rate is the limit of the translational
+//! rates alone.
+//! At β = −1 exactly the spins decouple and keep their energy, there is no common rate, and
+//! [`rough_cooling_state`] refuses a species without a rough partner.
+
+use super::Params;
+use super::numerics::solve_linear;
+use crate::collision::{EnskogCollision, RoughInelastic};
+use crate::dim::{Dim, Dimension};
+use crate::error::{Error, Result};
+use crate::mixture::{Mixture, reduced_mass};
+
+/// The homogeneous cooling state of a rough mixture in the Maxwellian approximation, at the
+/// translational temperature unit T_tr = Σ x_i T_tr,i = 1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughCoolingState {
+    /// Dimension d.
+    pub dimension: usize,
+    /// Number density n.
+    pub number_density: f64,
+    /// m_1 (species index 0), the mass unit.
+    pub reference_mass: f64,
+    /// σ_1, the length unit.
+    pub reference_diameter: f64,
+    /// T_tr,i/T_tr per species.
+    pub temperature_fractions: Vec<f64>,
+    /// T_rot,i/T_tr,i per species.
+    pub rotational_temperature_ratios: Vec<f64>,
+    /// T_rot/T_tr = Σ x_i T_rot,i / Σ x_i T_tr,i.
+    pub rotational_temperature: f64,
+    /// ζ = −d ln T/dt at T_tr = 1, the rate at which every temperature decays: the
+    /// dissipation per volume and time over the translational and rotational energy density.
+    pub cooling_rate: f64,
+}
+
+impl RoughCoolingState {
+    /// ζ/(n σ_1^(d−1) √(T_tr/m_1)).
+    pub fn reduced_cooling_rate(&self) -> f64 {
+        self.cooling_rate
+            / (self.number_density
+                * self.reference_diameter.powi(self.dimension as i32 - 1)
+                * (1.0 / self.reference_mass).sqrt())
+    }
+}
+
+/// Relative spread of the rates F_k/Y_k accepted as one common rate.
+const TOLERANCE: f64 = 1e-13;
+/// Shifted inverse iterations before Newton's method takes over.
+const INVERSE_ITERATIONS: usize = 200;
+/// Relative spread at which inverse iteration hands over to Newton's method.
+const HANDOVER: f64 = 1e-6;
+/// Newton iterations.
+const NEWTON_ITERATIONS: usize = 60;
+
+/// The per-pair constants of the Maxwellian production rates, and the state vector's layout:
+/// Y = (T_1, …, T_s) followed, with spins, by (R_1, …, R_s).
+#[derive(Debug, Clone)]
+struct ProductionRates {
+    s: usize,
+    /// Dimension d.
+    d: f64,
+    /// Tangential dimensions d − 1.
+    dt: f64,
+    /// Rotational degrees of freedom d_r: 1 for disks, 3 for spheres.
+    dr: f64,
+    mass: Vec<f64>,
+    /// q_i.
+    q: Vec<f64>,
+    /// n_i.
+    density: Vec<f64>,
+    /// n_j χ_ij σ_ij^(d−1) S_d/√(2π), so that ν_ij = freq_ij √G_ij.
+    freq: Vec<f64>,
+    /// κⁿ_ij = m_ij (1 + α_ij).
+    kn: Vec<f64>,
+    /// κᵗ_ij = M_t,ij (1 + β_ij).
+    kt: Vec<f64>,
+    /// Whether Y carries the rotational temperatures; without, only the translational rows
+    /// (exact where every κᵗ = 0).
+    spins: bool,
+}
+
+impl ProductionRates {
+    fn new(p: &Params, rule: &RoughInelastic, spins: bool) -> Self {
+        let s = p.s;
+        let root_2pi = (2.0 * core::f64::consts::PI).sqrt();
+        let mut freq = Vec::with_capacity(s * s);
+        let mut kn = Vec::with_capacity(s * s);
+        let mut kt = Vec::with_capacity(s * s);
+        for i in 0..s {
+            for j in 0..s {
+                freq.push(p.n_i(j) * p.chi(i, j) * p.sigma_dm1(i, j) * p.solid_angle / root_2pi);
+                kn.push(reduced_mass(p.mass[i], p.mass[j]) * (1.0 + p.alpha(i, j)));
+                kt.push(rule.tangential_mass(i, j) * (1.0 + rule.tangential_restitution(i, j)));
+            }
+        }
+        Self {
+            s,
+            d: p.d,
+            dt: p.d - 1.0,
+            dr: if p.d == 2.0 { 1.0 } else { 3.0 },
+            mass: p.mass.clone(),
+            q: (0..s).map(|i| rule.reduced_inertia(i)).collect(),
+            density: (0..s).map(|i| p.n_i(i)).collect(),
+            freq,
+            kn,
+            kt,
+            spins,
+        }
+    }
+
+    /// Length of Y.
+    fn len(&self) -> usize {
+        if self.spins { 2 * self.s } else { self.s }
+    }
+
+    /// The energy density per unit of each entry of Y: n_i d/2 and n_i d_r/2.
+    fn energy_weights(&self) -> Vec<f64> {
+        let mut e: Vec<f64> = self.density.iter().map(|n| 0.5 * self.d * n).collect();
+        if self.spins {
+            e.extend(self.density.iter().map(|n| 0.5 * self.dr * n));
+        }
+        e
+    }
+
+    /// The matrix A(Y) (row-major, len × len) with dY/dt = A(Y) Y, and N(Y) with
+    /// ∂(dY/dt)/∂Y = A + N, the part that comes from the collision rates ν_ij ∝ √G_ij.
+    fn linearise(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let s = self.s;
+        let n = self.len();
+        let mut a = vec![0.0; n * n];
+        let mut nu_part = vec![0.0; n * n];
+        let (d, dt, dr) = (self.d, self.dt, self.dr);
+        for i in 0..s {
+            let (mi, qi) = (self.mass[i], self.q[i]);
+            for j in 0..s {
+                let (mj, qj) = (self.mass[j], self.q[j]);
+                let g = y[i] / mi + y[j] / mj;
+                let nu = self.freq[i * s + j] * g.sqrt();
+                let (kn, kt) = (self.kn[i * s + j], self.kt[i * s + j]);
+                let mut push = |row: usize, entries: &[(usize, f64)]| {
+                    let mut f = 0.0;
+                    for &(col, v) in entries {
+                        a[row * n + col] += v;
+                        f += v * y[col];
+                    }
+                    // ∂√G/∂T_i = √G/(2G m_i), ∂√G/∂T_j = √G/(2G m_j).
+                    nu_part[row * n + i] += f / (2.0 * g * mi);
+                    nu_part[row * n + j] += f / (2.0 * g * mj);
+                };
+                let ct = 2.0 / d * nu;
+                let normal_and_slip = 2.0 * kn * kn + dt * kt * kt;
+                let mut row = vec![
+                    (
+                        i,
+                        ct * (-(2.0 * kn + dt * kt) / mi + normal_and_slip / (2.0 * mi * mi)),
+                    ),
+                    (j, ct * normal_and_slip / (2.0 * mi * mj)),
+                ];
+                if self.spins {
+                    let spin_feed = ct * dt * kt * kt / (2.0 * mi);
+                    row.push((s + i, spin_feed / (qi * mi)));
+                    row.push((s + j, spin_feed / (qj * mj)));
+                }
+                push(i, &row);
+                if self.spins {
+                    let cr = 2.0 / dr * nu * dt * kt / (qi * mi);
+                    let half_kt = 0.5 * kt;
+                    push(
+                        s + i,
+                        &[
+                            (s + i, cr * (half_kt / (qi * mi) - 1.0)),
+                            (s + j, cr * half_kt / (qj * mj)),
+                            (i, cr * half_kt / mi),
+                            (j, cr * half_kt / mj),
+                        ],
+                    );
+                }
+            }
+        }
+        (a, nu_part)
+    }
+
+    /// The energy dissipated per volume and time, from the loss of one collision
+    /// (1 − α²) m_ij g_n²/2 + (1 − β²) M_t |g_ct|²/2 averaged over collisions, each counted
+    /// once: ½ Σ_ij n_i ν_ij [(1 − α²) m_ij G + (1 − β²) M_t (d−1)(G + W)/2].
+    #[cfg(test)]
+    fn dissipation(&self, p: &Params, rule: &RoughInelastic, y: &[f64]) -> f64 {
+        let s = self.s;
+        let mut total = 0.0;
+        for i in 0..s {
+            for j in 0..s {
+                let g = y[i] / p.mass[i] + y[j] / p.mass[j];
+                let w = if self.spins {
+                    y[s + i] / (self.q[i] * p.mass[i]) + y[s + j] / (self.q[j] * p.mass[j])
+                } else {
+                    0.0
+                };
+                let nu = self.freq[i * s + j] * g.sqrt();
+                let alpha = p.alpha(i, j);
+                let beta = rule.tangential_restitution(i, j);
+                let normal = (1.0 - alpha * alpha) * reduced_mass(p.mass[i], p.mass[j]) * g;
+                let slip = (1.0 - beta * beta) * rule.tangential_mass(i, j) * self.dt * (g + w);
+                total += 0.5 * p.n_i(i) * nu * (normal + 0.5 * slip);
+            }
+        }
+        total
+    }
+}
+
+/// The rates F_k/Y_k of a state, with the scale of the terms summed into each (the rounding
+/// floor of the rate).
+fn rates_of(a: &[f64], y: &[f64]) -> (Vec<f64>, f64) {
+    let n = y.len();
+    let mut floor = 0.0f64;
+    let rho = (0..n)
+        .map(|k| {
+            let (mut f, mut size) = (0.0, 0.0);
+            for l in 0..n {
+                let term = a[k * n + l] * y[l];
+                f += term;
+                size += term.abs();
+            }
+            floor = floor.max(size / y[k]);
+            f / y[k]
+        })
+        .collect();
+    (rho, floor)
+}
+
+/// The HCS being sought: Y, its rates and how far they are from one common rate.
+struct Iterate {
+    y: Vec<f64>,
+    rho: Vec<f64>,
+    /// The energy-weighted rate Σ e_k F_k / Σ e_k Y_k = d ln E/dt.
+    lambda: f64,
+    /// max_k F_k/Y_k − min_k F_k/Y_k.
+    spread: f64,
+    /// The spread accepted as converged.
+    tolerance: f64,
+    a: Vec<f64>,
+    nu_part: Vec<f64>,
+}
+
+impl Iterate {
+    fn at(rates: &ProductionRates, weights: &[f64], y: Vec<f64>) -> Self {
+        let (a, nu_part) = rates.linearise(&y);
+        let (rho, floor) = rates_of(&a, &y);
+        let (max, min) = rho
+            .iter()
+            .fold((f64::NEG_INFINITY, f64::INFINITY), |(hi, lo), &r| {
+                (hi.max(r), lo.min(r))
+            });
+        let energy: f64 = weights.iter().zip(&y).map(|(e, y)| e * y).sum();
+        let lambda = weights
+            .iter()
+            .zip(&y)
+            .zip(&rho)
+            .map(|((e, y), r)| e * y * r)
+            .sum::<f64>()
+            / energy;
+        Self {
+            spread: max - min,
+            tolerance: TOLERANCE * lambda.abs() + 4.0 * f64::EPSILON * floor,
+            y,
+            rho,
+            lambda,
+            a,
+            nu_part,
+        }
+    }
+
+    fn converged(&self) -> bool {
+        self.spread <= self.tolerance
+    }
+
+    fn is_finite(&self) -> bool {
+        self.spread.is_finite() && self.lambda.is_finite()
+    }
+}
+
+/// Scales Y to Σ x_i T_i = 1.
+fn normalise(y: &mut [f64], x: &[f64]) {
+    let t: f64 = x.iter().zip(y.iter()).map(|(x, t)| x * t).sum();
+    y.iter_mut().for_each(|v| *v /= t);
+}
+
+/// The HCS of the production rates: Y with Σ x_i T_i = 1 and the common rate λ = −ζ.
+fn solve_hcs(rates: &ProductionRates, x: &[f64]) -> Result<(Vec<f64>, f64)> {
+    let n = rates.len();
+    let weights = rates.energy_weights();
+    let mut it = Iterate::at(rates, &weights, vec![1.0; n]);
+    // Shifted inverse iteration: with μ above the largest eigenvalue of the scaled matrix
+    // Ã_kl = A_kl Y_l/Y_k (the largest row sum F_k/Y_k bounds it), (μ − Ã)⁻¹ is positive and
+    // its dominant eigenvector is the HCS.
+    for _ in 0..INVERSE_ITERATIONS {
+        let scale = it.rho.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        if !it.is_finite() || it.converged() || it.spread <= HANDOVER * scale {
+            break;
+        }
+        let mu = it.rho.iter().fold(f64::NEG_INFINITY, |m, &r| m.max(r)) + 1e-3 * it.spread;
+        let mut m = vec![0.0; n * n];
+        for k in 0..n {
+            for l in 0..n {
+                m[k * n + l] = -it.a[k * n + l] * it.y[l] / it.y[k];
+            }
+            m[k * n + k] += mu;
+        }
+        let Some(z) = solve_linear(m, vec![1.0; n]) else {
+            break;
+        };
+        if !z.iter().all(|v| v.is_finite() && *v > 0.0) {
+            break;
+        }
+        let mut y: Vec<f64> = it.y.iter().zip(&z).map(|(y, z)| y * z).collect();
+        normalise(&mut y, x);
+        it = Iterate::at(rates, &weights, y);
+    }
+    // Newton's method on ln Y and λ: F_k/Y_k = λ for every k, Σ x_i T_i = 1.
+    for _ in 0..NEWTON_ITERATIONS {
+        if !it.is_finite() {
+            break;
+        }
+        if it.converged() {
+            return Ok((it.y, it.lambda));
+        }
+        let m = n + 1;
+        let mut jac = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for k in 0..n {
+            for l in 0..n {
+                jac[k * m + l] = (it.a[k * n + l] + it.nu_part[k * n + l]) * it.y[l] / it.y[k];
+            }
+            jac[k * m + k] -= it.rho[k];
+            jac[k * m + n] = -1.0;
+            rhs[k] = it.lambda - it.rho[k];
+        }
+        for i in 0..rates.s {
+            jac[n * m + i] = x[i] * it.y[i];
+        }
+        let Some(step) = solve_linear(jac, rhs) else {
+            break;
+        };
+        let largest = step[..n].iter().fold(0.0f64, |v, s| v.max(s.abs()));
+        let mut t = if largest > 4.0 { 4.0 / largest } else { 1.0 };
+        let mut next = None;
+        for _ in 0..40 {
+            let mut y: Vec<f64> =
+                it.y.iter()
+                    .zip(&step)
+                    .map(|(y, du)| y * (t * du).exp())
+                    .collect();
+            normalise(&mut y, x);
+            let trial = Iterate::at(rates, &weights, y);
+            if trial.is_finite() && trial.spread < it.spread {
+                next = Some(trial);
+                break;
+            }
+            t *= 0.5;
+        }
+        match next {
+            Some(trial) => it = trial,
+            // No step lowers the spread: accept it where it is down to rounding.
+            None if it.spread <= 1e3 * it.tolerance => return Ok((it.y, it.lambda)),
+            None => break,
+        }
+    }
+    if it.is_finite() && it.converged() {
+        return Ok((it.y, it.lambda));
+    }
+    Err(Error::NoConvergence {
+        what: "rough HCS temperatures (one decay rate for every T_tr,i and T_rot,i)",
+        detail: format!(
+            "rates F_k/Y_k spread by {:e} (accepted {:e}) at Y = {:?}",
+            it.spread, it.tolerance, it.y
+        ),
+    })
+}
+
+/// Reads the mixture and checks the rule against it.
+fn setup<const D: usize, M: Mixture<D> + ?Sized>(
+    mixture: &M,
+    rule: &RoughInelastic,
+) -> Result<Params>
+where
+    Dim<D>: Dimension,
+{
+    let p = Params::of::<D, _>(mixture)?;
+    if rule.species() != p.s {
+        return Err(Error::RuleMismatch {
+            rule: "RoughInelastic",
+            reason: format!(
+                "built for {} species, the mixture has {}",
+                rule.species(),
+                p.s
+            ),
+        });
+    }
+    rule.check_mixture(&mixture.pair_table()?)?;
+    Ok(p)
+}
+
+/// The homogeneous cooling state of a mixture of rough inelastic disks (`D = 2`) or spheres
+/// (`D = 3`) with any number of species, in the Maxwellian approximation of the module
+/// documentation: T_tr,i/T_tr, T_rot,i/T_tr,i and the cooling rate ζ at T_tr = 1.
+///
+/// Normal restitution α_ij and contact values χ_ij (1 in the Boltzmann limit) come from the
+/// mixture, β_ij and q_i from the rule. Errors: an invalid mixture, a rule built for another
+/// mixture ([`Error::RuleMismatch`]), a species whose every pair with a species present is
+/// smooth (β = −1: its spin never cools, [`Error::OutOfRange`] naming `beta`; use
+/// [`super::cooling_state`]), or no common decay rate found ([`Error::NoConvergence`]).
+///
+/// ```
+/// use granular_rheology::collision::RoughInelastic;
+/// use granular_rheology::prelude::*;
+/// use granular_rheology::theory;
+/// // One species of uniform spheres, α = 0.9, β = 0.5: T_rot/T_tr from
+/// // [(A − C) + √((A − C)² + 4B²)]/(2B).
+/// let mix = DiscreteMixture::<3>::builder()
+///     .species(1.0, 1.0, 1.0)
+///     .restitution(0.9)
+///     .number_density(1.0)
+///     .boltzmann()
+///     .build()?;
+/// let rule = RoughInelastic::new(&mix).beta(0.5)?.inertia(0.4)?;
+/// let hcs = theory::rough_cooling_state::<3>(&mix, &rule)?;
+/// assert!((hcs.rotational_temperature_ratios[0] - 0.8670773812622).abs() < 1e-12);
+/// assert!((hcs.reduced_cooling_rate() - 1.0996814409295).abs() < 1e-12);
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+pub fn rough_cooling_state<const D: usize>(
+    mixture: &(impl Mixture<D> + ?Sized),
+    rule: &RoughInelastic,
+) -> Result<RoughCoolingState>
+where
+    Dim<D>: Dimension,
+{
+    let p = setup::<D, _>(mixture, rule)?;
+    for i in 0..p.s {
+        let rough_partner =
+            (0..p.s).any(|j| p.x[j] > 0.0 && rule.tangential_restitution(i, j) > -1.0);
+        if !rough_partner {
+            return Err(Error::OutOfRange {
+                name: "beta",
+                value: -1.0,
+                expected: "beta_ij > -1 for some pair of every species with a species present: \
+                           beta = -1 for every pair of a species decouples its spin, whose \
+                           energy is then conserved and T_rot/T_tr grows without bound; use \
+                           the smooth theory::cooling_state",
+            });
+        }
+    }
+    let rates = ProductionRates::new(&p, rule, true);
+    let (y, lambda) = solve_hcs(&rates, &p.x)?;
+    let s = p.s;
+    let state = RoughCoolingState {
+        dimension: D,
+        number_density: p.n,
+        reference_mass: p.mass[0],
+        reference_diameter: p.diameter[0],
+        temperature_fractions: y[..s].to_vec(),
+        rotational_temperature_ratios: (0..s).map(|i| y[s + i] / y[i]).collect(),
+        rotational_temperature: (0..s).map(|i| p.x[i] * y[s + i]).sum(),
+        cooling_rate: -lambda,
+    };
+    let finite = state.cooling_rate.is_finite()
+        && state.rotational_temperature.is_finite()
+        && y.iter().all(|v| v.is_finite() && *v > 0.0);
+    if !finite {
+        return Err(Error::NoConvergence {
+            what: "rough HCS temperatures (one decay rate for every T_tr,i and T_rot,i)",
+            detail: format!("non-finite or non-positive state {y:?}, rate {lambda:e}"),
+        });
+    }
+    Ok(state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Spin;
+    use crate::dim::{VecD, Vector};
+    use crate::mixture::DiscreteMixture;
+    use core::f64::consts::PI;
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-300)
+    }
+
+    fn one_species<const D: usize>(alpha: f64, dense: bool) -> DiscreteMixture<D>
+    where
+        Dim<D>: Dimension,
+    {
+        let b = DiscreteMixture::<D>::builder()
+            .species(1.0, 1.0, 1.0)
+            .restitution(alpha);
+        if dense {
+            b.packing_fraction(0.25).build().unwrap()
+        } else {
+            b.number_density(1.0).boltzmann().build().unwrap()
+        }
+    }
+
+    /// The positive root of p r² − u r − c = 0 (p, c > 0), (u + √(u² + 4pc))/(2p), in the
+    /// form 2c/(√(u² + 4pc) − u) where u < 0 would cancel.
+    fn positive_root(p: f64, u: f64, c: f64) -> f64 {
+        let root = (u * u + 4.0 * p * c).sqrt();
+        if u >= 0.0 {
+            (u + root) / (2.0 * p)
+        } else {
+            2.0 * c / (root - u)
+        }
+    }
+
+    /// Huthmann & Zippelius's one-species spheres: η = q(1+β)/(2(1+q)),
+    /// A = (1−α²)/4 + η(1−η), B = η²/q, C = (η/q)(1−η/q); dT/dt = (4ν/3)(−AT + BR),
+    /// dR/dt = (4ν/3)(BT − CR), ν = 4√π nχσ²√(T/m). Returns R/T and ζ*/χ, the latter from
+    /// the rotational equation, (16√π/3)(C − B/r), which does not cancel as β → −1.
+    fn spheres_closed_form(alpha: f64, beta: f64, q: f64) -> (f64, f64) {
+        let eta = q * (1.0 + beta) / (2.0 * (1.0 + q));
+        let a = 0.25 * (1.0 - alpha * alpha) + eta * (1.0 - eta);
+        let b = eta * eta / q;
+        let c = eta / q * (1.0 - eta / q);
+        let r = positive_root(b, a - c, b);
+        (r, 16.0 * PI.sqrt() / 3.0 * (c - b / r))
+    }
+
+    /// One species of disks (d = 2, one rotational degree of freedom), from the production
+    /// rates of the module documentation with m = σ = 1, G = 2T, W = 2R/q, a = b = 1/2,
+    /// m_ij = 1/2, M_t = q/(2(1+q)) and η = M_t(1+β) = q(1+β)/(2(1+q)):
+    ///
+    /// ⟨ΔE_tr⟩ = ½[−(1+α)·2T − η·2T] + ½[(1+α)²T + η²(2T + 2R/q)]
+    ///         = −[(1−α²)/2 + η(1−η)] T + (η²/q) R,
+    /// ⟨ΔE_rot⟩ = −½ η (2R/q) + η²(2T + 2R/q)/(2q) = (η²/q) T − (η/q)(1 − η/q) R,
+    ///
+    /// and with dT/dt = (2/d) ν ⟨ΔE_tr⟩, dR/dt = (2/1) ν ⟨ΔE_rot⟩, ν = 2√π nχσ√(T/m):
+    /// dT/dt = ν(−A₂T + BR), dR/dt = 2ν(BT − CR), A₂ = (1−α²)/2 + η(1−η), B, C as for
+    /// spheres. Equal decay rates, −A₂ + Br = 2B/r − 2C, give Br² − (A₂ − 2C)r − 2B = 0,
+    /// r = [(A₂ − 2C) + √((A₂ − 2C)² + 8B²)]/(2B), and ζ* = 2√π χ (A₂ − Br) = 2√π χ·2(C − B/r).
+    /// At α = β = 1, η = q/(1+q) and A₂ = B = C = q/(1+q)², so r = (−1 + 3)/2 = 1.
+    fn disks_closed_form(alpha: f64, beta: f64, q: f64) -> (f64, f64) {
+        let eta = q * (1.0 + beta) / (2.0 * (1.0 + q));
+        let a2 = 0.5 * (1.0 - alpha * alpha) + eta * (1.0 - eta);
+        let b = eta * eta / q;
+        let c = eta / q * (1.0 - eta / q);
+        let r = positive_root(b, a2 - 2.0 * c, 2.0 * b);
+        (r, 2.0 * PI.sqrt() * 2.0 * (c - b / r))
+    }
+
+    fn check_one_species<const D: usize>(closed: fn(f64, f64, f64) -> (f64, f64), qs: &[f64])
+    where
+        Dim<D>: Dimension,
+    {
+        for dense in [false, true] {
+            for alpha in [0.3, 0.7, 0.9, 1.0] {
+                for beta in [-0.9, -0.5, 0.0, 0.5, 1.0] {
+                    for &q in qs {
+                        if alpha == 1.0 && beta == 1.0 {
+                            continue;
+                        }
+                        let mix = one_species::<D>(alpha, dense);
+                        let chi = if dense { mix.contact_value(0, 0) } else { 1.0 };
+                        let rule = RoughInelastic::new(&mix).beta(beta).unwrap();
+                        let rule = rule.inertia(q).unwrap();
+                        let hcs = rough_cooling_state::<D>(&mix, &rule).unwrap();
+                        let (r, zeta) = closed(alpha, beta, q);
+                        let case = format!("d = {D}, α = {alpha}, β = {beta}, q = {q}");
+                        assert!(
+                            close(hcs.rotational_temperature_ratios[0], r, 1e-12),
+                            "{case}"
+                        );
+                        assert!(close(hcs.rotational_temperature, r, 1e-12), "{case}");
+                        assert!(
+                            close(hcs.reduced_cooling_rate(), chi * zeta, 1e-12),
+                            "{case}: {} vs {}",
+                            hcs.reduced_cooling_rate(),
+                            chi * zeta
+                        );
+                        assert_eq!(hcs.temperature_fractions, vec![1.0]);
+                    }
+                }
+            }
+        }
+        // Elastic and perfectly rough: equipartition and no cooling.
+        for &q in qs {
+            let mix = one_species::<D>(1.0, true);
+            let rule = RoughInelastic::new(&mix)
+                .beta(1.0)
+                .unwrap()
+                .inertia(q)
+                .unwrap();
+            let hcs = rough_cooling_state::<D>(&mix, &rule).unwrap();
+            assert!((hcs.rotational_temperature_ratios[0] - 1.0).abs() < 1e-13);
+            assert!(hcs.reduced_cooling_rate().abs() < 1e-13);
+            assert!(close(closed(1.0, 1.0, q).0, 1.0, 1e-14));
+        }
+    }
+
+    #[test]
+    fn one_species_spheres_match_the_closed_form() {
+        check_one_species::<3>(spheres_closed_form, &[0.1, 0.4, 2.0 / 3.0]);
+        // A number to quote: α = 0.9, β = 0.5, q = 2/5.
+        let (r, zeta) = spheres_closed_form(0.9, 0.5, 0.4);
+        assert!((r - 0.867_077_381_262_197).abs() < 1e-14);
+        assert!((zeta - 1.099_681_440_929_503).abs() < 1e-13);
+    }
+
+    #[test]
+    fn one_species_disks_match_the_closed_form() {
+        check_one_species::<2>(disks_closed_form, &[0.1, 0.5, 2.0 / 3.0]);
+        let (r, zeta) = disks_closed_form(0.9, 0.5, 0.5);
+        assert!((r - 0.790_391_520_093_981).abs() < 1e-14);
+        assert!((zeta - 0.651_203_302_383_206).abs() < 1e-13);
+    }
+
+    /// A (m 1, σ 1) and B (m 0.4, σ 0.7) with pair-dependent α, β and q, at φ = 0.2; with
+    /// `split`, A is two species with half its mole fraction each and A's parameters.
+    fn split_pair<const D: usize>(split: bool) -> (DiscreteMixture<D>, RoughInelastic)
+    where
+        Dim<D>: Dimension,
+    {
+        let alpha = [[0.9, 0.8], [0.8, 0.7]];
+        let beta = [[0.3, -0.2], [-0.2, 0.6]];
+        let q = if D == 2 { [0.5, 0.3] } else { [0.4, 0.25] };
+        let kinds: Vec<usize> = if split { vec![0, 0, 1] } else { vec![0, 1] };
+        let mut b = DiscreteMixture::<D>::builder();
+        for &k in &kinds {
+            let share = if split && k == 0 { 0.5 } else { 1.0 };
+            b = match k {
+                0 => b.species(1.0, 1.0, 0.6 * share),
+                _ => b.species(0.4, 0.7, 0.4),
+            };
+        }
+        let matrix = kinds
+            .iter()
+            .map(|&k| kinds.iter().map(|&l| alpha[k][l]).collect())
+            .collect();
+        let mix = b
+            .restitution_matrix(matrix)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap();
+        let mut rule = RoughInelastic::new(&mix);
+        for (i, &k) in kinds.iter().enumerate() {
+            rule = rule.species_inertia(i, q[k]).unwrap();
+            for (j, &l) in kinds.iter().enumerate() {
+                rule = rule.beta_pair(i, j, beta[k][l]).unwrap();
+            }
+        }
+        (mix, rule)
+    }
+
+    /// Every temperature of the returned state decays at the returned rate.
+    fn check_common_rate<const D: usize>(mix: &DiscreteMixture<D>, rule: &RoughInelastic)
+    where
+        Dim<D>: Dimension,
+    {
+        let hcs = rough_cooling_state::<D>(mix, rule).unwrap();
+        let p = Params::of::<D, _>(mix).unwrap();
+        let rates = ProductionRates::new(&p, rule, true);
+        let s = p.s;
+        let t = &hcs.temperature_fractions;
+        let mut y = t.clone();
+        y.extend((0..s).map(|i| hcs.rotational_temperature_ratios[i] * t[i]));
+        let (a, _) = rates.linearise(&y);
+        let (rho, _) = rates_of(&a, &y);
+        for (k, r) in rho.iter().enumerate() {
+            assert!(
+                close(-r, hcs.cooling_rate, 1e-12),
+                "d = {D}, Y_{k}: {r} vs {}",
+                -hcs.cooling_rate
+            );
+        }
+        let t: f64 = (0..s).map(|i| p.x[i] * y[i]).sum();
+        assert!((t - 1.0).abs() < 1e-15);
+    }
+
+    fn check_split<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        let (mix2, rule2) = split_pair::<D>(false);
+        let (mix3, rule3) = split_pair::<D>(true);
+        let two = rough_cooling_state::<D>(&mix2, &rule2).unwrap();
+        let three = rough_cooling_state::<D>(&mix3, &rule3).unwrap();
+        for (k, &i) in [0, 0, 1].iter().enumerate() {
+            assert!(close(
+                three.temperature_fractions[k],
+                two.temperature_fractions[i],
+                1e-12
+            ));
+            assert!(close(
+                three.rotational_temperature_ratios[k],
+                two.rotational_temperature_ratios[i],
+                1e-12
+            ));
+        }
+        assert!(close(
+            three.temperature_fractions[0],
+            three.temperature_fractions[1],
+            1e-14
+        ));
+        assert!(close(
+            three.rotational_temperature_ratios[0],
+            three.rotational_temperature_ratios[1],
+            1e-14
+        ));
+        assert!(close(three.cooling_rate, two.cooling_rate, 1e-12));
+        assert!(close(
+            three.rotational_temperature,
+            two.rotational_temperature,
+            1e-12
+        ));
+        // The state is one of unequal temperatures, not a trivial one.
+        assert!((two.temperature_fractions[0] / two.temperature_fractions[1] - 1.0).abs() > 1e-2);
+        check_common_rate::<D>(&mix2, &rule2);
+        check_common_rate::<D>(&mix3, &rule3);
+    }
+
+    #[test]
+    fn splitting_a_species_in_two_changes_nothing() {
+        check_split::<2>();
+        check_split::<3>();
+    }
+
+    fn three_species<const D: usize>() -> DiscreteMixture<D>
+    where
+        Dim<D>: Dimension,
+    {
+        DiscreteMixture::<D>::builder()
+            .species(1.0, 1.0, 0.5)
+            .species(4.0, 1.6, 0.2)
+            .species(0.2, 0.6, 0.3)
+            .restitution_matrix(vec![
+                vec![0.9, 0.8, 0.7],
+                vec![0.8, 0.6, 0.95],
+                vec![0.7, 0.95, 0.85],
+            ])
+            .packing_fraction(0.2)
+            .build()
+            .unwrap()
+    }
+
+    fn three_species_rule<const D: usize>(mix: &DiscreteMixture<D>) -> RoughInelastic
+    where
+        Dim<D>: Dimension,
+    {
+        RoughInelastic::new(mix)
+            .beta_pair(0, 0, 0.5)
+            .and_then(|r| r.beta_pair(0, 1, -0.4))
+            .and_then(|r| r.beta_pair(0, 2, 0.9))
+            .and_then(|r| r.beta_pair(1, 1, 0.1))
+            .and_then(|r| r.beta_pair(1, 2, -0.8))
+            .and_then(|r| r.beta_pair(2, 2, 0.7))
+            .and_then(|r| r.species_inertia(1, 0.2))
+            .and_then(|r| r.species_inertia(2, 0.6))
+            .unwrap()
+    }
+
+    fn check_smooth_translation<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        // The translational rates at β = −1 are the smooth partial cooling rates, at any
+        // temperatures, with or without spins in the state.
+        let mix = three_species::<D>();
+        let smooth = RoughInelastic::new(&mix);
+        let p = Params::of::<D, _>(&mix).unwrap();
+        let temps = [1.3, 0.7, 1.1];
+        let zeta = super::super::partial_cooling_rates::<D>(&mix, &temps).unwrap();
+        for spins in [false, true] {
+            let rates = ProductionRates::new(&p, &smooth, spins);
+            let mut y = temps.to_vec();
+            if spins {
+                y.extend([0.4, 2.0, 0.9]);
+            }
+            let (a, _) = rates.linearise(&y);
+            let (rho, _) = rates_of(&a, &y);
+            for i in 0..3 {
+                assert!(
+                    close(-rho[i], zeta[i], 1e-13),
+                    "d = {D}: {} vs {}",
+                    -rho[i],
+                    zeta[i]
+                );
+            }
+            if spins {
+                // Smooth pairs leave the spins alone.
+                assert!(rho[3..].iter().all(|&r| r == 0.0));
+            }
+        }
+        // The translational HCS at β = −1 is the smooth cooling state.
+        for dense in [false, true] {
+            let b = DiscreteMixture::<D>::binary()
+                .mass_ratio(4.0)
+                .size_ratio(1.5)
+                .mole_fraction(0.3)
+                .restitution_11(0.9)
+                .restitution_22(0.7)
+                .restitution_12(0.8);
+            let mix = if dense {
+                b.packing_fraction(0.2).build().unwrap()
+            } else {
+                b.number_density(0.5).build().unwrap().to_dilute()
+            };
+            let smooth = RoughInelastic::new(&mix);
+            let p = Params::of::<D, _>(&mix).unwrap();
+            let rates = ProductionRates::new(&p, &smooth, false);
+            let (y, lambda) = solve_hcs(&rates, &p.x).unwrap();
+            let hcs = super::super::cooling_state::<D>(&mix).unwrap();
+            for i in 0..2 {
+                assert!(close(y[i], hcs.temperature_fractions[i], 1e-12));
+            }
+            let unit = p.n * p.diameter[0].powi(D as i32 - 1) / p.mass[0].sqrt();
+            assert!(close(-lambda / unit, hcs.reduced_cooling_rate(), 1e-12));
+            assert!((y[0] / y[1] - 1.0).abs() > 1e-2);
+        }
+    }
+
+    #[test]
+    fn translation_at_beta_minus_one_is_the_smooth_cooling_state() {
+        check_smooth_translation::<2>();
+        check_smooth_translation::<3>();
+    }
+
+    #[test]
+    fn smooth_spins_are_refused_and_the_smooth_limit_is_singular() {
+        let mix = one_species::<3>(0.9, true);
+        let smooth = RoughInelastic::new(&mix);
+        match rough_cooling_state::<3>(&mix, &smooth) {
+            Err(Error::OutOfRange { name: "beta", .. }) => {}
+            other => panic!("expected an error naming beta, got {other:?}"),
+        }
+        // A species whose pairs are all smooth is refused too; one rough pair suffices.
+        let mix = three_species::<2>();
+        let rule = three_species_rule::<2>(&mix);
+        let cut = rule
+            .clone()
+            .beta_pair(0, 0, -1.0)
+            .and_then(|r| r.beta_pair(0, 1, -1.0))
+            .and_then(|r| r.beta_pair(0, 2, -1.0))
+            .unwrap();
+        assert!(matches!(
+            rough_cooling_state::<2>(&mix, &cut),
+            Err(Error::OutOfRange { name: "beta", .. })
+        ));
+        let one_pair = cut.beta_pair(0, 2, 0.0).unwrap();
+        assert!(rough_cooling_state::<2>(&mix, &one_pair).is_ok());
+        // Near β = −1: R/T ∝ (1+β)⁻² towards (1−α²)(1+q)²/(q(1+β)²), ζ* ∝ (1+β).
+        let (alpha, q) = (0.9, 0.4);
+        let mix = one_species::<3>(alpha, false);
+        for beta in [-1.0 + 1e-3, -1.0 + 1e-6, -1.0 + 1e-9] {
+            let eps = 1.0 + beta;
+            let rule = RoughInelastic::new(&mix).beta(beta).unwrap();
+            let hcs = rough_cooling_state::<3>(&mix, &rule).unwrap();
+            let (r, zeta) = spheres_closed_form(alpha, beta, q);
+            let ratio = hcs.rotational_temperature_ratios[0];
+            assert!(close(ratio, r, 1e-12), "ε = {eps}: {ratio} vs {r}");
+            assert!(close(hcs.reduced_cooling_rate(), zeta, 1e-12), "ε = {eps}");
+            let limit = (1.0 - alpha * alpha) * (1.0 + q).powi(2) / q;
+            assert!(close(ratio * eps * eps, limit, 10.0 * eps), "ε = {eps}");
+            assert!(hcs.reduced_cooling_rate() < 2.0 * eps * 16.0 * PI.sqrt() / 3.0);
+        }
+    }
+
+    fn check_energy_balance<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        let mix = three_species::<D>();
+        let rule = three_species_rule::<D>(&mix);
+        let p = Params::of::<D, _>(&mix).unwrap();
+        let rates = ProductionRates::new(&p, &rule, true);
+        let weights = rates.energy_weights();
+        // At any temperatures the production rates sum to minus the dissipation.
+        let y = [1.3, 0.7, 1.1, 0.4, 2.0, 0.9];
+        let (a, _) = rates.linearise(&y);
+        let produced: f64 = (0..6)
+            .map(|k| weights[k] * (0..6).map(|l| a[k * 6 + l] * y[l]).sum::<f64>())
+            .sum();
+        let loss = rates.dissipation(&p, &rule, &y);
+        assert!(loss > 0.0);
+        assert!(
+            close(-produced, loss, 1e-13),
+            "d = {D}: {produced} vs {loss}"
+        );
+        // In the HCS, ζ is the dissipation over the energy density.
+        let hcs = rough_cooling_state::<D>(&mix, &rule).unwrap();
+        let t = &hcs.temperature_fractions;
+        let mut y = t.clone();
+        y.extend((0..3).map(|i| hcs.rotational_temperature_ratios[i] * t[i]));
+        let energy: f64 = weights.iter().zip(&y).map(|(e, y)| e * y).sum();
+        let zeta = rates.dissipation(&p, &rule, &y) / energy;
+        assert!(
+            close(hcs.cooling_rate, zeta, 1e-12),
+            "d = {D}: {} vs {zeta}",
+            hcs.cooling_rate
+        );
+        check_common_rate::<D>(&mix, &rule);
+    }
+
+    #[test]
+    fn cooling_rate_is_the_dissipation_over_the_energy() {
+        check_energy_balance::<2>();
+        check_energy_balance::<3>();
+    }
+
+    #[test]
+    fn elastic_perfectly_rough_mixtures_keep_equipartition() {
+        let mix = DiscreteMixture::<3>::builder()
+            .species(1.0, 1.0, 0.5)
+            .species(4.0, 1.6, 0.2)
+            .species(0.2, 0.6, 0.3)
+            .packing_fraction(0.2)
+            .build()
+            .unwrap();
+        let rough = RoughInelastic::new(&mix)
+            .beta(1.0)
+            .and_then(|r| r.species_inertia(1, 0.2))
+            .unwrap();
+        // Elastic, also where some pairs are smooth.
+        for rule in [rough.clone(), rough.beta_pair(0, 2, -1.0).unwrap()] {
+            let hcs = rough_cooling_state::<3>(&mix, &rule).unwrap();
+            for i in 0..3 {
+                assert!((hcs.temperature_fractions[i] - 1.0).abs() < 1e-13);
+                assert!((hcs.rotational_temperature_ratios[i] - 1.0).abs() < 1e-13);
+            }
+            assert!(hcs.reduced_cooling_rate().abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn a_rule_for_another_mixture_is_refused() {
+        let mix = one_species::<3>(0.9, true);
+        let other = DiscreteMixture::<3>::binary()
+            .restitution(0.9)
+            .build()
+            .unwrap();
+        let rule = RoughInelastic::new(&other).beta(0.0).unwrap();
+        assert!(matches!(
+            rough_cooling_state::<3>(&mix, &rule),
+            Err(Error::RuleMismatch { .. })
+        ));
+        let heavier = DiscreteMixture::<3>::builder()
+            .species(2.0, 1.0, 1.0)
+            .restitution(0.9)
+            .packing_fraction(0.25)
+            .build()
+            .unwrap();
+        let rule = RoughInelastic::new(&heavier).beta(0.0).unwrap();
+        assert!(matches!(
+            rough_cooling_state::<3>(&mix, &rule),
+            Err(Error::RuleMismatch { .. })
+        ));
+    }
+
+    /// The production rates against collisions of the rule itself: Maxwellian pairs drawn
+    /// at the given temperatures, directions σ̂ uniform, each collision weighted by
+    /// g_n = g·σ̂ > 0, the energy changes read off `collide_with_spin`.
+    fn check_sampled_collisions<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let mix = DiscreteMixture::<D>::builder()
+            .species(1.0, 1.0, 0.5)
+            .species(0.3, 0.7, 0.5)
+            .restitution_matrix(vec![vec![0.8, 0.6], vec![0.6, 0.9]])
+            .packing_fraction(0.15)
+            .build()
+            .unwrap();
+        let rule = RoughInelastic::new(&mix)
+            .beta_pair(0, 0, 0.4)
+            .and_then(|r| r.beta_pair(0, 1, -0.3))
+            .and_then(|r| r.beta_pair(1, 1, 0.9))
+            .and_then(|r| r.species_inertia(0, 0.4))
+            .and_then(|r| r.species_inertia(1, 0.6))
+            .unwrap();
+        let table = mix.pair_table().unwrap();
+        let p = Params::of::<D, _>(&mix).unwrap();
+        let rates = ProductionRates::new(&p, &rule, true);
+        let y = [1.3, 0.6, 0.8, 2.1];
+        let (a, _) = rates.linearise(&y);
+        let exact: Vec<f64> = (0..4)
+            .map(|k| (0..4).map(|l| a[k * 4 + l] * y[l]).sum())
+            .collect();
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(2024);
+        let mut gauss = move || -> f64 { StandardNormal.sample(&mut rng) };
+        let samples = 1_000_000;
+        let (d, dr) = (D as f64, if D == 2 { 1.0 } else { 3.0 });
+        // dT_i/dt and dR_i/dt estimated, with their variances.
+        let mut sampled = [0.0; 4];
+        let mut variance = [0.0; 4];
+        for i in 0..2 {
+            for j in 0..2 {
+                let pair = *table.pair(i, j);
+                let (mi, mj) = (p.mass[i], p.mass[j]);
+                let (ii, ij) = (rule.moment_of_inertia(i), rule.moment_of_inertia(j));
+                let spread = [
+                    (y[i] / mi).sqrt(),
+                    (y[j] / mj).sqrt(),
+                    (y[2 + i] / ii).sqrt(),
+                    (y[2 + j] / ij).sqrt(),
+                ];
+                let mut sums = [0.0; 2];
+                let mut squares = [0.0; 2];
+                for _ in 0..samples {
+                    let v1 = VecD::<D>::from_fn(|_| spread[0] * gauss());
+                    let v2 = VecD::<D>::from_fn(|_| spread[1] * gauss());
+                    let mut spins = [Spin::ZERO; 2];
+                    for (spin, sd) in spins.iter_mut().zip([spread[2], spread[3]]) {
+                        *spin = if D == 2 {
+                            Spin::new(0.0, 0.0, sd * gauss())
+                        } else {
+                            Spin::new(sd * gauss(), sd * gauss(), sd * gauss())
+                        };
+                    }
+                    let raw = VecD::<D>::from_fn(|_| gauss());
+                    let n = raw * (1.0 / raw.length());
+                    let gn = (v1 - v2).dot(n);
+                    if gn <= 0.0 {
+                        continue;
+                    }
+                    let out = rule.collide_with_spin::<D>(&pair, v1, v2, spins, n, gn);
+                    let de_tr = 0.5 * mi * (out.outcome.v1.length_squared() - v1.length_squared());
+                    let de_rot =
+                        0.5 * ii * (out.spins[0].length_squared() - spins[0].length_squared());
+                    for (k, de) in [de_tr, de_rot].into_iter().enumerate() {
+                        sums[k] += gn * de;
+                        squares[k] += (gn * de).powi(2);
+                    }
+                }
+                // ν_ij ⟨ΔE⟩ = n_j χ_ij σ_ij^(d−1) S_d E[g_n Θ(g_n) ΔE].
+                let c = p.n_i(j) * p.chi(i, j) * p.sigma_dm1(i, j) * p.solid_angle;
+                let count = samples as f64;
+                for (k, dof) in [(i, d), (2 + i, dr)] {
+                    let which = usize::from(k >= 2);
+                    let mean = sums[which] / count;
+                    let var = (squares[which] / count - mean * mean) / count;
+                    sampled[k] += 2.0 / dof * c * mean;
+                    variance[k] += (2.0 / dof * c).powi(2) * var;
+                }
+            }
+        }
+        for k in 0..4 {
+            let error = variance[k].sqrt();
+            assert!(
+                (sampled[k] - exact[k]).abs() < 5.0 * error && error < 0.02 * exact[k].abs(),
+                "d = {D}, Y_{k}: sampled {} ± {error}, exact {}",
+                sampled[k],
+                exact[k]
+            );
+        }
+    }
+
+    #[test]
+    fn production_rates_match_sampled_collisions_of_the_rule() {
+        check_sampled_collisions::<2>();
+        check_sampled_collisions::<3>();
+    }
+
+    /// Mixtures of two to four species across the parameter ranges (mass ratios to 10⁴,
+    /// α from 0.1, β to within 1e−6 of −1, φ to 0.3), in both dimensions: the solve
+    /// converges to one common rate everywhere.
+    fn check_wide_range<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(99);
+        let mut worst = 0.0f64;
+        for case in 0..300 {
+            let s = 2 + case % 3;
+            let mut b = DiscreteMixture::<D>::builder();
+            let raw: Vec<f64> = (0..s).map(|_| rng.random_range(0.05..1.0)).collect();
+            let total: f64 = raw.iter().sum();
+            for &share in &raw {
+                let mass = 10f64.powf(rng.random_range(-2.0..2.0));
+                let diameter = 10f64.powf(rng.random_range(-0.5..0.5));
+                b = b.species(mass, diameter, share / total);
+            }
+            let mut alpha = vec![vec![1.0; s]; s];
+            for i in 0..s {
+                for j in i..s {
+                    let a = rng.random_range(0.1..1.0);
+                    alpha[i][j] = a;
+                    alpha[j][i] = a;
+                }
+            }
+            let phi = rng.random_range(0.001..0.3);
+            let mix = b
+                .restitution_matrix(alpha)
+                .packing_fraction(phi)
+                .build()
+                .unwrap();
+            let mut rule = RoughInelastic::new(&mix);
+            for i in 0..s {
+                rule = rule
+                    .species_inertia(i, rng.random_range(0.05..2.0 / 3.0))
+                    .unwrap();
+                for j in i..s {
+                    let beta = if rng.random_range(0.0..1.0) < 0.2 {
+                        -1.0 + 10f64.powf(rng.random_range(-6.0..-1.0))
+                    } else {
+                        rng.random_range(-1.0..1.0)
+                    };
+                    rule = rule.beta_pair(i, j, beta).unwrap();
+                }
+            }
+            let hcs = rough_cooling_state::<D>(&mix, &rule)
+                .unwrap_or_else(|e| panic!("d = {D}, case {case}: {e}"));
+            let p = Params::of::<D, _>(&mix).unwrap();
+            let rates = ProductionRates::new(&p, &rule, true);
+            let t = &hcs.temperature_fractions;
+            let mut y = t.clone();
+            y.extend((0..s).map(|i| hcs.rotational_temperature_ratios[i] * t[i]));
+            let (a, _) = rates.linearise(&y);
+            let (rho, _) = rates_of(&a, &y);
+            for r in rho {
+                worst = worst.max((-r / hcs.cooling_rate - 1.0).abs());
+            }
+        }
+        // 1e−13 or the rounding of the rates: a nearly smooth species' translational balance
+        // cancels to ζ/ν (up to 1e−10 relative here, at ζ* ~ 1e−6).
+        assert!(worst < 1e-9, "d = {D}: {worst:e}");
+    }
+
+    #[test]
+    fn converges_across_the_parameter_ranges() {
+        check_wide_range::<2>();
+        check_wide_range::<3>();
+    }
+}
