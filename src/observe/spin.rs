@@ -22,9 +22,10 @@ pub struct SpinMoments {
     /// Rotational degrees of freedom d_rot: 1 for disks, 3 for spheres.
     pub rotational_dof: usize,
     /// The antisymmetric part A = (P − Pᵀ)/2 of the pressure tensor as the axial vector
-    /// (A_yz, A_zx, A_xy) (disks: A_xy only), from the impulses perpendicular to σ̂: the
-    /// rate at which collisions change the spin angular momentum density, zero on average
-    /// in a steady state. Included in the window's pressure tensor.
+    /// (A_yz, A_zx, A_xy) (disks: A_xy only), from the impulses perpendicular to σ̂. The
+    /// collisions change the spin angular momentum density S at the rate dS/dt = −2 A
+    /// (`docs/model.md`), so A vanishes on average in a steady state. Included in the
+    /// window's pressure tensor.
     pub antisymmetric_stress: Spin,
 }
 
