@@ -198,3 +198,31 @@ fn dense_rough_shear_spins_at_half_the_vorticity() {
         "energy balance {balance}"
     );
 }
+
+/// The Boltzmann limit has no contact shift, so nothing couples the mean spin to the flow:
+/// the mean spins stay near their random start (of order √(T/I)/√N_i), far from −a/2,
+/// while the Enskog run at the same φ = 0.05 spins at about −a/2. Printed for
+/// docs/validation.md and asserted loosely: below a fifth of a/2 against about one.
+#[test]
+#[ignore = "long: the mean spin in the Boltzmann limit"]
+fn boltzmann_limit_leaves_the_mean_spin_free() {
+    fn case<const D: usize>()
+    where
+        Dim<D>: Dimension,
+    {
+        let (mix, rule) = rough_binary::<D>(0.05, 0.9, 0.5);
+        let plan = plan(100.0, 300.0);
+        for (label, mix) in [("Enskog", mix.clone()), ("Boltzmann", mix.to_dilute())] {
+            let r = esmc(&mix, &rule, 20_000, &plan).rheology;
+            let spins: Vec<String> = r.mean_spins.iter().map(|e| e.to_string()).collect();
+            println!("{D}D {label}: mean spins {spins:?} (a = {})", r.shear_rate);
+            if label == "Boltzmann" {
+                for w in &r.mean_spins {
+                    assert!(w.mean.abs() < 0.1 * r.shear_rate, "{D}D: {w}");
+                }
+            }
+        }
+    }
+    case::<2>();
+    case::<3>();
+}
