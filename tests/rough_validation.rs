@@ -199,10 +199,10 @@ fn dense_rough_shear_spins_at_half_the_vorticity() {
     );
 }
 
-/// The Boltzmann limit has no contact shift, so nothing couples the mean spin to the flow:
-/// the mean spins stay near their random start (of order √(T/I)/√N_i), far from −a/2,
-/// while the Enskog run at the same φ = 0.05 spins at about −a/2. Printed for
-/// docs/validation.md and asserted loosely: below a fifth of a/2 against about one.
+/// The Boltzmann limit has no contact shift, so the vorticity does not set the mean spin:
+/// the mean spins stay small, far from −a/2, while the Enskog run at the same φ = 0.05
+/// spins at about −a/2. Printed for docs/validation.md and asserted loosely: below a fifth
+/// of a/2, against about one with the shift.
 #[test]
 #[ignore = "long: the mean spin in the Boltzmann limit"]
 fn boltzmann_limit_leaves_the_mean_spin_free() {
