@@ -417,14 +417,19 @@ where
     }
 }
 
-fn run_esmc<const D: usize, S: ShearState<D> + Send + Sync>(
+/// The collision rules the driver runs, checkpoints included.
+trait Rule: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned {}
+impl<K: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned> Rule for K {}
+
+fn run_esmc<const D: usize, K: Rule, S: ShearState<D> + Send + Sync>(
     o: &Options,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
-    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Esmc<D, K, S>: Serialize + DeserializeOwned,
 {
     let config = EsmcConfig {
         particles: o.particles,
@@ -450,10 +455,8 @@ where
     };
     let plan = run_plan(o);
     let report = match &o.checkpoint {
-        None => {
-            Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
-        }
-        Some(path) => esmc_with_checkpoints(o, Path::new(path), mix, shear, config, &plan)?,
+        None => Esmc::run_replicas(mix, shear, rule, config, &plan)?,
+        Some(path) => esmc_with_checkpoints(o, Path::new(path), mix, shear, rule, config, &plan)?,
     };
     Ok(Outcome::from_report(o, report))
 }
@@ -480,20 +483,21 @@ where
 
 /// The replicas of [`Esmc::run_replicas`], each on its own thread, with one checkpoint file
 /// holding every replica's latest state and progress.
-fn esmc_with_checkpoints<const D: usize, S: ShearState<D> + Send + Sync>(
+fn esmc_with_checkpoints<const D: usize, K: Rule, S: ShearState<D> + Send + Sync>(
     o: &Options,
     path: &Path,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
     config: EsmcConfig,
     plan: &RunPlan,
 ) -> Result<RunReport<D>>
 where
     Dim<D>: Dimension,
-    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Esmc<D, K, S>: Serialize + DeserializeOwned,
 {
-    type Saved<const D: usize, S> = Vec<Option<(Esmc<D, SmoothInelastic, S>, RunProgress<D>)>>;
-    let saved: Saved<D, S> = checkpoint::read(path, &o.run_flags)?.unwrap_or_default();
+    type Saved<const D: usize, K, S> = Vec<Option<(Esmc<D, K, S>, RunProgress<D>)>>;
+    let saved: Saved<D, K, S> = checkpoint::read(path, &o.run_flags)?.unwrap_or_default();
     if !saved.is_empty() {
         let progress: Vec<_> = saved.iter().map(|s| s.as_ref().map(|(_, p)| p)).collect();
         resuming_note(o, path, &progress);
@@ -506,6 +510,7 @@ where
             Some((solver, progress)) => (solver, Some(progress)),
             None => (
                 Esmc::builder(mix)
+                    .rule(rule.clone())
                     .shear(shear)
                     .config(config)
                     .replica(r as u64)
@@ -531,14 +536,15 @@ where
     granular_rheology::esmc::combine_replicas(&ReducedUnits::of(mix), reports)
 }
 
-fn run_md<const D: usize, S: ShearState<D>>(
+fn run_md<const D: usize, K: Rule, S: ShearState<D>>(
     o: &Options,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
-    Edmd<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Edmd<D, K, S>: Serialize + DeserializeOwned,
 {
     let mut config = EdmdConfig {
         particles: o.particles,
@@ -559,25 +565,19 @@ where
     let plan = run_plan(o);
     let (md, report) = match &o.checkpoint {
         None => {
-            let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
+            let mut md = Edmd::with_rule(mix, shear, rule, config)?;
             let report = md.run(&plan, &mut ())?;
             (md, report)
         }
         Some(path) => {
             let path = Path::new(path);
-            let saved = checkpoint::read::<(Edmd<D, SmoothInelastic, S>, RunProgress<D>)>(
-                path,
-                &o.run_flags,
-            )?;
+            let saved = checkpoint::read::<(Edmd<D, K, S>, RunProgress<D>)>(path, &o.run_flags)?;
             let (mut md, progress) = match saved {
                 Some((md, progress)) => {
                     resuming_note(o, path, &[Some(&progress)]);
                     (md, Some(progress))
                 }
-                None => (
-                    Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?,
-                    None,
-                ),
+                None => (Edmd::with_rule(mix, shear, rule, config)?, None),
             };
             let report = run_with_checkpoints(&mut md, &plan, &mut (), progress, &mut |s, p| {
                 checkpoint::write(path, &o.run_flags, &(s, p))
@@ -664,10 +664,24 @@ where
     let mix = mixture::<D>(o)?;
     match o.method.as_str() {
         "grad" | "navier-stokes" => run_theory(o, &mix),
-        "md" if o.shear_rate == 0.0 => run_md(o, &mix, HomogeneousCooling),
-        "md" => run_md(o, &mix, UniformShear::new(o.shear_rate)?),
-        _ if o.shear_rate == 0.0 => run_esmc(o, &mix, HomogeneousCooling),
-        _ => run_esmc(o, &mix, UniformShear::new(o.shear_rate)?),
+        _ => simulate(o, &mix, SmoothInelastic),
+    }
+}
+
+/// ESMC or MD with the collision rule `rule`.
+fn simulate<const D: usize, K: Rule>(
+    o: &Options,
+    mix: &DiscreteMixture<D>,
+    rule: K,
+) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
+    match o.method.as_str() {
+        "md" if o.shear_rate == 0.0 => run_md(o, mix, HomogeneousCooling, rule),
+        "md" => run_md(o, mix, UniformShear::new(o.shear_rate)?, rule),
+        _ if o.shear_rate == 0.0 => run_esmc(o, mix, HomogeneousCooling, rule),
+        _ => run_esmc(o, mix, UniformShear::new(o.shear_rate)?, rule),
     }
 }
 
