@@ -15,7 +15,20 @@
 //! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet` ·
 //! `--preset quick|standard|publication` [standard's lengths; see `granular_rheology::Preset`] ·
 //! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC] ·
-//! `--checkpoint PATH` [off; ESMC and MD].
+//! `--checkpoint PATH` [off; ESMC and MD] ·
+//! `--beta F` [off; −1 smooth … 1 perfectly rough] · `--beta11/--beta22/--beta12 F` ·
+//! `--inertia Q` [2/5 spheres, 1/2 disks].
+//!
+//! Rough particles: any of `--beta`, `--beta11`, `--beta22`, `--beta12` and `--inertia`
+//! runs ESMC or MD with `RoughInelastic` instead of smooth particles: the tangential
+//! restitution β_ij ∈ [−1, 1] (`--beta` for every pair, a pair's own flag over it, −1 for a
+//! pair given neither) and the reduced moment of inertia q ∈ (0, 2/3] of both species,
+//! I = q m (σ/2)². The table then adds T_rot/T_tr and the mean spin ⟨ω_z⟩ of each species, the
+//! JSON `beta` (the matrix `[[β11, β12], [β12, β22]]`), `inertia`, `trot_over_ttr` and
+//! `mean_spin` (lists per species, estimates as below) and `pressure_tensor.total`, since the
+//! collisional part then holds the antisymmetric stress. Without these flags the run and its
+//! output are the smooth ones. `grad` and `navier-stokes` refuse them: the driver has no
+//! rough-particle theory yet.
 //!
 //! With `--checkpoint PATH` the driver saves the solvers' states and the run's progress to
 //! PATH at every measurement window's end, atomically (a temporary file, then a rename).
@@ -53,6 +66,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use granular_rheology::collision::RoughInelastic;
 use granular_rheology::prelude::*;
 use granular_rheology::solver::{RunProgress, run_with_checkpoints};
 use granular_rheology::{Edmd, EdmdConfig, RunCounters, Tensor, theory};
@@ -95,6 +109,11 @@ struct Options {
     quiet: bool,
     observe_all: bool,
     checkpoint: Option<String>,
+    beta: Option<f64>,
+    beta11: Option<f64>,
+    beta22: Option<f64>,
+    beta12: Option<f64>,
+    inertia: Option<f64>,
     /// The settings that decide the run (all but `--checkpoint`, `--json` and `--quiet`), in
     /// one canonical text: a checkpoint holds it, so that another run does not continue it.
     run_flags: String,
@@ -133,6 +152,11 @@ impl Default for Options {
             quiet: false,
             observe_all: true,
             checkpoint: None,
+            beta: None,
+            beta11: None,
+            beta22: None,
+            beta12: None,
+            inertia: None,
             run_flags: String::new(),
             given: Vec::new(),
         }
@@ -143,7 +167,43 @@ const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
 [--warmup C] [--windows W] [--scheme exact|stepped] [--majorant bounds|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
-[--preset quick|standard|publication] [--observe all|rheology] [--checkpoint PATH]";
+[--preset quick|standard|publication] [--observe all|rheology] [--checkpoint PATH] \
+[--beta F] [--beta11 F] [--beta22 F] [--beta12 F] [--inertia Q]";
+
+/// The flags that select rough particles.
+const ROUGH_FLAGS: [&str; 5] = ["--beta", "--beta11", "--beta22", "--beta12", "--inertia"];
+
+/// The rough rule's parameters of the flags.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Roughness {
+    /// β_ij of the two species, symmetric.
+    beta: [[f64; 2]; 2],
+    /// q of both species.
+    inertia: f64,
+}
+
+impl Options {
+    /// The rough rule's parameters where a rough flag was given, else `None` (smooth).
+    fn roughness(&self) -> Option<Roughness> {
+        let given = [
+            self.beta,
+            self.beta11,
+            self.beta22,
+            self.beta12,
+            self.inertia,
+        ];
+        given.iter().any(Option::is_some).then(|| {
+            let b = |pair: Option<f64>| pair.or(self.beta).unwrap_or(-1.0);
+            let (b11, b22, b12) = (b(self.beta11), b(self.beta22), b(self.beta12));
+            Roughness {
+                beta: [[b11, b12], [b12, b22]],
+                inertia: self
+                    .inertia
+                    .unwrap_or(if self.dim == 2 { 0.5 } else { 0.4 }),
+            }
+        })
+    }
+}
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -239,6 +299,11 @@ fn parse(args: &[String]) -> Result<Options, String> {
                 }
             }
             "--checkpoint" => o.checkpoint = Some(value(flag, &mut it)?.clone()),
+            "--beta" => o.beta = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta11" => o.beta11 = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta22" => o.beta22 = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta12" => o.beta12 = Some(number(flag, value(flag, &mut it)?)?),
+            "--inertia" => o.inertia = Some(number(flag, value(flag, &mut it)?)?),
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
             "--help" | "-h" => {
@@ -278,6 +343,37 @@ fn parse(args: &[String]) -> Result<Options, String> {
         return Err(format!(
             "--dim: {} is not supported; expected 2 or 3",
             o.dim
+        ));
+    }
+    for (flag, beta) in [
+        ("--beta", o.beta),
+        ("--beta11", o.beta11),
+        ("--beta22", o.beta22),
+        ("--beta12", o.beta12),
+    ] {
+        if let Some(b) = beta.filter(|b| !(-1.0..=1.0).contains(b)) {
+            return Err(format!(
+                "{flag}: {b} is outside [-1, 1]; the tangential restitution runs from -1 \
+                 (smooth) to 1 (perfectly rough)"
+            ));
+        }
+    }
+    if let Some(q) = o.inertia.filter(|&q| !(q > 0.0 && q <= 2.0 / 3.0)) {
+        return Err(format!(
+            "--inertia: {q} is outside (0, 2/3]; the reduced moment of inertia I/(m (sigma/2)^2) \
+             is 2/5 for uniform spheres, 1/2 for uniform disks and at most 2/3 (a thin shell)"
+        ));
+    }
+    let rough: Vec<&str> = ROUGH_FLAGS
+        .into_iter()
+        .filter(|f| o.given.iter().any(|g| g == f))
+        .collect();
+    if !rough.is_empty() && matches!(o.method.as_str(), "grad" | "navier-stokes") {
+        return Err(format!(
+            "{}: --method {} has no rough-particle theory yet (only the cooling state has one, \
+             not yet in this driver); use --method esmc or md for rough particles",
+            rough.join(", "),
+            o.method
         ));
     }
     Ok(o)
@@ -324,6 +420,12 @@ fn ignored_flags(o: &Options) -> Vec<(&str, &'static str)> {
                 }
                 "esmc" if matches!(flag, "--epoch" | "--majorant") && stepped => {
                     "applies to the exact scheme only"
+                }
+                "esmc" | "md"
+                    if flag == "--beta"
+                        && [o.beta11, o.beta22, o.beta12].iter().all(Option::is_some) =>
+                {
+                    "is overridden by --beta11, --beta22 and --beta12"
                 }
                 _ => return None,
             };
@@ -417,7 +519,7 @@ where
     }
 }
 
-/// The collision rules the driver runs, checkpoints included.
+/// The collision rules the driver runs, smooth or rough, checkpoints included.
 trait Rule: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned {}
 impl<K: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned> Rule for K {}
 
@@ -662,9 +764,20 @@ where
     Dim<D>: Dimension,
 {
     let mix = mixture::<D>(o)?;
-    match o.method.as_str() {
-        "grad" | "navier-stokes" => run_theory(o, &mix),
-        _ => simulate(o, &mix, SmoothInelastic),
+    if matches!(o.method.as_str(), "grad" | "navier-stokes") {
+        return run_theory(o, &mix);
+    }
+    match o.roughness() {
+        None => simulate(o, &mix, SmoothInelastic),
+        Some(r) => {
+            // The flags' ranges were checked by `parse`.
+            let rule = RoughInelastic::new(&mix)
+                .beta_pair(0, 0, r.beta[0][0])?
+                .beta_pair(1, 1, r.beta[1][1])?
+                .beta_pair(0, 1, r.beta[0][1])?
+                .inertia(r.inertia)?;
+            simulate(o, &mix, rule)
+        }
     }
 }
 
@@ -844,5 +957,72 @@ mod tests {
         assert!(refused(&["--scheme", "rk4"]).starts_with("--scheme:"));
         assert!(refused(&["--dim", "4"]).starts_with("--dim:"));
         assert!(refused(&["--seed"]).contains("needs a value"));
+    }
+
+    #[test]
+    fn rough_flags_select_the_rough_rule() {
+        assert_eq!(options(&["--alpha", "0.8"]).roughness(), None);
+        let r = |args: &[&str]| options(args).roughness().expect("rough");
+        assert_eq!(
+            r(&["--beta", "0.5"]),
+            Roughness {
+                beta: [[0.5; 2]; 2],
+                inertia: 0.5
+            }
+        );
+        let mixed = r(&["--dim", "3", "--beta12", "0.2", "--beta", "0.1"]);
+        assert_eq!(mixed.beta, [[0.1, 0.2], [0.2, 0.1]]);
+        assert_eq!(mixed.inertia, 0.4);
+        assert_eq!(r(&["--beta22", "1"]).beta, [[-1.0, -1.0], [-1.0, 1.0]]);
+        assert_eq!(
+            r(&["--inertia", "0.3"]),
+            Roughness {
+                beta: [[-1.0; 2]; 2],
+                inertia: 0.3
+            }
+        );
+        assert_ne!(
+            options(&["--method", "md"]).run_flags,
+            options(&["--method", "md", "--beta", "-1"]).run_flags
+        );
+        assert_eq!(
+            ignored(&[
+                "--beta", "0", "--beta11", "0", "--beta22", "0", "--beta12", "0"
+            ]),
+            ["--beta"]
+        );
+        assert!(ignored(&["--method", "md", "--beta", "0", "--beta12", "0.5"]).is_empty());
+    }
+
+    #[test]
+    fn bad_rough_flags_are_refused_with_their_name() {
+        let refused = |args: &[&str]| {
+            let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+            parse(&args).expect_err("must be refused")
+        };
+        for flag in ["--beta", "--beta11", "--beta22", "--beta12"] {
+            for bad in ["1.5", "-1.01", "NaN"] {
+                let message = refused(&[flag, bad]);
+                assert!(message.starts_with(&format!("{flag}: ")), "{message}");
+                assert!(message.contains("outside [-1, 1]"), "{message}");
+            }
+        }
+        for bad in ["0", "0.7", "-0.4"] {
+            assert!(refused(&["--inertia", bad]).starts_with("--inertia: "));
+        }
+        assert!(refused(&["--beta12", "rough"]).starts_with("--beta12:"));
+        let theory = refused(&["--method", "grad", "--beta", "0.5"]);
+        assert!(theory.starts_with("--beta: ") && theory.contains("no rough-particle theory"));
+        let theory = refused(&[
+            "--inertia",
+            "0.4",
+            "--method",
+            "navier-stokes",
+            "--shear-rate",
+            "0",
+            "--beta12",
+            "0",
+        ]);
+        assert!(theory.starts_with("--beta12, --inertia: "), "{theory}");
     }
 }
