@@ -1025,4 +1025,64 @@ mod tests {
         ]);
         assert!(theory.starts_with("--beta12, --inertia: "), "{theory}");
     }
+
+    /// A tiny run of `args` as the driver's JSON, timing fields aside.
+    fn json_of(args: &[&str]) -> String {
+        let mut all = vec!["--alpha", "0.7", "--particles", "300", "--warmup", "30"];
+        all.extend(["--collisions-per-particle", "10", "--windows", "3"]);
+        all.extend(args);
+        all.push("--quiet");
+        let o = options(&all);
+        let json = print_json(&o, &solve::<2>(&o).expect("a run"));
+        let timing =
+            |f: &str| f.starts_with("\"wall_seconds\"") || f.starts_with("\"collisions_per");
+        json.split(", ")
+            .filter(|f| !timing(f))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    #[test]
+    fn rough_runs_report_spins_and_smooth_runs_do_not() {
+        let rough_keys = [
+            "\"beta\"",
+            "\"inertia\"",
+            "\"trot_over_ttr\"",
+            "\"mean_spin\"",
+            "\"total\"",
+        ];
+        for method in ["esmc", "md"] {
+            let smooth = json_of(&["--method", method]);
+            assert!(rough_keys.iter().all(|k| !smooth.contains(k)), "{smooth}");
+            let rough = json_of(&["--method", method, "--beta", "0.5"]);
+            assert!(rough_keys.iter().all(|k| rough.contains(k)), "{rough}");
+            assert!(rough.contains("\"beta\": [[5e-1, 5e-1], [5e-1, 5e-1]], \"inertia\": 5e-1"));
+            for key in ["trot_over_ttr", "mean_spin"] {
+                let list = rough.split(&format!("\"{key}\": [")).nth(1).unwrap();
+                let list = &list[..list.find(']').unwrap()];
+                assert_eq!(list.matches("\"mean\"").count(), 2, "{key}: {list}");
+            }
+        }
+    }
+
+    #[test]
+    fn rough_runs_continue_from_their_checkpoints() {
+        for method in ["esmc", "md"] {
+            let path = std::env::temp_dir().join(format!(
+                "rheology-rough-{method}-{}.ckpt",
+                std::process::id()
+            ));
+            let path_text = path.to_str().unwrap();
+            let _ = std::fs::remove_file(&path);
+            let args = ["--method", method, "--beta12", "0.3", "--inertia", "0.4"];
+            let plain = json_of(&args);
+            let mut with = args.to_vec();
+            with.extend(["--checkpoint", path_text]);
+            assert_eq!(json_of(&with), plain);
+            assert!(path.exists());
+            // From the finished run's checkpoint: the same report again.
+            assert_eq!(json_of(&with), plain);
+            std::fs::remove_file(&path).unwrap();
+        }
+    }
 }

@@ -39,6 +39,14 @@ pub fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
         format!("\"method\": \"{}\"", o.method),
         format!("\"dim\": {D}"),
     ];
+    let rough = o.roughness();
+    if let Some(rough) = rough {
+        let [[b11, b12], [_, b22]] = rough.beta;
+        fields.push(format!(
+            "\"beta\": [[{b11:e}, {b12:e}], [{b12:e}, {b22:e}]]"
+        ));
+        fields.push(format!("\"inertia\": {:e}", rough.inertia));
+    }
     for (name, value) in [
         ("mu", &r.reduced_viscosity),
         ("theta", &r.reduced_temperature),
@@ -70,11 +78,23 @@ pub fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
         .map(|k| k.as_ref().map_or("null".to_string(), json_estimate))
         .collect();
     fields.push(format!("\"a2\": [{}]", a2.join(", ")));
+    let spin_lists = [
+        ("trot_over_ttr", &r.rotational_temperature_ratios),
+        ("mean_spin", &r.mean_spins),
+    ];
+    for (name, list) in spin_lists.into_iter().filter(|_| rough.is_some()) {
+        let list: Vec<String> = list.iter().map(json_estimate).collect();
+        fields.push(format!("\"{name}\": [{}]", list.join(", ")));
+    }
     if let Some(e) = &r.energy_balance {
         fields.push(format!("\"energy_balance\": {}", json_estimate(e)));
     }
+    // A rough run's collisional part holds the antisymmetric stress: its total too.
+    let total = rough.map_or(String::new(), |_| {
+        format!(", \"total\": {}", json_tensor(&out.pressure.total()))
+    });
     fields.push(format!(
-        "\"pressure_tensor\": {{\"kinetic\": {}, \"collisional\": {}}}",
+        "\"pressure_tensor\": {{\"kinetic\": {}, \"collisional\": {}{total}}}",
         json_tensor(&out.pressure.kinetic),
         json_tensor(&out.pressure.collisional)
     ));
@@ -108,6 +128,13 @@ pub fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
         "{} d = {D}, phi = {}, alpha = {}, m1/m2 = {}, sigma1/sigma2 = {}, x1 = {}, a = {}",
         o.method, o.phi, o.alpha, o.mass_ratio, o.size_ratio, o.x1, o.shear_rate
     )];
+    if let Some(rough) = o.roughness() {
+        let [[b11, b12], [_, b22]] = rough.beta;
+        lines.push(format!(
+            "  rough: beta11 = {b11}, beta22 = {b22}, beta12 = {b12}, q = {}",
+            rough.inertia
+        ));
+    }
     let mut line = |name: &str, e: &Estimate| lines.push(format!("  {name:<28} {e}"));
     if let Some(e) = &r.reduced_viscosity {
         line("mu (reduced viscosity)", e);
@@ -130,6 +157,19 @@ pub fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
     if let Some(e) = &r.energy_balance {
         line("-a Pxy / ((d/2) n T zeta)", e);
     }
+    for (i, e) in r.rotational_temperature_ratios.iter().enumerate() {
+        line(&format!("T_rot/T_tr species {}", i + 1), e);
+    }
+    for (i, e) in r.mean_spins.iter().enumerate() {
+        line(&format!("mean spin <w_z> species {}", i + 1), e);
+    }
+    if !r.mean_spins.is_empty() && o.shear_rate != 0.0 {
+        lines.push(format!(
+            "  (u = a y x has vorticity -a z: theory expects spins near -a/2 = {} where the \
+             contact's flow shift couples spin and flow)",
+            -0.5 * o.shear_rate
+        ));
+    }
     lines.push(format!(
         "  pressure tensor / (nT): kinetic {:?}",
         out.pressure.kinetic.0
@@ -138,6 +178,12 @@ pub fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
         "                          collisional {:?}",
         out.pressure.collisional.0
     ));
+    if o.roughness().is_some() {
+        lines.push(format!(
+            "                          total {:?} (antisymmetric part from the spins)",
+            out.pressure.total().0
+        ));
+    }
     if let Some(c) = &out.counters {
         let wall = c.warm_up_seconds + c.measure_seconds;
         if o.method == "md" {
