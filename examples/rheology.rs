@@ -15,7 +15,20 @@
 //! `--epoch F` [1, mean free times, exact scheme] · `--tc T` [off; MD collapse guard, TC model] · `--seed S` [2006] · `--json` · `--quiet` ·
 //! `--preset quick|standard|publication` [standard's lengths; see `granular_rheology::Preset`] ·
 //! `--observe all|rheology` [all; `rheology` samples the kinetic tensor and skips a2, ESMC] ·
-//! `--checkpoint PATH` [off; ESMC and MD].
+//! `--checkpoint PATH` [off; ESMC and MD] ·
+//! `--beta F` [off; −1 smooth … 1 perfectly rough] · `--beta11/--beta22/--beta12 F` ·
+//! `--inertia Q` [2/5 spheres, 1/2 disks].
+//!
+//! Rough particles: any of `--beta`, `--beta11`, `--beta22`, `--beta12` and `--inertia`
+//! runs ESMC or MD with `RoughInelastic` instead of smooth particles: the tangential
+//! restitution β_ij ∈ [−1, 1] (`--beta` for every pair, a pair's own flag over it, −1 for a
+//! pair given neither) and the reduced moment of inertia q ∈ (0, 2/3] of both species,
+//! I = q m (σ/2)². The table then adds T_rot/T_tr and the mean spin ⟨ω_z⟩ of each species, the
+//! JSON `beta` (the matrix `[[β11, β12], [β12, β22]]`), `inertia`, `trot_over_ttr` and
+//! `mean_spin` (lists per species, estimates as below) and `pressure_tensor.total`, since the
+//! collisional part then holds the antisymmetric stress. Without these flags the run and its
+//! output are the smooth ones. `grad` and `navier-stokes` refuse them: the driver has no
+//! rough-particle theory yet.
 //!
 //! With `--checkpoint PATH` the driver saves the solvers' states and the run's progress to
 //! PATH at every measurement window's end, atomically (a temporary file, then a rename).
@@ -53,6 +66,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use granular_rheology::collision::RoughInelastic;
 use granular_rheology::prelude::*;
 use granular_rheology::solver::{RunProgress, run_with_checkpoints};
 use granular_rheology::{Edmd, EdmdConfig, RunCounters, Tensor, theory};
@@ -61,6 +75,10 @@ use serde::de::DeserializeOwned;
 
 #[path = "support/checkpoint.rs"]
 mod checkpoint;
+#[path = "support/output.rs"]
+mod output;
+
+use output::{print_json, print_table};
 
 #[derive(Debug, Clone)]
 struct Options {
@@ -91,6 +109,11 @@ struct Options {
     quiet: bool,
     observe_all: bool,
     checkpoint: Option<String>,
+    beta: Option<f64>,
+    beta11: Option<f64>,
+    beta22: Option<f64>,
+    beta12: Option<f64>,
+    inertia: Option<f64>,
     /// The settings that decide the run (all but `--checkpoint`, `--json` and `--quiet`), in
     /// one canonical text: a checkpoint holds it, so that another run does not continue it.
     run_flags: String,
@@ -129,6 +152,11 @@ impl Default for Options {
             quiet: false,
             observe_all: true,
             checkpoint: None,
+            beta: None,
+            beta11: None,
+            beta22: None,
+            beta12: None,
+            inertia: None,
             run_flags: String::new(),
             given: Vec::new(),
         }
@@ -139,7 +167,43 @@ const USAGE: &str = "usage: rheology --method esmc|md|grad|navier-stokes [--dim 
 [--alpha11 F] [--alpha22 F] [--alpha12 F] [--mass-ratio F] [--size-ratio F] [--x1 F] \
 [--shear-rate A] [--boltzmann] [--particles N] [--replicas R] [--collisions-per-particle C] \
 [--warmup C] [--windows W] [--scheme exact|stepped] [--majorant bounds|maximum] [--dt F] [--epoch F] [--tc T] [--seed S] [--json] [--quiet] \
-[--preset quick|standard|publication] [--observe all|rheology] [--checkpoint PATH]";
+[--preset quick|standard|publication] [--observe all|rheology] [--checkpoint PATH] \
+[--beta F] [--beta11 F] [--beta22 F] [--beta12 F] [--inertia Q]";
+
+/// The flags that select rough particles.
+const ROUGH_FLAGS: [&str; 5] = ["--beta", "--beta11", "--beta22", "--beta12", "--inertia"];
+
+/// The rough rule's parameters of the flags.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Roughness {
+    /// β_ij of the two species, symmetric.
+    beta: [[f64; 2]; 2],
+    /// q of both species.
+    inertia: f64,
+}
+
+impl Options {
+    /// The rough rule's parameters where a rough flag was given, else `None` (smooth).
+    fn roughness(&self) -> Option<Roughness> {
+        let given = [
+            self.beta,
+            self.beta11,
+            self.beta22,
+            self.beta12,
+            self.inertia,
+        ];
+        given.iter().any(Option::is_some).then(|| {
+            let b = |pair: Option<f64>| pair.or(self.beta).unwrap_or(-1.0);
+            let (b11, b22, b12) = (b(self.beta11), b(self.beta22), b(self.beta12));
+            Roughness {
+                beta: [[b11, b12], [b12, b22]],
+                inertia: self
+                    .inertia
+                    .unwrap_or(if self.dim == 2 { 0.5 } else { 0.4 }),
+            }
+        })
+    }
+}
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options::default();
@@ -235,6 +299,11 @@ fn parse(args: &[String]) -> Result<Options, String> {
                 }
             }
             "--checkpoint" => o.checkpoint = Some(value(flag, &mut it)?.clone()),
+            "--beta" => o.beta = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta11" => o.beta11 = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta22" => o.beta22 = Some(number(flag, value(flag, &mut it)?)?),
+            "--beta12" => o.beta12 = Some(number(flag, value(flag, &mut it)?)?),
+            "--inertia" => o.inertia = Some(number(flag, value(flag, &mut it)?)?),
             "--json" => o.json = true,
             "--quiet" => o.quiet = true,
             "--help" | "-h" => {
@@ -274,6 +343,37 @@ fn parse(args: &[String]) -> Result<Options, String> {
         return Err(format!(
             "--dim: {} is not supported; expected 2 or 3",
             o.dim
+        ));
+    }
+    for (flag, beta) in [
+        ("--beta", o.beta),
+        ("--beta11", o.beta11),
+        ("--beta22", o.beta22),
+        ("--beta12", o.beta12),
+    ] {
+        if let Some(b) = beta.filter(|b| !(-1.0..=1.0).contains(b)) {
+            return Err(format!(
+                "{flag}: {b} is outside [-1, 1]; the tangential restitution runs from -1 \
+                 (smooth) to 1 (perfectly rough)"
+            ));
+        }
+    }
+    if let Some(q) = o.inertia.filter(|&q| !(q > 0.0 && q <= 2.0 / 3.0)) {
+        return Err(format!(
+            "--inertia: {q} is outside (0, 2/3]; the reduced moment of inertia I/(m (sigma/2)^2) \
+             is 2/5 for uniform spheres, 1/2 for uniform disks and at most 2/3 (a thin shell)"
+        ));
+    }
+    let rough: Vec<&str> = ROUGH_FLAGS
+        .into_iter()
+        .filter(|f| o.given.iter().any(|g| g == f))
+        .collect();
+    if !rough.is_empty() && matches!(o.method.as_str(), "grad" | "navier-stokes") {
+        return Err(format!(
+            "{}: --method {} has no rough-particle theory yet (only the cooling state has one, \
+             not yet in this driver); use --method esmc or md for rough particles",
+            rough.join(", "),
+            o.method
         ));
     }
     Ok(o)
@@ -320,6 +420,12 @@ fn ignored_flags(o: &Options) -> Vec<(&str, &'static str)> {
                 }
                 "esmc" if matches!(flag, "--epoch" | "--majorant") && stepped => {
                     "applies to the exact scheme only"
+                }
+                "esmc" | "md"
+                    if flag == "--beta"
+                        && [o.beta11, o.beta22, o.beta12].iter().all(Option::is_some) =>
+                {
+                    "is overridden by --beta11, --beta22 and --beta12"
                 }
                 _ => return None,
             };
@@ -413,14 +519,19 @@ where
     }
 }
 
-fn run_esmc<const D: usize, S: ShearState<D> + Send + Sync>(
+/// The collision rules the driver runs, smooth or rough, checkpoints included.
+trait Rule: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned {}
+impl<K: EnskogCollision + Clone + Send + Sync + Serialize + DeserializeOwned> Rule for K {}
+
+fn run_esmc<const D: usize, K: Rule, S: ShearState<D> + Send + Sync>(
     o: &Options,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
-    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Esmc<D, K, S>: Serialize + DeserializeOwned,
 {
     let config = EsmcConfig {
         particles: o.particles,
@@ -446,10 +557,8 @@ where
     };
     let plan = run_plan(o);
     let report = match &o.checkpoint {
-        None => {
-            Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, &plan)?
-        }
-        Some(path) => esmc_with_checkpoints(o, Path::new(path), mix, shear, config, &plan)?,
+        None => Esmc::run_replicas(mix, shear, rule, config, &plan)?,
+        Some(path) => esmc_with_checkpoints(o, Path::new(path), mix, shear, rule, config, &plan)?,
     };
     Ok(Outcome::from_report(o, report))
 }
@@ -476,20 +585,21 @@ where
 
 /// The replicas of [`Esmc::run_replicas`], each on its own thread, with one checkpoint file
 /// holding every replica's latest state and progress.
-fn esmc_with_checkpoints<const D: usize, S: ShearState<D> + Send + Sync>(
+fn esmc_with_checkpoints<const D: usize, K: Rule, S: ShearState<D> + Send + Sync>(
     o: &Options,
     path: &Path,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
     config: EsmcConfig,
     plan: &RunPlan,
 ) -> Result<RunReport<D>>
 where
     Dim<D>: Dimension,
-    Esmc<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Esmc<D, K, S>: Serialize + DeserializeOwned,
 {
-    type Saved<const D: usize, S> = Vec<Option<(Esmc<D, SmoothInelastic, S>, RunProgress<D>)>>;
-    let saved: Saved<D, S> = checkpoint::read(path, &o.run_flags)?.unwrap_or_default();
+    type Saved<const D: usize, K, S> = Vec<Option<(Esmc<D, K, S>, RunProgress<D>)>>;
+    let saved: Saved<D, K, S> = checkpoint::read(path, &o.run_flags)?.unwrap_or_default();
     if !saved.is_empty() {
         let progress: Vec<_> = saved.iter().map(|s| s.as_ref().map(|(_, p)| p)).collect();
         resuming_note(o, path, &progress);
@@ -502,6 +612,7 @@ where
             Some((solver, progress)) => (solver, Some(progress)),
             None => (
                 Esmc::builder(mix)
+                    .rule(rule.clone())
                     .shear(shear)
                     .config(config)
                     .replica(r as u64)
@@ -527,14 +638,15 @@ where
     granular_rheology::esmc::combine_replicas(&ReducedUnits::of(mix), reports)
 }
 
-fn run_md<const D: usize, S: ShearState<D>>(
+fn run_md<const D: usize, K: Rule, S: ShearState<D>>(
     o: &Options,
     mix: &DiscreteMixture<D>,
     shear: S,
+    rule: K,
 ) -> Result<Outcome<D>>
 where
     Dim<D>: Dimension,
-    Edmd<D, SmoothInelastic, S>: Serialize + DeserializeOwned,
+    Edmd<D, K, S>: Serialize + DeserializeOwned,
 {
     let mut config = EdmdConfig {
         particles: o.particles,
@@ -555,25 +667,19 @@ where
     let plan = run_plan(o);
     let (md, report) = match &o.checkpoint {
         None => {
-            let mut md = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?;
+            let mut md = Edmd::with_rule(mix, shear, rule, config)?;
             let report = md.run(&plan, &mut ())?;
             (md, report)
         }
         Some(path) => {
             let path = Path::new(path);
-            let saved = checkpoint::read::<(Edmd<D, SmoothInelastic, S>, RunProgress<D>)>(
-                path,
-                &o.run_flags,
-            )?;
+            let saved = checkpoint::read::<(Edmd<D, K, S>, RunProgress<D>)>(path, &o.run_flags)?;
             let (mut md, progress) = match saved {
                 Some((md, progress)) => {
                     resuming_note(o, path, &[Some(&progress)]);
                     (md, Some(progress))
                 }
-                None => (
-                    Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?,
-                    None,
-                ),
+                None => (Edmd::with_rule(mix, shear, rule, config)?, None),
             };
             let report = run_with_checkpoints(&mut md, &plan, &mut (), progress, &mut |s, p| {
                 checkpoint::write(path, &o.run_flags, &(s, p))
@@ -658,267 +764,39 @@ where
     Dim<D>: Dimension,
 {
     let mix = mixture::<D>(o)?;
+    if matches!(o.method.as_str(), "grad" | "navier-stokes") {
+        return run_theory(o, &mix);
+    }
+    match o.roughness() {
+        None => simulate(o, &mix, SmoothInelastic),
+        Some(r) => {
+            // The flags' ranges were checked by `parse`.
+            let rule = RoughInelastic::new(&mix)
+                .beta_pair(0, 0, r.beta[0][0])?
+                .beta_pair(1, 1, r.beta[1][1])?
+                .beta_pair(0, 1, r.beta[0][1])?
+                .inertia(r.inertia)?;
+            simulate(o, &mix, rule)
+        }
+    }
+}
+
+/// ESMC or MD with the collision rule `rule`.
+fn simulate<const D: usize, K: Rule>(
+    o: &Options,
+    mix: &DiscreteMixture<D>,
+    rule: K,
+) -> Result<Outcome<D>>
+where
+    Dim<D>: Dimension,
+{
     match o.method.as_str() {
-        "grad" | "navier-stokes" => run_theory(o, &mix),
-        "md" if o.shear_rate == 0.0 => run_md(o, &mix, HomogeneousCooling),
-        "md" => run_md(o, &mix, UniformShear::new(o.shear_rate)?),
-        _ if o.shear_rate == 0.0 => run_esmc(o, &mix, HomogeneousCooling),
-        _ => run_esmc(o, &mix, UniformShear::new(o.shear_rate)?),
+        "md" if o.shear_rate == 0.0 => run_md(o, mix, HomogeneousCooling, rule),
+        "md" => run_md(o, mix, UniformShear::new(o.shear_rate)?, rule),
+        _ if o.shear_rate == 0.0 => run_esmc(o, mix, HomogeneousCooling, rule),
+        _ => run_esmc(o, mix, UniformShear::new(o.shear_rate)?, rule),
     }
 }
-
-fn json_estimate(e: &Estimate) -> String {
-    let num = |x: f64| {
-        if x.is_finite() {
-            format!("{x:e}")
-        } else {
-            "null".to_string()
-        }
-    };
-    format!(
-        "{{\"mean\": {}, \"stderr\": {}, \"samples\": {}}}",
-        num(e.mean),
-        num(e.std_error),
-        e.samples
-    )
-}
-
-fn json_tensor<const D: usize>(t: &Tensor<D>) -> String {
-    let rows: Vec<String> = t
-        .to_rows()
-        .iter()
-        .map(|r| {
-            let cells: Vec<String> = r.iter().map(|c| format!("{c:e}")).collect();
-            format!("[{}]", cells.join(", "))
-        })
-        .collect();
-    format!("[{}]", rows.join(", "))
-}
-
-fn print_json<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
-    let r = &out.rheology;
-    let mut fields = vec![
-        format!("\"method\": \"{}\"", o.method),
-        format!("\"dim\": {D}"),
-    ];
-    for (name, value) in [
-        ("mu", &r.reduced_viscosity),
-        ("theta", &r.reduced_temperature),
-        ("pi", &r.reduced_pressure),
-    ] {
-        if let Some(e) = value {
-            fields.push(format!("\"{name}\": {}", json_estimate(e)));
-        }
-    }
-    fields.push(format!(
-        "\"t1_t2\": {}",
-        json_estimate(&r.temperature_ratio)
-    ));
-    fields.push(format!(
-        "\"p_over_nt\": {}",
-        json_estimate(&r.compressibility)
-    ));
-    fields.push(format!(
-        "\"zeta_reduced\": {}",
-        json_estimate(&r.reduced_cooling_rate)
-    ));
-    fields.push(format!(
-        "\"reduced_shear_rate\": {}",
-        json_estimate(&r.reduced_shear_rate)
-    ));
-    let a2: Vec<String> = r
-        .kurtosis
-        .iter()
-        .map(|k| k.as_ref().map_or("null".to_string(), json_estimate))
-        .collect();
-    fields.push(format!("\"a2\": [{}]", a2.join(", ")));
-    if let Some(e) = &r.energy_balance {
-        fields.push(format!("\"energy_balance\": {}", json_estimate(e)));
-    }
-    fields.push(format!(
-        "\"pressure_tensor\": {{\"kinetic\": {}, \"collisional\": {}}}",
-        json_tensor(&out.pressure.kinetic),
-        json_tensor(&out.pressure.collisional)
-    ));
-    if let Some(c) = &out.counters {
-        fields.push(format!("\"collisions\": {}", c.collisions));
-        fields.push(format!(
-            "\"wall_seconds\": {:e}",
-            c.warm_up_seconds + c.measure_seconds
-        ));
-        fields.push(format!(
-            "\"collisions_per_second\": {:e}",
-            c.collisions_per_second()
-        ));
-        fields.push(format!("\"acceptance_ratio\": {:e}", c.acceptance_ratio()));
-        fields.push(format!(
-            "\"events_per_collision\": {:e}",
-            c.candidates as f64 / c.collisions.max(1) as f64
-        ));
-        fields.push(format!("\"majorant_raises\": {}", c.majorant_raises));
-    }
-    if let Some(f) = out.guarded_fraction {
-        fields.push(format!("\"guarded_fraction\": {f:e}"));
-    }
-    fields.push(format!("\"stopped\": {}", out.stopped));
-    format!("{{{}}}", fields.join(", "))
-}
-
-fn print_table<const D: usize>(o: &Options, out: &Outcome<D>) -> String {
-    let r = &out.rheology;
-    let mut lines = vec![format!(
-        "{} d = {D}, phi = {}, alpha = {}, m1/m2 = {}, sigma1/sigma2 = {}, x1 = {}, a = {}",
-        o.method, o.phi, o.alpha, o.mass_ratio, o.size_ratio, o.x1, o.shear_rate
-    )];
-    let mut line = |name: &str, e: &Estimate| lines.push(format!("  {name:<28} {e}"));
-    if let Some(e) = &r.reduced_viscosity {
-        line("mu (reduced viscosity)", e);
-    }
-    if let Some(e) = &r.reduced_temperature {
-        line("theta (reduced temperature)", e);
-    }
-    if let Some(e) = &r.reduced_pressure {
-        line("Pi (reduced pressure)", e);
-    }
-    line("p/(nT)", &r.compressibility);
-    line("T1/T2", &r.temperature_ratio);
-    line("zeta/(n s1^(d-1) sqrt(T/m1))", &r.reduced_cooling_rate);
-    line("a/(n s1^(d-1) sqrt(T/m1))", &r.reduced_shear_rate);
-    for (i, k) in r.kurtosis.iter().enumerate() {
-        if let Some(k) = k {
-            line(&format!("a2 species {}", i + 1), k);
-        }
-    }
-    if let Some(e) = &r.energy_balance {
-        line("-a Pxy / ((d/2) n T zeta)", e);
-    }
-    lines.push(format!(
-        "  pressure tensor / (nT): kinetic {:?}",
-        out.pressure.kinetic.0
-    ));
-    lines.push(format!(
-        "                          collisional {:?}",
-        out.pressure.collisional.0
-    ));
-    if let Some(c) = &out.counters {
-        let wall = c.warm_up_seconds + c.measure_seconds;
-        if o.method == "md" {
-            lines.push(format!(
-                "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, {:.2} events per collision",
-                wall,
-                c.collisions,
-                c.collisions_per_second(),
-                c.candidates as f64 / c.collisions.max(1) as f64
-            ));
-        } else {
-            lines.push(format!(
-                "  cost: {:.2} s wall, {} collisions, {:.3e} collisions/s, acceptance {:.3}, majorant raises {}",
-                wall,
-                c.collisions,
-                c.collisions_per_second(),
-                c.acceptance_ratio(),
-                c.majorant_raises
-            ));
-        }
-    }
-    if let (Some(f), Some(tc)) = (out.guarded_fraction, o.tc) {
-        lines.push(format!(
-            "  collapse guard: {:.3} % of the collisions made elastic (t_c = {tc:e})",
-            100.0 * f
-        ));
-        if f > GUARD_INTRUSIVE {
-            lines.push(format!(
-                "  note: above about {:.0} % the guard biases the result (T1/T2 first); a smaller \
-                 --tc makes fewer collisions elastic (docs/validation.md, \"The collapse guard\")",
-                100.0 * GUARD_INTRUSIVE
-            ));
-        }
-    }
-    if out.stopped {
-        lines.push("  (stopped early: partial measurement)".to_string());
-    }
-    if let Some(note) = few_samples_note(o, r) {
-        lines.push(note);
-    }
-    if let Some((clustering, flow)) = out.homogeneity {
-        lines.push(format!(
-            "  homogeneity: clustering index {clustering:.2}, flow index {flow:.2} (about 1 when homogeneous)"
-        ));
-        if clustering > INHOMOGENEOUS || flow > INHOMOGENEOUS {
-            lines.push(format!(
-                "  note: the box is not homogeneous (an index above {INHOMOGENEOUS}): it holds clusters or \
-                 a collective flow, and its averages are not those of the homogeneous state; \
-                 use a smaller box"
-            ));
-        }
-    }
-    if let Some(decay) = out.window_decay {
-        // In the scaled cooling state ln T falls linearly in collisions, and the window
-        // averages then bias ζ* by ⟨T^(3/2)⟩/⟨T⟩^(3/2) = cosh(K/4) for a fall K of ln T.
-        let bias = (0.25 * decay).cosh() - 1.0;
-        if bias > 0.003 {
-            lines.push(format!(
-                "  note: T falls by {:.0} % across each window, which biases zeta* by about \
-                 +{:.1} % (docs/model.md, \"Error bars\"); more --windows shorten them",
-                100.0 * (1.0 - (-decay).exp()),
-                100.0 * bias
-            ));
-        }
-    }
-    lines.join("\n")
-}
-
-/// Below this effective number of samples n = N/(2τ_int), a single run's error bar is itself
-/// uncertain by a quarter or more (about 1/√(2n)), and in runs short against the slowest
-/// relaxation it is mostly too small (`docs/validation.md`, "Calibration of the error
-/// bars"). Runs of the calibrated default length fall below it only now and then.
-const FEW_SAMPLES: usize = 8;
-
-/// A note for a single run (MD, or ESMC with one replica) whose error bars rest on few
-/// effective samples; replicas carry their own check, their scatter.
-fn few_samples_note(o: &Options, r: &Rheology) -> Option<String> {
-    if o.method != "md" && !(o.method == "esmc" && o.replicas == 1) {
-        return None;
-    }
-    let named = [
-        ("mu", r.reduced_viscosity),
-        ("theta", r.reduced_temperature),
-        ("Pi", r.reduced_pressure),
-        ("T1/T2", Some(r.temperature_ratio)),
-    ];
-    let few: Vec<String> = named
-        .iter()
-        .filter_map(|(name, e)| {
-            e.filter(|e| e.samples > 0 && e.samples < FEW_SAMPLES)
-                .map(|e| format!("{name} ({})", e.samples))
-        })
-        .collect();
-    if few.is_empty() {
-        return None;
-    }
-    let remedy = if o.method == "md" {
-        "lengthen the run or compare independent --seed runs"
-    } else {
-        "lengthen the run or use --replicas 4"
-    };
-    Some(format!(
-        "  note: the errors of {} rest on fewer than {FEW_SAMPLES} effective samples: they are \
-         uncertain by a quarter or more, and too small where the run is short against the \
-         slowest relaxation; {remedy}",
-        few.join(", ")
-    ))
-}
-
-/// Above this fraction of collisions made elastic, the collapse guard is taken as
-/// intrusive: in the 3D heavy-species state of `docs/validation.md` ("The collapse guard"),
-/// 0.2–0.5 % left T1/T2 unchanged, 1 % lowered it by about 1.5 % and 2.5 % by 4 %.
-const GUARD_INTRUSIVE: f64 = 0.01;
-
-/// Above this clustering or flow index (`Homogeneity`), an MD box is taken as inhomogeneous.
-/// Both are about 1 in a homogeneous fluid at rest; steady shear's velocity correlations
-/// give flow indices of 1.5–2 in the paper's states, the vortices of a cooling box 2.5 to 8
-/// (`docs/validation.md`, MD section 7).
-const INHOMOGENEOUS: f64 = 3.0;
 
 /// Writes the result to standard output. A reader that closed the pipe early (`| head`)
 /// ends the output quietly instead of with a panic.
@@ -1079,5 +957,132 @@ mod tests {
         assert!(refused(&["--scheme", "rk4"]).starts_with("--scheme:"));
         assert!(refused(&["--dim", "4"]).starts_with("--dim:"));
         assert!(refused(&["--seed"]).contains("needs a value"));
+    }
+
+    #[test]
+    fn rough_flags_select_the_rough_rule() {
+        assert_eq!(options(&["--alpha", "0.8"]).roughness(), None);
+        let r = |args: &[&str]| options(args).roughness().expect("rough");
+        assert_eq!(
+            r(&["--beta", "0.5"]),
+            Roughness {
+                beta: [[0.5; 2]; 2],
+                inertia: 0.5
+            }
+        );
+        let mixed = r(&["--dim", "3", "--beta12", "0.2", "--beta", "0.1"]);
+        assert_eq!(mixed.beta, [[0.1, 0.2], [0.2, 0.1]]);
+        assert_eq!(mixed.inertia, 0.4);
+        assert_eq!(r(&["--beta22", "1"]).beta, [[-1.0, -1.0], [-1.0, 1.0]]);
+        assert_eq!(
+            r(&["--inertia", "0.3"]),
+            Roughness {
+                beta: [[-1.0; 2]; 2],
+                inertia: 0.3
+            }
+        );
+        assert_ne!(
+            options(&["--method", "md"]).run_flags,
+            options(&["--method", "md", "--beta", "-1"]).run_flags
+        );
+        assert_eq!(
+            ignored(&[
+                "--beta", "0", "--beta11", "0", "--beta22", "0", "--beta12", "0"
+            ]),
+            ["--beta"]
+        );
+        assert!(ignored(&["--method", "md", "--beta", "0", "--beta12", "0.5"]).is_empty());
+    }
+
+    #[test]
+    fn bad_rough_flags_are_refused_with_their_name() {
+        let refused = |args: &[&str]| {
+            let args: Vec<String> = args.iter().map(|a| a.to_string()).collect();
+            parse(&args).expect_err("must be refused")
+        };
+        for flag in ["--beta", "--beta11", "--beta22", "--beta12"] {
+            for bad in ["1.5", "-1.01", "NaN"] {
+                let message = refused(&[flag, bad]);
+                assert!(message.starts_with(&format!("{flag}: ")), "{message}");
+                assert!(message.contains("outside [-1, 1]"), "{message}");
+            }
+        }
+        for bad in ["0", "0.7", "-0.4"] {
+            assert!(refused(&["--inertia", bad]).starts_with("--inertia: "));
+        }
+        assert!(refused(&["--beta12", "rough"]).starts_with("--beta12:"));
+        let theory = refused(&["--method", "grad", "--beta", "0.5"]);
+        assert!(theory.starts_with("--beta: ") && theory.contains("no rough-particle theory"));
+        let theory = refused(&[
+            "--inertia",
+            "0.4",
+            "--method",
+            "navier-stokes",
+            "--shear-rate",
+            "0",
+            "--beta12",
+            "0",
+        ]);
+        assert!(theory.starts_with("--beta12, --inertia: "), "{theory}");
+    }
+
+    /// A tiny run of `args` as the driver's JSON, timing fields aside.
+    fn json_of(args: &[&str]) -> String {
+        let mut all = vec!["--alpha", "0.7", "--particles", "300", "--warmup", "30"];
+        all.extend(["--collisions-per-particle", "10", "--windows", "3"]);
+        all.extend(args);
+        all.push("--quiet");
+        let o = options(&all);
+        let json = print_json(&o, &solve::<2>(&o).expect("a run"));
+        let timing =
+            |f: &str| f.starts_with("\"wall_seconds\"") || f.starts_with("\"collisions_per");
+        json.split(", ")
+            .filter(|f| !timing(f))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    #[test]
+    fn rough_runs_report_spins_and_smooth_runs_do_not() {
+        let rough_keys = [
+            "\"beta\"",
+            "\"inertia\"",
+            "\"trot_over_ttr\"",
+            "\"mean_spin\"",
+            "\"total\"",
+        ];
+        for method in ["esmc", "md"] {
+            let smooth = json_of(&["--method", method]);
+            assert!(rough_keys.iter().all(|k| !smooth.contains(k)), "{smooth}");
+            let rough = json_of(&["--method", method, "--beta", "0.5"]);
+            assert!(rough_keys.iter().all(|k| rough.contains(k)), "{rough}");
+            assert!(rough.contains("\"beta\": [[5e-1, 5e-1], [5e-1, 5e-1]], \"inertia\": 5e-1"));
+            for key in ["trot_over_ttr", "mean_spin"] {
+                let list = rough.split(&format!("\"{key}\": [")).nth(1).unwrap();
+                let list = &list[..list.find(']').unwrap()];
+                assert_eq!(list.matches("\"mean\"").count(), 2, "{key}: {list}");
+            }
+        }
+    }
+
+    #[test]
+    fn rough_runs_continue_from_their_checkpoints() {
+        for method in ["esmc", "md"] {
+            let path = std::env::temp_dir().join(format!(
+                "rheology-rough-{method}-{}.ckpt",
+                std::process::id()
+            ));
+            let path_text = path.to_str().unwrap();
+            let _ = std::fs::remove_file(&path);
+            let args = ["--method", method, "--beta12", "0.3", "--inertia", "0.4"];
+            let plain = json_of(&args);
+            let mut with = args.to_vec();
+            with.extend(["--checkpoint", path_text]);
+            assert_eq!(json_of(&with), plain);
+            assert!(path.exists());
+            // From the finished run's checkpoint: the same report again.
+            assert_eq!(json_of(&with), plain);
+            std::fs::remove_file(&path).unwrap();
+        }
     }
 }
