@@ -182,6 +182,20 @@ struct Roughness {
     inertia: f64,
 }
 
+impl Roughness {
+    /// The rule for `mix` (the flags' ranges were checked by `parse`).
+    fn rule<const D: usize>(&self, mix: &DiscreteMixture<D>) -> Result<RoughInelastic>
+    where
+        Dim<D>: Dimension,
+    {
+        RoughInelastic::new(mix)
+            .beta_pair(0, 0, self.beta[0][0])?
+            .beta_pair(1, 1, self.beta[1][1])?
+            .beta_pair(0, 1, self.beta[0][1])?
+            .inertia(self.inertia)
+    }
+}
+
 impl Options {
     /// The rough rule's parameters where a rough flag was given, else `None` (smooth).
     fn roughness(&self) -> Option<Roughness> {
@@ -368,10 +382,14 @@ fn parse(args: &[String]) -> Result<Options, String> {
         .into_iter()
         .filter(|f| o.given.iter().any(|g| g == f))
         .collect();
-    if !rough.is_empty() && matches!(o.method.as_str(), "grad" | "navier-stokes") {
+    if !rough.is_empty()
+        && matches!(o.method.as_str(), "grad" | "navier-stokes")
+        && o.shear_rate != 0.0
+    {
         return Err(format!(
-            "{}: --method {} has no rough-particle theory yet (only the cooling state has one, \
-             not yet in this driver); use --method esmc or md for rough particles",
+            "{}: --method {} has a rough-particle theory only for the cooling state \
+             (--shear-rate 0, the Maxwellian theory::rough_cooling_state); use --method esmc \
+             or md for rough particles under shear",
             rough.join(", "),
             o.method
         ));
@@ -704,7 +722,19 @@ where
 {
     let dilute = o.method == "grad" || o.boltzmann;
     let mix = if dilute { mix.to_dilute() } else { mix.clone() };
-    let (rheology, pressure) = if o.shear_rate == 0.0 {
+    let (rheology, pressure) = if let (Some(rough), 0.0) = (o.roughness(), o.shear_rate) {
+        // The Maxwellian cooling state of rough particles.
+        let rheology = theory::rough_cooling_state::<D>(&mix, &rough.rule(&mix)?)?.rheology();
+        let kinetic = Tensor::<D>::identity();
+        let z = rheology.compressibility.mean;
+        (
+            rheology,
+            PressureTensor {
+                kinetic,
+                collisional: kinetic.scaled(z - 1.0),
+            },
+        )
+    } else if o.shear_rate == 0.0 {
         let state = theory::cooling_state::<D>(&mix)?;
         let rheology = state.sonine_rheology().unwrap_or_else(|| state.rheology());
         let z = rheology.compressibility.mean;
@@ -769,15 +799,7 @@ where
     }
     match o.roughness() {
         None => simulate(o, &mix, SmoothInelastic),
-        Some(r) => {
-            // The flags' ranges were checked by `parse`.
-            let rule = RoughInelastic::new(&mix)
-                .beta_pair(0, 0, r.beta[0][0])?
-                .beta_pair(1, 1, r.beta[1][1])?
-                .beta_pair(0, 1, r.beta[0][1])?
-                .inertia(r.inertia)?;
-            simulate(o, &mix, rule)
-        }
+        Some(r) => simulate(o, &mix, r.rule(&mix)?),
     }
 }
 
@@ -1011,19 +1033,46 @@ mod tests {
             assert!(refused(&["--inertia", bad]).starts_with("--inertia: "));
         }
         assert!(refused(&["--beta12", "rough"]).starts_with("--beta12:"));
-        let theory = refused(&["--method", "grad", "--beta", "0.5"]);
-        assert!(theory.starts_with("--beta: ") && theory.contains("no rough-particle theory"));
-        let theory = refused(&[
-            "--inertia",
-            "0.4",
+        let theory = refused(&["--method", "grad", "--beta", "0.5", "--beta12", "0"]);
+        assert!(
+            theory.starts_with("--beta, --beta12: ")
+                && theory.contains("only for the cooling state"),
+            "{theory}"
+        );
+        // The cooling state has the rough theory.
+        let cooling = [
             "--method",
             "navier-stokes",
             "--shear-rate",
             "0",
             "--beta12",
             "0",
-        ]);
-        assert!(theory.starts_with("--beta12, --inertia: "), "{theory}");
+        ];
+        let args: Vec<String> = cooling.iter().map(|a| a.to_string()).collect();
+        let o = parse(&args).unwrap();
+        let out = solve::<2>(&o).unwrap();
+        assert_eq!(out.rheology.rotational_temperature_ratios.len(), 2);
+
+        // One species of spheres: the closed form of the Maxwellian theory's T_rot/T_tr.
+        let one = [
+            "--method",
+            "grad",
+            "--dim",
+            "3",
+            "--shear-rate",
+            "0",
+            "--x1",
+            "1",
+            "--mass-ratio",
+            "1",
+            "--beta",
+            "0.5",
+            "--inertia",
+            "0.4",
+        ];
+        let args: Vec<String> = one.iter().map(|a| a.to_string()).collect();
+        let r = solve::<3>(&parse(&args).unwrap()).unwrap().rheology;
+        assert!((r.rotational_temperature_ratios[0].mean - 0.8670773812622).abs() < 1e-12);
     }
 
     /// A tiny run of `args` as the driver's JSON, timing fields aside.

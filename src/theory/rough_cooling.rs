@@ -90,9 +90,47 @@ pub struct RoughCoolingState {
     /// ζ = −d ln T/dt at T_tr = 1, the rate at which every temperature decays: the
     /// dissipation per volume and time over the translational and rotational energy density.
     pub cooling_rate: f64,
+    /// p/(n T_tr), the Enskog equation of state at the partial temperatures (the collisional
+    /// transfer of isotropic states carries no tangential part on average).
+    pub compressibility: f64,
 }
 
 impl RoughCoolingState {
+    /// The state as a [`crate::Rheology`] with zero errors, in the units the simulations
+    /// report: the reduced cooling rate of Eq. (10), which divides the dissipation by the
+    /// translational energy alone, ζ (1 + (d_rot/d) T_rot/T_tr); the rotational ratios; mean
+    /// spins of zero; the shear-dependent fields `None`.
+    pub fn rheology(&self) -> crate::Rheology {
+        use crate::observe::Estimate;
+        let d = self.dimension as f64;
+        let d_rot = crate::collision::rotational_dof(self.dimension) as f64;
+        let translational =
+            self.reduced_cooling_rate() * (1.0 + d_rot / d * self.rotational_temperature);
+        let s = self.temperature_fractions.len();
+        let exact = |v: &[f64]| v.iter().map(|&x| Estimate::exact(x)).collect::<Vec<_>>();
+        crate::Rheology {
+            shear_rate: 0.0,
+            reduced_viscosity: None,
+            reduced_temperature: None,
+            reduced_pressure: None,
+            reduced_shear_rate: Estimate::exact(0.0),
+            temperature_ratio: Estimate::exact(if s >= 2 {
+                self.temperature_fractions[0] / self.temperature_fractions[1]
+            } else {
+                1.0
+            }),
+            temperature_fractions: exact(&self.temperature_fractions),
+            compressibility: Estimate::exact(self.compressibility),
+            reduced_cooling_rate: Estimate::exact(translational),
+            first_normal_stress_difference: Estimate::exact(0.0),
+            second_normal_stress_difference: (self.dimension == 3).then(|| Estimate::exact(0.0)),
+            kurtosis: vec![None; s],
+            energy_balance: None,
+            rotational_temperature_ratios: exact(&self.rotational_temperature_ratios),
+            mean_spins: vec![Estimate::exact(0.0); s],
+        }
+    }
+
     /// ζ/(n σ_1^(d−1) √(T_tr/m_1)).
     pub fn reduced_cooling_rate(&self) -> f64 {
         self.cooling_rate
@@ -520,6 +558,7 @@ where
         rotational_temperature_ratios: (0..s).map(|i| y[s + i] / y[i]).collect(),
         rotational_temperature: (0..s).map(|i| p.x[i] * y[s + i]).sum(),
         cooling_rate: -lambda,
+        compressibility: crate::theory::enskog_compressibility::<D>(mixture, &y[..s])?,
     };
     let finite = state.cooling_rate.is_finite()
         && state.rotational_temperature.is_finite()
