@@ -9,7 +9,10 @@
 //! [`EnskogCollision::collide_elastic`] (which must conserve energy), over
 //! [`approaching_pair`]: mass ratios from 1e-6 to 1e6, restitution in [0, 1], one infinite mass
 //! now and then, and speeds from 1e-3 to 10; it shrinks any failure to a minimal case. The
-//! strategies are public for users' own proptests.
+//! strategies are public for users' own proptests. A rule with spins
+//! ([`EnskogCollision::SPIN`]) is checked there on pairs that do not spin, whose rotation can
+//! only take energy; [`check_rough_rule`] checks the rough rule with spins, the angular
+//! momentum and the closed-form loss included.
 //!
 //! ```
 //! use granular_rheology::prelude::*;
@@ -17,6 +20,9 @@
 //! use granular_rheology::testing::check_rule;
 //! check_rule::<_, 2>(&SmoothInelastic, 256).unwrap();
 //! check_rule::<_, 3>(&Viscoelastic::new(0.2)?, 256).unwrap();
+//! let mix = DiscreteMixture::<3>::binary().build()?;
+//! let rough = granular_rheology::collision::RoughInelastic::new(&mix).beta(0.5)?;
+//! check_rule::<_, 3>(&rough, 256).unwrap();
 //! # Ok::<(), granular_rheology::Error>(())
 //! ```
 
@@ -53,7 +59,7 @@ where
         return Err(format!("restitution {e} outside [0, 1] at gn = {gn}"));
     }
     let out = rule.collide::<D>(pair, v1, v2, n, gn);
-    outcome_invariants(pair, (v1, v2), n, gn, e, &out)?;
+    outcome_invariants(pair, (v1, v2), n, gn, e, &out, K::SPIN)?;
     let swapped = rule.collide::<D>(&pair.swapped(), v2, v1, -n, gn);
     let tol_v = ROUNDING * (v1.length() + v2.length() + gn);
     let asym = (swapped.v1 - out.v2).length() + (swapped.v2 - out.v1).length();
@@ -74,6 +80,7 @@ fn outcome_invariants<const D: usize>(
     gn: f64,
     e: f64,
     out: &crate::collision::CollisionOutcome<D>,
+    spins: bool,
 ) -> Result<(), String>
 where
     Dim<D>: Dimension,
@@ -120,7 +127,14 @@ where
         if lost < -ROUNDING * e_scale {
             return Err(format!("the collision gained energy {}", -lost));
         }
-        if (out.energy_loss - lost).abs() > ROUNDING * e_scale {
+        // A rule with spins starts these pairs without spin: what translation loses beyond
+        // the dissipation went into rotation ([`rough_invariants`] checks that account).
+        let mismatch = if spins {
+            out.energy_loss - lost
+        } else {
+            (out.energy_loss - lost).abs()
+        };
+        if mismatch > ROUNDING * e_scale {
             return Err(format!(
                 "reported energy loss {} differs from the kinetic energy lost, {lost}",
                 out.energy_loss
@@ -155,7 +169,7 @@ where
         return Err(format!("the pair does not approach: n.g = {gn}"));
     }
     let out = rule.collide_elastic::<D>(pair, v1, v2, n, gn);
-    outcome_invariants(pair, (v1, v2), n, gn, 1.0, &out)
+    outcome_invariants(pair, (v1, v2), n, gn, 1.0, &out, K::SPIN)
         .map_err(|e| format!("collide_elastic: {e}"))?;
     let scale = pair.reduced_mass * gn * gn;
     if out.energy_loss.abs() > ROUNDING * scale {
