@@ -543,3 +543,70 @@ fn spins_are_stored_only_where_the_rule_has_them_and_follow_their_particles() {
     assert!(counts.0.iter().sum::<f64>() > 9000.0);
     assert_eq!(spins, counts.0);
 }
+
+/// A stop flag raised inside the last window cuts it short, so the run is a stopped one in
+/// both routes: a sweep must not record its truncated last window as a finished point.
+#[test]
+fn a_stop_inside_the_last_window_marks_the_run_stopped() {
+    /// Raises the stop flag after `after` measured collisions.
+    struct StopAfter {
+        seen: usize,
+        after: usize,
+        stop: StopFlag,
+    }
+    impl<const D: usize> Observer<D> for StopAfter
+    where
+        Dim<D>: Dimension,
+    {
+        fn collision(&mut self, _record: &CollisionRecord<D>) {
+            self.seen += 1;
+            if self.seen == self.after {
+                self.stop.stop();
+            }
+        }
+        fn wants_collisions(&self) -> bool {
+            true
+        }
+    }
+    let mix = dilute_binary::<2>(0.9, 0.1);
+    let run = |solver: &mut dyn Solver<2>, particles: usize| {
+        let stop = StopFlag::new();
+        let plan = RunPlan::steady_state()
+            .warm_up(5.0)
+            .measure(40.0)
+            .windows(4)
+            .require_steady(false)
+            .stop_flag(stop.clone());
+        // 40 collisions per particle are 20 N collisions; stop halfway through window 4.
+        let mut observer = StopAfter {
+            seen: 0,
+            after: 35 * particles / 2,
+            stop,
+        };
+        solver.run(&plan, &mut observer).unwrap()
+    };
+    let mut esmc = Esmc::builder(&mix)
+        .config(EsmcConfig {
+            particles: 2000,
+            ..EsmcConfig::default()
+        })
+        .build()
+        .unwrap();
+    let report = run(&mut esmc, 2000);
+    assert!(
+        report.stopped,
+        "ESMC: the cut last window counted as finished"
+    );
+    let mut md = Edmd::builder(&mix)
+        .config(EdmdConfig {
+            particles: 500,
+            ..EdmdConfig::default()
+        })
+        .build()
+        .unwrap();
+    let report = run(&mut md, 500);
+    assert!(
+        report.stopped,
+        "MD: the cut last window counted as finished"
+    );
+}

@@ -248,7 +248,12 @@ where
         }
         progress.measure_seconds += started.elapsed().as_secs_f64();
         plan.report(&progress_of(solver, Stage::Measure, fraction));
-        if interrupted || plan.stop.is_stopped() {
+        // A window the stop flag cut short is not the plan's: even the last one makes the
+        // run a stopped one, whose results a sweep must not record as finished.
+        if interrupted {
+            return Ok(true);
+        }
+        if plan.stop.is_stopped() {
             return Ok(w < plan.windows);
         }
         progress.windows_done = w;
