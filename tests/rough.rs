@@ -164,3 +164,73 @@ fn perfectly_rough_elastic_particles_reach_equipartition() {
     check::<3>(&mut esmc, "ESMC 3D");
     check::<3>(&mut md, "MD 3D");
 }
+
+/// A user's observer sees the spins in each snapshot, in the order of the velocities, and
+/// can form the rotational temperature itself: its 20 end-of-window values agree with the
+/// solvers' time averages over the windows within 5 %, against a scatter of about 2.6 % per
+/// snapshot of 1000 spheres (0.6 % for the mean of 20).
+#[test]
+fn observers_see_the_spins_in_every_snapshot() {
+    #[derive(Default)]
+    struct RotationalEnergy {
+        samples: Vec<f64>,
+        windows: Vec<f64>,
+        inertia: f64,
+    }
+    impl<const D: usize> Observer<D> for RotationalEnergy
+    where
+        Dim<D>: Dimension,
+    {
+        fn sample(&mut self, snapshot: &Snapshot<'_, D>) {
+            let spins = snapshot.spins.expect("a rough run's snapshot has spins");
+            assert_eq!(spins.len(), snapshot.velocities.len());
+            let n = spins.len() as f64;
+            let dof = if D == 2 { 1.0 } else { 3.0 };
+            let mean = spins.iter().copied().sum::<Spin>() / n;
+            let square = spins.iter().map(|w| w.length_squared()).sum::<f64>() / n;
+            self.samples
+                .push(self.inertia * (square - mean.length_squared()) / dof);
+        }
+        fn window(&mut self, window: &WindowSample<D>) {
+            let spin = window
+                .spin
+                .as_ref()
+                .expect("a rough run's window has spins");
+            self.windows.push(spin.rotational_temperature(0));
+        }
+    }
+    let mix = DiscreteMixture::<3>::builder()
+        .species(1.0, 1.0, 1.0)
+        .restitution(0.9)
+        .packing_fraction(0.1)
+        .build()
+        .unwrap();
+    let rule = RoughInelastic::new(&mix).beta(0.5).unwrap();
+    let mut observer = RotationalEnergy {
+        inertia: rule.moment_of_inertia(0),
+        ..Default::default()
+    };
+    let mut md = Edmd::builder(&mix)
+        .rule(rule.clone())
+        .config(EdmdConfig {
+            particles: 1000,
+            ..EdmdConfig::default()
+        })
+        .build()
+        .unwrap();
+    let plan = RunPlan::steady_state()
+        .warm_up(20.0)
+        .measure(40.0)
+        .windows(20)
+        .require_steady(false);
+    md.run(&plan, &mut observer).unwrap();
+    assert_eq!(observer.samples.len(), 20);
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (sampled, averaged) = (mean(&observer.samples), mean(&observer.windows));
+    assert!(
+        (sampled / averaged - 1.0).abs() < 0.05,
+        "{sampled} against {averaged}"
+    );
+    let smooth = Edmd::builder(&mix).build().unwrap();
+    assert!(smooth.snapshot().spins.is_none());
+}

@@ -25,6 +25,8 @@ where
 {
     positions: Vec<VecD<D>>,
     velocities: Vec<VecD<D>>,
+    /// In particle order; empty for a rule without spins.
+    spins: Vec<crate::collision::Spin>,
 }
 
 impl<const D: usize, K, S, Q> Edmd<D, K, S, Q>
@@ -152,6 +154,7 @@ where
         for k in 0..self.spins.len() {
             self.spins[k] = spins[self.id(k)];
         }
+        self.snapshot.take();
         Ok(())
     }
 
@@ -167,6 +170,7 @@ where
             SnapshotData {
                 positions,
                 velocities,
+                spins: self.spins(),
             }
         })
     }
@@ -217,6 +221,7 @@ where
             velocities: &data.velocities,
             species_offsets: &self.offsets,
             positions: Some(&data.positions),
+            spins: K::SPIN.then_some(data.spins.as_slice()),
         }
     }
 

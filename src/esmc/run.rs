@@ -279,6 +279,7 @@ where
             velocities: &self.velocities,
             species_offsets: &self.offsets,
             positions: None,
+            spins: K::SPIN.then_some(self.spins.as_slice()),
         }
     }
 

@@ -542,6 +542,9 @@ where
     pub species_offsets: &'a [usize],
     /// Positions, for solvers that have them (event-driven MD).
     pub positions: Option<&'a [VecD<D>]>,
+    /// Spins in the order of `velocities`, for a rule with
+    /// [`crate::collision::EnskogCollision::SPIN`] (rough particles); `None` otherwise.
+    pub spins: Option<&'a [crate::collision::Spin]>,
 }
 
 impl<const D: usize> Snapshot<'_, D>
