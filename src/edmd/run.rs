@@ -40,13 +40,8 @@ where
         self.sync_all();
         self.window.clear(self.time);
         if K::SPIN {
-            let species = self.pairs.species();
-            let spins = (0..species).flat_map(|i| {
-                self.spins[self.offsets[i]..self.offsets[i + 1]]
-                    .iter()
-                    .map(move |w| (i, *w))
-            });
-            self.window.spin = crate::observe::SpinIntegrals::open(species, spins, self.time);
+            self.window.spin =
+                crate::observe::SpinIntegrals::open_grouped(&self.spins, &self.offsets, self.time);
         }
         self.measuring = true;
     }

@@ -301,13 +301,8 @@ where
     pub(super) fn begin_window(&mut self) {
         self.accumulators = Accumulators::new(self.table.species(), self.time);
         if K::SPIN {
-            let species = self.table.species();
-            let spins = (0..species).flat_map(|i| {
-                self.spins[self.offsets[i]..self.offsets[i + 1]]
-                    .iter()
-                    .map(move |w| (i, *w))
-            });
-            self.accumulators.spin = SpinIntegrals::open(species, spins, self.time);
+            self.accumulators.spin =
+                SpinIntegrals::open_grouped(&self.spins, &self.offsets, self.time);
         }
         self.measuring = true;
     }

@@ -84,7 +84,19 @@ pub(crate) struct SpinIntegrals {
 }
 
 impl SpinIntegrals {
-    /// Opens a window at time `t` over `spins`, whose species are `species_of`.
+    /// Opens a window at time `t` over `spins` stored by species: those of species i are
+    /// `spins[offsets[i]..offsets[i + 1]]`, as both solvers keep them.
+    pub(crate) fn open_grouped(spins: &[Spin], offsets: &[usize], t: f64) -> Self {
+        let species = offsets.len() - 1;
+        let tagged = (0..species).flat_map(|i| {
+            spins[offsets[i]..offsets[i + 1]]
+                .iter()
+                .map(move |w| (i, *w))
+        });
+        Self::open(species, tagged, t)
+    }
+
+    /// Opens a window at time `t` over `spins`, each with its species.
     pub(crate) fn open(
         species: usize,
         spins: impl IntoIterator<Item = (usize, Spin)>,
