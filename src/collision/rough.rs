@@ -144,9 +144,13 @@ impl RoughInelastic {
     /// 1/M_t = 1/m_i + 1/m_j + 1/(q_i m_i) + 1/(q_j m_j) of a pair: the mass the tangential
     /// slip at the contact point responds with.
     pub fn tangential_mass(&self, i: usize, j: usize) -> f64 {
-        let (mi, mj) = (self.masses[i], self.masses[j]);
-        let inverse = (1.0 + 1.0 / self.inertia[i]) / mi + (1.0 + 1.0 / self.inertia[j]) / mj;
-        1.0 / inverse
+        self.tangential_mass_of(i, j, self.masses[i], self.masses[j])
+    }
+
+    /// M_t of species i and j with masses `mi` and `mj` (a collision takes the pair's).
+    #[inline(always)]
+    fn tangential_mass_of(&self, i: usize, j: usize, mi: f64, mj: f64) -> f64 {
+        1.0 / ((1.0 + 1.0 / self.inertia[i]) / mi + (1.0 + 1.0 / self.inertia[j]) / mj)
     }
 
     fn check_species(&self, i: usize) -> Result<()> {
@@ -231,8 +235,7 @@ impl RoughInelastic {
         let slip = contact - contact.dot(n3) * n3;
         // The pair's masses, not the rule's copies: one wall-like infinite mass is allowed.
         let (mi, mj) = (pair.mass_i, pair.mass_j);
-        let tangential_mass =
-            1.0 / ((1.0 + 1.0 / self.inertia[i]) / mi + (1.0 + 1.0 / self.inertia[j]) / mj);
+        let tangential_mass = self.tangential_mass_of(i, j, mi, mj);
         // Impulse on particle 1 perpendicular to σ̂.
         let kick = -(tangential_mass * (1.0 + beta)) * slip;
         let turn = n3.cross(kick);
