@@ -252,6 +252,35 @@ pub enum Error {
         found: String,
     },
 
+    /// A text input (a flag's value, a field of a mixture file) does not have the expected
+    /// form.
+    ///
+    /// Fix: write it as `expected` shows.
+    #[error("{name}: '{value}' is not valid: expected {expected}")]
+    InvalidInput {
+        /// The flag or field.
+        name: &'static str,
+        /// The text given.
+        value: String,
+        /// The form it must have.
+        expected: &'static str,
+    },
+
+    /// A run would need more memory, or more work, than the machine can give it; refused
+    /// before anything is allocated.
+    ///
+    /// Fix: lower the parameter named (for particles, the estimate is `particles ×
+    /// bytes_per_particle`, for every replica that runs at once), or run on a larger machine.
+    #[error("{name} = {value} is too large: {reason}")]
+    TooLarge {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The estimate against the limit, with the limit's source.
+        reason: String,
+    },
+
     /// A sweep description is inconsistent (a duplicate point or method label, an empty
     /// sweep, a shard outside 0..n).
     ///

@@ -43,13 +43,15 @@
 //! ```
 //!
 //! ## Features
-//! - `rayon` (default): ESMC replicas and [`sweep`] points in parallel.
-//! - `progress` (default): a terminal progress bar for [`sweep`]s.
-//! - `plot` (default): four-panel SVG figures (`plot`).
-//! - `proptest`: the `testing` module, property checks for user collision rules.
+//! - `rayon` (default): ESMC replicas and sweep points in parallel.
 //! - `serde`: `Serialize`/`Deserialize` for [`Esmc`] and [`Edmd`] (checkpoints: a restored
-//!   solver continues bit for bit) and for the configurations, rules, states and reports
-//!   (`docs/checkpoints.md`).
+//!   solver continues bit for bit), the configurations, rules, states, point requests and
+//!   reports (`docs/checkpoints.md`).
+//! - `checkpoint`: checkpoint files of a state point's run (`point::checkpoint`).
+//! - `sweep`: resumable, shardable sweeps (`sweep`), written as JSON lines and CSV.
+//! - `progress`: a terminal progress bar for sweeps (implies `sweep`).
+//! - `plot`: four-panel SVG figures (`plot`).
+//! - `proptest`: the `testing` module, property checks for user collision rules.
 
 #![warn(missing_docs)]
 #![warn(clippy::undocumented_unsafe_blocks)]
@@ -59,11 +61,14 @@ pub mod dim;
 pub mod edmd;
 pub mod error;
 pub mod esmc;
+#[cfg(feature = "serde")]
+mod float_text;
 mod huge_pages;
 pub mod mixture;
 pub mod observe;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod point;
 mod prefetch;
 pub mod preset;
 pub mod run;
@@ -72,6 +77,7 @@ mod serde_arrays;
 pub mod shear;
 pub mod solver;
 pub mod start;
+#[cfg(feature = "sweep")]
 pub mod sweep;
 #[cfg(feature = "proptest")]
 pub mod testing;
@@ -93,15 +99,19 @@ pub use observe::{
     Autocorrelation, BlockAverager, CollisionRecord, Estimate, Observer, PressureTensor,
     ReducedUnits, Rheology, Snapshot, WindowSample,
 };
+pub use point::{
+    EsmcSettings, MdSettings, Method, MethodSettings, PointReport, PointRequest, RunSettings,
+    run_point,
+};
 pub use preset::Preset;
 pub use run::{Progress, RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 pub use shear::{HomogeneousCooling, ShearState, UniformShear};
 pub use solver::{
     EsmcSolver, EventDrivenSolver, EventKind, EventRecord, Mark, Solver, StepStats, Target,
 };
+#[cfg(feature = "sweep")]
 pub use sweep::{
-    EsmcSettings, MdSettings, Method, MethodSettings, MethodSpec, RunSettings, StatePoint, Sweep,
-    SweepFiles, SweepRecord, SweepRunner, SweepSummary, merge,
+    MethodSpec, StatePoint, Sweep, SweepFiles, SweepRecord, SweepRunner, SweepSummary, merge,
 };
 
 /// Everything a driver usually needs, in one `use`.

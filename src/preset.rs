@@ -27,6 +27,8 @@ use crate::run::RunPlan;
 /// largest of μ, θ, Π and T1/T2 measured at the paper's 2D state (`docs/speed-accuracy.md`);
 /// the costs are CPU-seconds there and grow with N and the run length elsewhere.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Preset {
     /// A first look: 0.6–1.8 % (ESMC) and 3.4–4.7 % (MD) in a tenth of a CPU-second.
     Quick,

@@ -246,8 +246,10 @@ pub struct RunCounters {
     /// the species maximum.
     pub majorant_raises: u64,
     /// Wall-clock seconds in the warm-up.
+    #[cfg_attr(feature = "serde", serde(with = "crate::float_text"))]
     pub warm_up_seconds: f64,
     /// Wall-clock seconds in the measurement.
+    #[cfg_attr(feature = "serde", serde(with = "crate::float_text"))]
     pub measure_seconds: f64,
 }
 

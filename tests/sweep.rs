@@ -79,9 +79,12 @@ fn writes_one_row_per_point_and_a_rerun_skips_them() {
     assert_eq!(lines(&files.jsonl), 12);
     assert_eq!(lines(&files.csv), 13, "header and 12 rows");
 
-    let csv = std::fs::read_to_string(&files.csv).unwrap();
-    let columns = SweepRecord::csv_header().split(',').count();
-    assert!(csv.lines().all(|l| l.split(',').count() == columns));
+    let columns = SweepRecord::csv_header().len();
+    let mut csv = csv::Reader::from_path(&files.csv).unwrap();
+    assert_eq!(csv.headers().unwrap().len(), columns);
+    let rows: Vec<csv::StringRecord> = csv.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 12);
+    assert!(rows.iter().all(|row| row.len() == columns));
 
     let records = read_records(&files.jsonl).unwrap();
     let fingerprint = sweep.fingerprint();

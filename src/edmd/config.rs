@@ -17,7 +17,7 @@ use crate::error::{Error, Result, check};
 ///
 /// [`crate::Preset`] picks three measured points (`Preset::md` returns the configuration with
 /// its [`crate::RunPlan`]). At the paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4, sheared,
-/// `cargo run --release --example tradeoff`), errors relative to the 1/N extrapolation of
+/// `cargo run --release -p granular-rheology-tools --bin tradeoff`), errors relative to the 1/N extrapolation of
 /// MD itself (the finite size included; the Enskog–MD difference of 8–9 % is not an error
 /// of MD):
 ///
@@ -130,6 +130,12 @@ pub struct EventCounts {
     pub collisions: u64,
     /// Collisions made elastic by the TC model.
     pub guarded: u64,
+    /// Of the guarded collisions, those that a guard of a tenth of the contact duration
+    /// would still have made elastic. Where they are most of `guarded`, shortening t_c does
+    /// not shrink the guarded share: the collisions come in ever faster sequences, and the
+    /// state is beyond the guard (inelastic collapse).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub guarded_at_tenth: u64,
     /// Ordinary cell crossings (periodic wraps included).
     pub cell_crossings: u64,
     /// Crossings of the sheared boundary (Lees–Edwards wraps).

@@ -192,6 +192,12 @@ where
         };
         if guarded && !self.rule.is_elastic(&pair) {
             self.counts.guarded += 1;
+            // Counted only on the guard's path, so that unguarded runs pay nothing for it.
+            let tenth = 0.1 * self.config.collapse_guard.unwrap_or(0.0);
+            let since = (now - self.last_collision[k]).min(now - self.last_collision[l]);
+            if since < tenth {
+                self.counts.guarded_at_tenth += 1;
+            }
         }
         // The guard and the melting of a lattice start wrap the rule: its own elastic
         // counterpart, whatever its restitution law.

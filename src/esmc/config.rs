@@ -90,7 +90,7 @@ impl Observables {
 ///
 /// [`crate::Preset`] picks three measured points (`Preset::esmc` returns the configuration
 /// with its [`crate::RunPlan`]). At the paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4,
-/// `cargo run --release --example tradeoff`), errors relative to a long reference run:
+/// `cargo run --release -p granular-rheology-tools --bin tradeoff`), errors relative to a long reference run:
 ///
 /// | preset | N × replicas | warm-up + measured collisions per particle | CPU s | error μ | error T1/T2 |
 /// |---|---|---|---|---|---|

@@ -25,8 +25,13 @@
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Estimate {
     /// The estimated value.
+    #[cfg_attr(feature = "serde", serde(with = "crate::float_text"))]
     pub mean: f64,
-    /// Standard error of `mean`.
+    /// Standard error of `mean` (`stderr` in JSON).
+    #[cfg_attr(
+        feature = "serde",
+        serde(rename = "stderr", with = "crate::float_text")
+    )]
     pub std_error: f64,
     /// Number of independent samples behind the error: replicas, blocks, or for a
     /// correlated series its effective number N/(2τ_int); 0 for exact values.
@@ -86,14 +91,45 @@ impl Estimate {
     }
 }
 
+/// Prints the mean to the digits its error supports: the error to two significant digits and
+/// the mean to the same decimal place, in exponent form outside 10⁻⁴ … 10⁶. Exact values
+/// (theory) get six significant digits; an unknown error is `± ?`.
+///
+/// ```
+/// use granular_rheology::Estimate;
+/// let e = |mean, std_error| Estimate { mean, std_error, samples: 10 };
+/// assert_eq!(e(1.094318, 0.01234).to_string(), "1.094 ± 0.012");
+/// assert_eq!(e(168.68378, 1.798).to_string(), "168.7 ± 1.8");
+/// assert_eq!(e(2.1876e23, 5.54e21).to_string(), "2.188e23 ± 5.5e21");
+/// assert_eq!(Estimate::exact(0.19999999999999998).to_string(), "0.200000");
+/// assert_eq!(e(0.5, f64::INFINITY).to_string(), "0.5000 ± ?");
+/// ```
 impl core::fmt::Display for Estimate {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        if self.std_error == 0.0 {
-            write!(f, "{:.6}", self.mean)
-        } else if self.std_error.is_finite() {
-            write!(f, "{:.6} ± {:.2e}", self.mean, self.std_error)
+        let (mean, err) = (self.mean, self.std_error);
+        let exponent = |x: f64| x.abs().log10().floor() as i32;
+        let plain = |x: f64| x == 0.0 || (-4..6).contains(&exponent(x));
+        if !mean.is_finite() {
+            return write!(f, "{mean}");
+        }
+        if err == 0.0 || !err.is_finite() {
+            let sig = if err == 0.0 { 6 } else { 4 };
+            let tail = if err == 0.0 { "" } else { " ± ?" };
+            return if plain(mean) {
+                let decimals = (sig - 1 - if mean == 0.0 { 0 } else { exponent(mean) }).max(0);
+                write!(f, "{mean:.*}{tail}", decimals as usize)
+            } else {
+                write!(f, "{mean:.*e}{tail}", (sig - 1) as usize)
+            };
+        }
+        // The decimal place of the error's second significant digit.
+        let place = exponent(err) - 1;
+        if plain(mean) && plain(err) {
+            let decimals = (-place).max(0) as usize;
+            write!(f, "{mean:.decimals$} ± {err:.decimals$}")
         } else {
-            write!(f, "{:.6} ± ?", self.mean)
+            let digits = (if mean == 0.0 { place } else { exponent(mean) } - place).max(0);
+            write!(f, "{mean:.*e} ± {err:.1e}", digits as usize)
         }
     }
 }

@@ -234,38 +234,61 @@ type WindowEstimator<'a, const D: usize> =
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Rheology {
     /// Mean shear rate a.
+    #[cfg_attr(feature = "serde", serde(with = "crate::float_text"))]
     pub shear_rate: f64,
     /// μ = |P_xy|/(ϱ_1σ_1²a²), Eq. (13).
+    #[cfg_attr(feature = "serde", serde(rename = "mu"))]
     pub reduced_viscosity: Option<Estimate>,
     /// θ = T/(m_1σ_1²a²), Eq. (14).
+    #[cfg_attr(feature = "serde", serde(rename = "theta"))]
     pub reduced_temperature: Option<Estimate>,
     /// Π = p/(ϱ_1σ_1²a²), Eq. (15).
+    #[cfg_attr(feature = "serde", serde(rename = "pi"))]
     pub reduced_pressure: Option<Estimate>,
     /// a* = a/(n σ_1^(d−1) √(T/m_1)): the shear rate in units of a collision frequency.
     pub reduced_shear_rate: Estimate,
     /// T_1/T_2 (1 for one species).
+    #[cfg_attr(feature = "serde", serde(rename = "t1_t2"))]
     pub temperature_ratio: Estimate,
     /// T_i/T per species.
+    #[cfg_attr(feature = "serde", serde(rename = "t_fractions", alias = "t_over_t"))]
     pub temperature_fractions: Vec<Estimate>,
     /// p/(nT).
+    #[cfg_attr(feature = "serde", serde(rename = "p_over_nt"))]
     pub compressibility: Estimate,
     /// ζ/(n σ_1^(d−1) √(T/m_1)).
+    #[cfg_attr(feature = "serde", serde(rename = "zeta_reduced"))]
     pub reduced_cooling_rate: Estimate,
     /// (P_xx − P_yy)/p.
+    #[cfg_attr(feature = "serde", serde(rename = "normal_stress_1"))]
     pub first_normal_stress_difference: Estimate,
     /// (P_yy − P_zz)/p, spheres only.
+    #[cfg_attr(feature = "serde", serde(rename = "normal_stress_2"))]
     pub second_normal_stress_difference: Option<Estimate>,
     /// Velocity cumulant a_2 = d⟨V⁴⟩/((d+2)⟨V²⟩²) − 1 per species (`None` if not sampled).
+    #[cfg_attr(feature = "serde", serde(rename = "a2"))]
     pub kurtosis: Vec<Option<Estimate>>,
     /// Steady-state energy balance −a P_xy / ((d/2) n T ζ), 1 in steady USF (Eq. (2)). For
     /// rough particles −a P_yx over the translational and rotational dissipation, P_yx
     /// being the component that does the work (`docs/model.md`).
     pub energy_balance: Option<Estimate>,
     /// T_rot,i/T_i per species for rough particles; empty for a rule without spins.
+    #[cfg_attr(
+        feature = "serde",
+        serde(
+            rename = "trot_over_ttr",
+            default,
+            skip_serializing_if = "Vec::is_empty"
+        )
+    )]
     pub rotational_temperature_ratios: Vec<Estimate>,
     /// The mean spin ⟨ω_z⟩_i per species for rough particles, about the vorticity axis ẑ
     /// (uniform shear u = a y x̂ has vorticity −a ẑ, whose half is −a/2); empty for a rule
     /// without spins.
+    #[cfg_attr(
+        feature = "serde",
+        serde(rename = "mean_spin", default, skip_serializing_if = "Vec::is_empty")
+    )]
     pub mean_spins: Vec<Estimate>,
 }
 

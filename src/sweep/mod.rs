@@ -105,7 +105,6 @@
 //! [`TemperatureControl::Free`]: crate::esmc::TemperatureControl::Free
 
 mod fingerprint;
-mod json;
 mod record;
 mod runner;
 mod spec;

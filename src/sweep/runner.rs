@@ -6,18 +6,10 @@ use std::collections::HashSet;
 use std::sync::{Arc, Mutex};
 
 use super::storage::{Sink, open_for_append};
-use super::{MethodSettings, StatePoint, Sweep, SweepFiles, SweepRecord, SweepTask};
-use crate::collision::SmoothInelastic;
-use crate::dim::{Dim, Dimension};
-use crate::edmd::{Edmd, EdmdConfig};
+use super::{Sweep, SweepFiles, SweepRecord, SweepTask};
 use crate::error::{Error, Result};
-use crate::esmc::{Esmc, EsmcConfig};
-use crate::mixture::DiscreteMixture;
-use crate::observe::Rheology;
-use crate::run::{RunCounters, RunPlan, StopFlag};
-use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
-use crate::solver::Solver;
-use crate::theory;
+use crate::point::{PointControl, PointRequest, run_point};
+use crate::run::StopFlag;
 
 impl Sweep {
     /// Runs one task and returns its record, or `None` when `stop` ended the run early (a
@@ -36,21 +28,27 @@ impl Sweep {
     ) -> Option<SweepRecord> {
         let point = self.points[task.point_index];
         let spec = &self.methods[task.method_index];
-        let outcome = match point.dimension {
-            2 => run_point::<2>(&point, &spec.settings, task.seed, stop),
-            3 => run_point::<3>(&point, &spec.settings, task.seed, stop),
-            d => Err(Error::OutOfRange {
-                name: "dimension",
-                value: d as f64,
-                expected: "2 (disks) or 3 (spheres)",
-            }),
+        let request = PointRequest {
+            point: point.spec(),
+            method: spec.settings.clone(),
+            seed: task.seed,
         };
-        let (rheology, error, cost) = match outcome {
-            Ok(None) => return None,
+        let control = PointControl {
+            stop: stop.clone(),
+            ..PointControl::default()
+        };
+        let (rheology, error, cost, warnings) = match run_point(&request, &control) {
+            // A partial measurement is not a result: the point runs again on resume.
+            Ok(report) if report.stopped => return None,
             // A run stopped during its warm-up reports too few samples: interrupted, not failed.
             Err(_) if stop.is_stopped() => return None,
-            Ok(Some((rheology, cost))) => (Some(rheology), None, cost),
-            Err(e) => (None, Some(e.to_string()), None),
+            Ok(report) => (
+                Some(report.rheology),
+                None,
+                report.counters,
+                report.warnings,
+            ),
+            Err(e) => (None, Some(e.to_string()), None, Vec::new()),
         };
         Some(SweepRecord {
             fingerprint: fingerprint.to_string(),
@@ -63,6 +61,7 @@ impl Sweep {
             rheology,
             error,
             cost,
+            warnings,
             version: env!("CARGO_PKG_VERSION").to_string(),
         })
     }
@@ -79,96 +78,6 @@ impl Sweep {
             on_record: None,
         }
     }
-}
-
-/// Rheology and cost of one point, `None` when stopped.
-type PointOutcome = Option<(Rheology, Option<RunCounters>)>;
-
-fn run_point<const D: usize>(
-    point: &StatePoint,
-    settings: &MethodSettings,
-    seed: u64,
-    stop: &StopFlag,
-) -> Result<PointOutcome>
-where
-    Dim<D>: Dimension,
-{
-    let mix = point.mixture::<D>()?;
-    let sheared = point.shear_rate != 0.0;
-    match settings {
-        MethodSettings::Grad | MethodSettings::NavierStokes => {
-            let grad = matches!(settings, MethodSettings::Grad);
-            let mix = if grad || point.boltzmann {
-                mix.to_dilute()
-            } else {
-                mix
-            };
-            let rheology = if !sheared {
-                let state = theory::cooling_state::<D>(&mix)?;
-                state.sonine_rheology().unwrap_or_else(|| state.rheology())
-            } else if grad {
-                theory::dilute_grad::<D>(&mix)?.rheology()
-            } else {
-                theory::navier_stokes_usf::<D>(&mix)?.rheology()
-            };
-            Ok(Some((rheology, None)))
-        }
-        MethodSettings::Esmc(s) => {
-            let config = EsmcConfig { seed, ..s.config };
-            let plan = s.run.plan(stop.clone());
-            if sheared {
-                esmc::<D, _>(&mix, UniformShear::new(point.shear_rate)?, config, &plan)
-            } else {
-                esmc::<D, _>(&mix, HomogeneousCooling, config, &plan)
-            }
-        }
-        MethodSettings::Md(s) => {
-            let temperature = if s.steady_start {
-                // A sweep's points are binary, where the theory always has an estimate.
-                crate::start::start_temperature(&mix, point.shear_rate, s.config.temperature)?.0
-            } else {
-                s.config.temperature
-            };
-            let config = EdmdConfig {
-                seed,
-                temperature,
-                ..s.config.clone()
-            };
-            let plan = s.run.plan(stop.clone());
-            if sheared {
-                md::<D, _>(&mix, UniformShear::new(point.shear_rate)?, config, &plan)
-            } else {
-                md::<D, _>(&mix, HomogeneousCooling, config, &plan)
-            }
-        }
-    }
-}
-
-fn esmc<const D: usize, S: ShearState<D> + Send + Sync>(
-    mix: &DiscreteMixture<D>,
-    shear: S,
-    config: EsmcConfig,
-    plan: &RunPlan,
-) -> Result<PointOutcome>
-where
-    Dim<D>: Dimension,
-{
-    let report =
-        Esmc::<D, SmoothInelastic, S>::run_replicas(mix, shear, SmoothInelastic, config, plan)?;
-    Ok((!report.stopped).then_some((report.rheology, Some(report.counters))))
-}
-
-fn md<const D: usize, S: ShearState<D>>(
-    mix: &DiscreteMixture<D>,
-    shear: S,
-    config: EdmdConfig,
-    plan: &RunPlan,
-) -> Result<PointOutcome>
-where
-    Dim<D>: Dimension,
-{
-    let report = Edmd::<D, SmoothInelastic, S>::new(mix, shear, config)?.run(plan, &mut ())?;
-    Ok((!report.stopped).then_some((report.rheology, Some(report.counters))))
 }
 
 /// What a sweep run did.

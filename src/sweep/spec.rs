@@ -5,15 +5,15 @@ use std::collections::HashSet;
 
 use super::fingerprint::{fnv1a_128, splitmix64};
 use crate::dim::{Dim, Dimension};
-use crate::edmd::EdmdConfig;
 use crate::error::{Error, Result};
-use crate::esmc::EsmcConfig;
 use crate::mixture::DiscreteMixture;
-use crate::run::{RunLength, RunPlan, StopFlag};
+pub use crate::point::{EsmcSettings, MdSettings, Method, MethodSettings, RunSettings};
+use crate::point::{MixtureSpec, PairValue, PointSpec};
 
 /// One state point of a binary mixture under uniform shear flow (or, at zero shear rate, in
 /// the homogeneous cooling state). Species 1 (index 0) sets the reduced units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "PointFields", from = "PointFields")]
 pub struct StatePoint {
     /// Dimension d: 2 (disks) or 3 (spheres).
     pub dimension: usize,
@@ -31,6 +31,54 @@ pub struct StatePoint {
     pub shear_rate: f64,
     /// The Boltzmann (dilute) limit: χ_ij = 1, no collisional transfer.
     pub boltzmann: bool,
+}
+
+/// A [`StatePoint`] as the sweep files spell it: flat, with one field per α_ij.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct PointFields {
+    dim: usize,
+    phi: f64,
+    alpha11: f64,
+    alpha22: f64,
+    alpha12: f64,
+    mass_ratio: f64,
+    size_ratio: f64,
+    x1: f64,
+    shear_rate: f64,
+    boltzmann: bool,
+}
+
+impl From<StatePoint> for PointFields {
+    fn from(p: StatePoint) -> Self {
+        let [alpha11, alpha22, alpha12] = p.restitution;
+        Self {
+            dim: p.dimension,
+            phi: p.packing_fraction,
+            alpha11,
+            alpha22,
+            alpha12,
+            mass_ratio: p.mass_ratio,
+            size_ratio: p.size_ratio,
+            x1: p.mole_fraction,
+            shear_rate: p.shear_rate,
+            boltzmann: p.boltzmann,
+        }
+    }
+}
+
+impl From<PointFields> for StatePoint {
+    fn from(p: PointFields) -> Self {
+        Self {
+            dimension: p.dim,
+            packing_fraction: p.phi,
+            restitution: [p.alpha11, p.alpha22, p.alpha12],
+            mass_ratio: p.mass_ratio,
+            size_ratio: p.size_ratio,
+            mole_fraction: p.x1,
+            shear_rate: p.shear_rate,
+            boltzmann: p.boltzmann,
+        }
+    }
 }
 
 impl StatePoint {
@@ -109,6 +157,37 @@ impl StatePoint {
         )
     }
 
+    /// The point as a [`PointSpec`] of the one-point call: species 1 with m_1 = σ_1 = 1.
+    pub fn spec(&self) -> PointSpec {
+        let [a11, a22, a12] = self.restitution;
+        let mut mixture = MixtureSpec::binary(
+            self.mass_ratio,
+            self.size_ratio,
+            self.mole_fraction,
+            a11,
+            self.packing_fraction,
+        );
+        mixture.alpha_pairs = vec![
+            PairValue {
+                i: 2,
+                j: 2,
+                value: a22,
+            },
+            PairValue {
+                i: 1,
+                j: 2,
+                value: a12,
+            },
+        ];
+        mixture.boltzmann = self.boltzmann;
+        PointSpec {
+            dimension: self.dimension,
+            mixture,
+            shear_rate: self.shear_rate,
+            rough: None,
+        }
+    }
+
     /// The mixture of this point (dimension `D` must equal [`StatePoint::dimension`]), with
     /// m_1 = σ_1 = 1.
     pub fn mixture<const D: usize>(&self) -> Result<DiscreteMixture<D>>
@@ -128,211 +207,6 @@ impl StatePoint {
             b = b.boltzmann();
         }
         b.build()
-    }
-}
-
-/// Warm-up, measurement and windows of a simulation, as in [`RunPlan`] without its callbacks.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RunSettings {
-    /// Unmeasured warm-up.
-    pub warm_up: RunLength,
-    /// Measurement.
-    pub measure: RunLength,
-    /// Measurement windows (at least 2).
-    pub windows: usize,
-    /// Whether a sheared run that is not steady is an error.
-    pub require_steady: bool,
-    /// The tolerance of the steady-state checks ([`RunPlan::steady_tolerance`]).
-    pub steady_tolerance: f64,
-}
-
-impl Default for RunSettings {
-    /// [`RunPlan::steady_state`]: 100 collisions per particle of warm-up, 400 measured in 40
-    /// windows, steadiness required.
-    fn default() -> Self {
-        let p = RunPlan::steady_state();
-        Self {
-            warm_up: p.warm_up,
-            measure: p.measure,
-            windows: p.windows,
-            require_steady: p.require_steady,
-            steady_tolerance: p.steady_tolerance,
-        }
-    }
-}
-
-impl RunSettings {
-    /// Warm-up and measurement in collisions per particle, and the window count.
-    pub fn collisions(warm_up: f64, measure: f64, windows: usize) -> Self {
-        Self {
-            warm_up: RunLength::CollisionsPerParticle(warm_up),
-            measure: RunLength::CollisionsPerParticle(measure),
-            windows,
-            require_steady: true,
-            steady_tolerance: RunPlan::steady_state().steady_tolerance,
-        }
-    }
-    /// The plan of a run, ending early when `stop` is set.
-    pub fn plan(&self, stop: StopFlag) -> RunPlan {
-        RunPlan {
-            warm_up: self.warm_up,
-            measure: self.measure,
-            windows: self.windows,
-            require_steady: self.require_steady,
-            steady_tolerance: self.steady_tolerance,
-            progress: None,
-            stop,
-        }
-    }
-}
-
-/// ESMC settings of a sweep. The config's `seed` is replaced by each point's seed.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct EsmcSettings {
-    /// Particles, replicas, scheme, majorant, temperature control.
-    pub config: EsmcConfig,
-    /// Run length.
-    pub run: RunSettings,
-}
-
-impl EsmcSettings {
-    /// A quick look (seconds per point): 2000 particles, 4 replicas, 50 collisions per
-    /// particle of warm-up and 100 measured in 10 windows. Error bars of a few per cent.
-    pub fn quick() -> Self {
-        Self {
-            config: EsmcConfig {
-                particles: 2000,
-                replicas: 4,
-                ..EsmcConfig::default()
-            },
-            run: RunSettings::collisions(50.0, 100.0, 10),
-        }
-    }
-}
-
-impl EsmcSettings {
-    /// The settings of a [`crate::Preset`]: its configuration and run length.
-    pub fn preset(preset: crate::Preset) -> Self {
-        Self {
-            config: preset.esmc_config(),
-            run: RunSettings::from(&preset.esmc_plan()),
-        }
-    }
-}
-
-impl MdSettings {
-    /// The settings of a [`crate::Preset`]: its configuration and run length.
-    pub fn preset(preset: crate::Preset) -> Self {
-        Self {
-            config: preset.md_config(),
-            run: RunSettings::from(&preset.md_plan()),
-            steady_start: true,
-        }
-    }
-}
-
-impl From<&RunPlan> for RunSettings {
-    /// The lengths of a plan, without its callback and stop flag.
-    fn from(plan: &RunPlan) -> Self {
-        Self {
-            warm_up: plan.warm_up,
-            measure: plan.measure,
-            windows: plan.windows,
-            require_steady: plan.require_steady,
-            steady_tolerance: plan.steady_tolerance,
-        }
-    }
-}
-
-/// Event-driven MD settings of a sweep. The config's `seed` is replaced by each point's seed,
-/// and, with `steady_start`, its temperature by the point's start temperature.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MdSettings {
-    /// Particles, queue, collapse guard.
-    pub config: EdmdConfig,
-    /// Run length.
-    pub run: RunSettings,
-    /// Start each sheared point at [`crate::start::start_temperature`], as the `rheology`
-    /// driver does, instead of at `config.temperature` (default: true). Off, weak
-    /// dissipation spends much of its warm-up heating from T = 1.
-    pub steady_start: bool,
-}
-
-impl Default for MdSettings {
-    fn default() -> Self {
-        Self {
-            config: EdmdConfig::default(),
-            run: RunSettings::default(),
-            steady_start: true,
-        }
-    }
-}
-
-/// The four routes to a [`Rheology`].
-///
-/// [`Rheology`]: crate::observe::Rheology
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// Enskog simulation Monte Carlo ([`Esmc::run_replicas`]).
-    ///
-    /// [`Esmc::run_replicas`]: crate::esmc::Esmc::run_replicas
-    Esmc,
-    /// Event-driven molecular dynamics ([`Edmd`]).
-    ///
-    /// [`Edmd`]: crate::edmd::Edmd
-    Md,
-    /// Grad's solution of the Boltzmann equation ([`theory::dilute_grad`]); at zero shear the
-    /// dilute cooling state.
-    ///
-    /// [`theory::dilute_grad`]: crate::theory::dilute_grad
-    Grad,
-    /// The Navier–Stokes Chapman–Enskog solution ([`theory::navier_stokes_usf`]); at zero
-    /// shear the Enskog cooling state.
-    ///
-    /// [`theory::navier_stokes_usf`]: crate::theory::navier_stokes_usf
-    NavierStokes,
-}
-
-impl Method {
-    /// `esmc`, `md`, `grad` or `navier-stokes`, as the `rheology` example spells them.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Method::Esmc => "esmc",
-            Method::Md => "md",
-            Method::Grad => "grad",
-            Method::NavierStokes => "navier-stokes",
-        }
-    }
-    /// The inverse of [`Method::name`].
-    pub fn from_name(name: &str) -> Option<Self> {
-        [Method::Esmc, Method::Md, Method::Grad, Method::NavierStokes]
-            .into_iter()
-            .find(|m| m.name() == name)
-    }
-}
-
-/// A method with its settings.
-#[derive(Debug, Clone, PartialEq)]
-pub enum MethodSettings {
-    /// ESMC.
-    Esmc(EsmcSettings),
-    /// Event-driven MD.
-    Md(MdSettings),
-    /// Grad's dilute theory.
-    Grad,
-    /// Navier–Stokes Enskog theory.
-    NavierStokes,
-}
-
-impl MethodSettings {
-    /// The method.
-    pub fn method(&self) -> Method {
-        match self {
-            MethodSettings::Esmc(_) => Method::Esmc,
-            MethodSettings::Md(_) => Method::Md,
-            MethodSettings::Grad => Method::Grad,
-            MethodSettings::NavierStokes => Method::NavierStokes,
-        }
     }
 }
 

@@ -62,12 +62,36 @@ impl Sink {
             .write_all(line.as_bytes())
             .and_then(|_| self.jsonl.flush())
             .map_err(|e| io_error(&self.paths.jsonl, e))?;
-        let row = format!("{}\n", record.csv_row());
+        let mut row = csv::Writer::from_writer(Vec::new());
+        row.write_record(record.csv_row())
+            .map_err(|e| csv_error(&self.paths.csv, e))?;
+        let row = row
+            .into_inner()
+            .map_err(|e| io_error(&self.paths.csv, e.into_error()))?;
         self.csv
-            .write_all(row.as_bytes())
+            .write_all(&row)
             .and_then(|_| self.csv.flush())
             .map_err(|e| io_error(&self.paths.csv, e))
     }
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> Error {
+    Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// The CSV file of `records`: the header, then one row per record.
+fn csv_bytes(path: &Path, records: &[SweepRecord]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(SweepRecord::csv_header())
+        .map_err(|e| csv_error(path, e))?;
+    for r in records {
+        w.write_record(r.csv_row())
+            .map_err(|e| csv_error(path, e))?;
+    }
+    w.into_inner().map_err(|e| io_error(path, e.into_error()))
 }
 
 fn io_error(path: &Path, e: std::io::Error) -> Error {
@@ -156,13 +180,7 @@ fn read_jsonl(path: &Path) -> Result<(Vec<SweepRecord>, u64, u64)> {
 
 /// Writes the CSV header and one row per record, replacing the file.
 fn write_csv(path: &Path, records: &[SweepRecord]) -> Result<()> {
-    let mut text = SweepRecord::csv_header();
-    text.push('\n');
-    for r in records {
-        text.push_str(&r.csv_row());
-        text.push('\n');
-    }
-    fs::write(path, text).map_err(|e| io_error(path, e))
+    fs::write(path, csv_bytes(path, records)?).map_err(|e| io_error(path, e))
 }
 
 /// Reads every record of a sweep's JSON-lines file (all complete lines; an interrupted last
@@ -237,13 +255,7 @@ pub fn merge(inputs: &[impl AsRef<Path>], output: &SweepFiles) -> Result<MergeSu
         }
     }
     replace_file(&output.jsonl, text.as_bytes())?;
-    let mut csv = SweepRecord::csv_header();
-    csv.push('\n');
-    for r in &merged {
-        csv.push_str(&r.csv_row());
-        csv.push('\n');
-    }
-    replace_file(&output.csv, csv.as_bytes())?;
+    replace_file(&output.csv, &csv_bytes(&output.csv, &merged)?)?;
     Ok(MergeSummary {
         fingerprint: fingerprint.map(|f| f.0).unwrap_or_default(),
         records: merged.len(),

@@ -87,6 +87,38 @@ pub struct NavierStokesSolution {
 }
 
 impl NavierStokesSolution {
+    /// The pressure tensor at Navier–Stokes order in units of nT, at T = 1:
+    /// P^k = nT I − η^k a (x̂ŷ + ŷx̂) and P^c = (p − nT) I − η^c a (x̂ŷ + ŷx̂).
+    ///
+    /// ```
+    /// use granular_rheology::prelude::*;
+    /// use granular_rheology::theory::navier_stokes_usf;
+    /// let mix = DiscreteMixture::<2>::binary().restitution(0.9).packing_fraction(0.2).build()?;
+    /// let ns = navier_stokes_usf::<2>(&mix)?;
+    /// let p = ns.reduced_pressure_tensor();
+    /// // The trace over d is p/(nT).
+    /// assert!(((p.total().trace() / 2.0) - ns.compressibility).abs() < 1e-12);
+    /// # Ok::<(), granular_rheology::Error>(())
+    /// ```
+    pub fn reduced_pressure_tensor<const D: usize>(&self) -> crate::observe::PressureTensor<D>
+    where
+        crate::dim::Dim<D>: crate::dim::Dimension,
+    {
+        use crate::dim::Tensor;
+        let (n, a) = (self.number_density, self.shear_rate);
+        let shear = |eta: f64, diagonal: f64| {
+            let mut t = Tensor::<D>::identity().scaled(diagonal);
+            t.0[0][1] = -eta * a / n;
+            t.0[1][0] = -eta * a / n;
+            t
+        };
+        let eta_k: f64 = self.kinetic_viscosities.iter().sum();
+        crate::observe::PressureTensor {
+            kinetic: shear(eta_k, 1.0),
+            collisional: shear(self.collisional_viscosity, self.compressibility - 1.0),
+        }
+    }
+
     /// The state as a [`Rheology`]: P = p I − η a (x̂ŷ + ŷx̂), so both normal stress
     /// differences vanish; kurtosis not computed.
     pub fn rheology(&self) -> Rheology {
