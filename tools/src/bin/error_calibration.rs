@@ -5,7 +5,7 @@
 //! errors from the mean of all.
 //!
 //! ```text
-//! cargo run --release --example error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure] [warm-up]
+//! cargo run --release -p granular-rheology-tools --bin error_calibration -- [esmc|md] [runs] [particles] [windows] [state] [measure] [warm-up]
 //! ```
 //!
 //! Defaults: ESMC, 100 runs (seeds 1 to R), 20 000 particles (2 000 for MD), 40 windows of a

@@ -2,9 +2,9 @@
 //! (triangles) and kinetic theory (lines).
 //!
 //! ```text
-//! cargo run --release --example paper_figures -- --quick          # all six in a few minutes
-//! cargo run --release --example paper_figures                     # small error bars
-//! cargo run --release --example paper_figures -- --figures 1,6 --out figures --threads 2
+//! cargo run --release -p granular-rheology-tools --bin paper_figures -- --quick          # all six in a few minutes
+//! cargo run --release -p granular-rheology-tools --bin paper_figures                     # small error bars
+//! cargo run --release -p granular-rheology-tools --bin paper_figures -- --figures 1,6 --out figures --threads 2
 //! ```
 //!
 //! Figs. 1-5: hard disks, x1 = 1/2, σ1 = σ2, against m1/m2 from 1 to 10, with the Boltzmann
@@ -45,8 +45,7 @@ struct Options {
     shard: Option<(usize, usize)>,
 }
 
-const USAGE: &str =
-    "usage: paper_figures [--quick] [--out DIR] [--figures 1,2,..,6] [--threads T] [--quiet]";
+const USAGE: &str = "usage: paper_figures [--quick] [--out DIR] [--figures 1,2,..,6] [--threads T] [--shard K/N] [--quiet]";
 
 fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {

@@ -2,9 +2,9 @@
 //! figures.
 //!
 //! ```text
-//! cargo run --release --example tradeoff                # the published page (about 25 min on 2 cores)
-//! cargo run --release --example tradeoff -- --quick     # a smoke run into target/tradeoff-quick
-//! cargo run --release --example tradeoff -- --out DIR --seeds 3 --fresh
+//! cargo run --release -p granular-rheology-tools --bin tradeoff                # the published page (about 25 min on 2 cores)
+//! cargo run --release -p granular-rheology-tools --bin tradeoff -- --quick     # a smoke run into target/tradeoff-quick
+//! cargo run --release -p granular-rheology-tools --bin tradeoff -- --out DIR --seeds 3 --fresh
 //! ```
 //!
 //! Everything is measured at the reference paper's 2D state (φ = 0.2, α = 0.9, m1/m2 = 4,
@@ -84,9 +84,11 @@ fn parse(args: &[String]) -> Result<Options, String> {
     Ok(o)
 }
 
-#[path = "support/cpu_time.rs"]
-#[allow(dead_code)] // each example uses the clocks it needs
-mod cpu_time;
+use granular_rheology::point::{
+    EsmcSettings, MdSettings, MethodSettings, MixtureSpec, PointControl, PointRequest, PointSpec,
+    run_point,
+};
+use granular_rheology_tools::cpu_time;
 
 /// CPU seconds used by this process so far, all threads together.
 fn cpu_seconds() -> f64 {
@@ -137,39 +139,57 @@ impl Run {
         run
     }
 
-    fn csv(&self, key: &str, seed: u64) -> String {
-        let mut line = format!(
-            "{key},{seed},{:.6},{:.6},{}",
-            self.cpu, self.wall, self.collisions
-        );
-        for q in 0..4 {
-            write!(line, ",{:e},{:e}", self.mean[q], self.stderr[q]).unwrap();
+    fn row(&self, key: &str, seed: u64) -> Row {
+        Row {
+            case: key.to_string(),
+            seed,
+            cpu_seconds: self.cpu,
+            wall_seconds: self.wall,
+            collisions: self.collisions,
+            mu: self.mean[0],
+            mu_err: self.stderr[0],
+            theta: self.mean[1],
+            theta_err: self.stderr[1],
+            pi: self.mean[2],
+            pi_err: self.stderr[2],
+            t1_t2: self.mean[3],
+            t1_t2_err: self.stderr[3],
+            clustering_index: self.clustering,
+            density_deviation: self.density_deviation,
         }
-        write!(line, ",{:e},{:e}", self.clustering, self.density_deviation).unwrap();
-        line
     }
 
-    fn from_csv(line: &str) -> Option<(String, u64, Run)> {
-        let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 15 {
-            return None;
+    fn from_row(r: &Row) -> Self {
+        Run {
+            cpu: r.cpu_seconds,
+            wall: r.wall_seconds,
+            collisions: r.collisions,
+            mean: [r.mu, r.theta, r.pi, r.t1_t2],
+            stderr: [r.mu_err, r.theta_err, r.pi_err, r.t1_t2_err],
+            clustering: r.clustering_index,
+            density_deviation: r.density_deviation,
         }
-        let num = |i: usize| f[i].parse::<f64>().ok();
-        let mut run = Run {
-            cpu: num(2)?,
-            wall: num(3)?,
-            collisions: f[4].parse().ok()?,
-            mean: [0.0; 4],
-            stderr: [0.0; 4],
-            clustering: num(13)?,
-            density_deviation: num(14)?,
-        };
-        for q in 0..4 {
-            run.mean[q] = num(5 + 2 * q)?;
-            run.stderr[q] = num(6 + 2 * q)?;
-        }
-        Some((f[0].to_string(), f[1].parse().ok()?, run))
     }
+}
+
+/// One line of `runs.csv`.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Row {
+    case: String,
+    seed: u64,
+    cpu_seconds: f64,
+    wall_seconds: f64,
+    collisions: u64,
+    mu: f64,
+    mu_err: f64,
+    theta: f64,
+    theta_err: f64,
+    pi: f64,
+    pi_err: f64,
+    t1_t2: f64,
+    t1_t2_err: f64,
+    clustering_index: f64,
+    density_deviation: f64,
 }
 
 /// A solver set-up, described by a unique key.
@@ -291,56 +311,68 @@ impl Setup {
         }
     }
 
-    fn run(&self, mix: &DiscreteMixture<2>, seed: u64) -> Result<Run> {
-        let shear = UniformShear::new(1.0)?;
-        let (cpu, wall) = (cpu_seconds(), Instant::now());
-        let report = match self {
+    /// One run through the library's one-point call. MD starts at T = 1, as the published
+    /// page was measured (`steady_start: false`).
+    fn run(&self, point: &PointSpec, seed: u64) -> Result<Run> {
+        let mut point = point.clone();
+        let method = match self {
             Setup::Esmc {
                 config,
                 plan,
                 boltzmann,
             } => {
-                let config = EsmcConfig { seed, ..*config };
-                if *boltzmann {
-                    let dilute = mix.to_dilute();
-                    Esmc::<2>::run_replicas(&dilute, shear, SmoothInelastic, config, plan)?
-                } else {
-                    Esmc::<2>::run_replicas(mix, shear, SmoothInelastic, config, plan)?
-                }
+                point.mixture.boltzmann = *boltzmann;
+                MethodSettings::Esmc(EsmcSettings {
+                    config: *config,
+                    run: plan.into(),
+                })
             }
-            Setup::Md { config, plan } => {
-                let config = EdmdConfig {
-                    seed,
-                    ..config.clone()
-                };
-                let mut md = Edmd::<2>::new(mix, shear, config)?;
-                let report = md.run(plan, &mut ())?;
-                let h = md.homogeneity();
-                let mut run = Run::of(
-                    &report.rheology,
-                    cpu_seconds() - cpu,
-                    wall.elapsed().as_secs_f64(),
-                    report.counters.collisions,
-                );
-                run.clustering = h.clustering_index;
-                run.density_deviation = h.density_deviation;
-                return Ok(run);
-            }
+            Setup::Md { config, plan } => MethodSettings::Md(MdSettings {
+                config: config.clone(),
+                run: plan.into(),
+                steady_start: false,
+            }),
         };
-        Ok(Run::of(
+        let (cpu, wall) = (cpu_seconds(), Instant::now());
+        let request = PointRequest {
+            point,
+            method,
+            seed,
+        };
+        let report = run_point(&request, &PointControl::default())?;
+        let collisions = report.counters.map_or(0, |c| c.collisions);
+        let mut run = Run::of(
             &report.rheology,
             cpu_seconds() - cpu,
             wall.elapsed().as_secs_f64(),
-            report.counters.collisions,
-        ))
+            collisions,
+        );
+        if let (Some(c), Some(d)) = (
+            report.diagnostics.clustering_index,
+            report.diagnostics.density_deviation,
+        ) {
+            run.clustering = c;
+            run.density_deviation = d;
+        }
+        Ok(run)
+    }
+}
+
+/// The reference paper's 2D state: φ = 0.2, α = 0.9, m1/m2 = 4, x1 = 1/2, σ1 = σ2, a = 1.
+fn paper_state() -> PointSpec {
+    PointSpec {
+        dimension: 2,
+        mixture: MixtureSpec::binary(4.0, 1.0, 0.5, 0.9, 0.2),
+        shear_rate: 1.0,
+        rough: None,
     }
 }
 
 /// Runs and remembers: results by case key and seed, backed by the CSV file.
 struct Store {
-    mix: DiscreteMixture<2>,
+    point: PointSpec,
     done: HashMap<(String, u64), Run>,
-    file: std::fs::File,
+    file: csv::Writer<std::fs::File>,
     quiet: bool,
 }
 
@@ -349,32 +381,20 @@ impl Store {
         let mut done = HashMap::new();
         if fresh {
             let _ = std::fs::remove_file(path);
-        } else if let Ok(text) = std::fs::read_to_string(path) {
-            for (key, seed, run) in text.lines().filter_map(Run::from_csv) {
-                done.insert((key, seed), run);
+        } else if let Ok(mut reader) = csv::Reader::from_path(path) {
+            // A row cut short by an interruption does not parse and is run again.
+            for row in reader.deserialize::<Row>().filter_map(|r| r.ok()) {
+                done.insert((row.case.clone(), row.seed), Run::from_row(&row));
             }
         }
         let new = !path.exists();
-        let mut file = std::fs::OpenOptions::new()
+        let file = std::fs::OpenOptions::new()
             .create(true)
             .append(true)
             .open(path)?;
-        if new {
-            writeln!(
-                file,
-                "case,seed,cpu_seconds,wall_seconds,collisions,mu,mu_err,theta,theta_err,pi,pi_err,t1_t2,t1_t2_err,clustering_index,density_deviation"
-            )?;
-        }
-        let mix = DiscreteMixture::<2>::binary()
-            .mass_ratio(4.0)
-            .size_ratio(1.0)
-            .mole_fraction(0.5)
-            .restitution(0.9)
-            .packing_fraction(0.2)
-            .build()
-            .expect("the paper's state is valid");
+        let file = csv::WriterBuilder::new().has_headers(new).from_writer(file);
         Ok(Self {
-            mix,
+            point: paper_state(),
             done,
             file,
             quiet,
@@ -389,14 +409,18 @@ impl Store {
         if !self.quiet {
             eprint!("{key} seed {seed} ... ");
         }
-        let run = setup.run(&self.mix, seed)?;
+        let run = setup.run(&self.point, seed)?;
         if !self.quiet {
             eprintln!("{:.2} CPU s", run.cpu);
         }
-        writeln!(self.file, "{}", run.csv(&key, seed)).map_err(|e| Error::Io {
+        let io = |e: &dyn std::fmt::Display| Error::Io {
             path: "runs.csv".into(),
             message: e.to_string(),
-        })?;
+        };
+        self.file
+            .serialize(run.row(&key, seed))
+            .map_err(|e| io(&e))?;
+        self.file.flush().map_err(|e| io(&e))?;
         self.done.insert((key, seed), run);
         Ok(run)
     }
@@ -1315,9 +1339,9 @@ fn run(o: &Options) -> Result<()> {
     let cases_seconds = started.elapsed().as_secs_f64();
     let mut page = String::new();
     let command = if o.quick {
-        "cargo run --release --example tradeoff -- --quick"
+        "cargo run --release -p granular-rheology-tools --bin tradeoff -- --quick"
     } else {
-        "cargo run --release --example tradeoff"
+        "cargo run --release -p granular-rheology-tools --bin tradeoff"
     };
     writeln!(
         page,
