@@ -4,12 +4,12 @@
 #
 #   cargo build --release --example sweep
 #   jobid=$(sbatch --parsable tools/sweep-array.sbatch)
-#   sbatch --dependency=afterok:$jobid --job-name=fig1-merge --wrap \
-#       'target/release/examples/sweep --out results --merge results/fig1-shard-*-of-8.jsonl'
+#   sbatch --dependency=afterok:$jobid --kill-on-invalid-dep=yes --job-name=fig1-merge \
+#       --wrap 'target/release/examples/sweep --out results --merge results/fig1-shard-*-of-8.jsonl'
 #
 # Options given to sbatch override the #SBATCH lines below (--array, --cpus-per-task, ...).
 # Environment (sbatch passes on the submitting shell's environment by default):
-#   SWEEP_BIN     the sweep binary [target/release/examples/sweep, relative to the submit folder]
+#   SWEEP_BIN     the sweep binary [target/release/examples/sweep, from the submit folder]
 #   SWEEP_OUT     the output folder, shared by all tasks [results]
 #   SWEEP_SHARDS  the number of shards N [SLURM_ARRAY_TASK_COUNT]; set it when submitting only
 #                 some tasks of an array again: SWEEP_SHARDS=8 sbatch --array=3,5 ...
@@ -28,6 +28,7 @@ out=${SWEEP_OUT:-results}
 task=${SLURM_ARRAY_TASK_ID:?submit this script as a job array: sbatch --array=0-N-1}
 shards=${SWEEP_SHARDS:-$SLURM_ARRAY_TASK_COUNT}
 
-echo "task $task of $shards on $(hostname -s), ${SLURM_CPUS_PER_TASK:-1} threads, restart ${SLURM_RESTART_COUNT:-0}"
+echo "task $task of $shards on $(hostname -s), ${SLURM_CPUS_PER_TASK:-1} threads," \
+    "restart ${SLURM_RESTART_COUNT:-0}"
 exec "$bin" --shard "$task/$shards" --threads "${SLURM_CPUS_PER_TASK:-1}" \
     --out "$out" --quiet
