@@ -2,7 +2,8 @@
 # Runs the demo sweep of examples/sweep.rs as a SLURM job array on a single-node SLURM that
 # this script starts on localhost, and checks that the merged shards equal an unsharded run,
 # wall-clock fields and version aside. On the way it checks the resume of a task whose last
-# write was cut short and of a task that SLURM requeues (docs/cluster.md).
+# write was cut short and of a task that SLURM requeues, and that docs/cluster.md shows the
+# sbatch script as it is.
 #
 # Installs Debian's slurmctld, slurmd, slurm-client and munge when they are missing (as root,
 # with apt-get), then starts munged, slurmctld and slurmd by hand, without systemd, with
@@ -39,6 +40,12 @@ if [ "${#need[@]}" -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
 fi
 command -v cargo >/dev/null 2>&1 || fail "cargo is required (the Rust toolchain)"
+# docs/cluster.md shows the sbatch script that this test submits: the copy must be the file.
+python3 - tools/sweep-array.sbatch docs/cluster.md <<'EOF'
+import sys
+if open(sys.argv[1]).read() not in open(sys.argv[2]).read():
+    sys.exit(f"slurm-test: FAIL: {sys.argv[2]} does not show {sys.argv[1]} as it is")
+EOF
 
 # --- the temporary folder and the clean-up --------------------------------------------------
 # Under /tmp, not $TMPDIR: the munge socket's path must stay short (108 bytes at most).
@@ -217,8 +224,8 @@ grep -q "restart 1" "$(tasklog 1)" && grep -q "^5 tasks: 5 already done, 0 writt
 say "requeued task 1 skipped its 5 written points"
 
 # --- the merge, as a job that depends on the array -------------------------------------------
-timeout 300 sbatch --parsable --wait --dependency=afterok:"$jobid" --job-name=fig1-merge \
-  --chdir="$tmp" --output="$tmp/log/%x-%j.out" \
+timeout 300 sbatch --parsable --wait --dependency=afterok:"$jobid" --kill-on-invalid-dep=yes \
+  --job-name=fig1-merge --chdir="$tmp" --output="$tmp/log/%x-%j.out" \
   --wrap "$bin --out $SWEEP_OUT --merge $SWEEP_OUT/fig1-shard-*-of-4.jsonl" >/dev/null ||
   fail "the merge job failed or timed out (exit $?)"
 grep -q "^merged 20 records (0 duplicates left out) .*; 0 of 20 tasks missing$" \
