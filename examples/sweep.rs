@@ -9,20 +9,23 @@
 //! cargo run --release --example sweep -- --out results --merge results/fig1-shard-*-of-4.jsonl
 //! ```
 //!
-//! Flags: `--out DIR` [sweep-out] · `--shard K/N` (run only the tasks with index % N == K, into
-//! `DIR/fig1-shard-K-of-N.{jsonl,csv}`) · `--threads T` [all cores] · `--quiet` (no progress
-//! bar) · `--merge FILES...` (join shard files into `DIR/fig1.{jsonl,csv}` instead of running;
-//! must come last) · `--help`.
+//! Flags (`--help`): `--out DIR` [sweep-out] · `--shard K/N` (run only the tasks with index %
+//! N == K, into `DIR/fig1-shard-K-of-N.{jsonl,csv}`) · `--threads T` [all cores] · `--quiet`
+//! (no progress bar) · `--merge FILES...` (join this sweep's shard files into
+//! `DIR/fig1.{jsonl,csv}` instead of running; files of another sweep are refused).
 //!
 //! Interrupt it at any time (Ctrl-C, a job's time limit) and run the same command again: the
 //! points already written are skipped. A SLURM job array runs one shard per array task:
-//! `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+//! `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT` (`docs/cluster.md`).
 
+use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::Parser;
 use granular_rheology::sweep::{
-    EsmcSettings, MethodSpec, StatePoint, Sweep, SweepFiles, merge, parse_shard, read_records,
+    EsmcSettings, MethodSpec, StatePoint, Sweep, SweepFiles, parse_shard, read_records,
 };
 
 /// The demo sweep: Fig. 1's mass ratios by Grad's theory and a quick ESMC.
@@ -38,108 +41,80 @@ fn fig1() -> Sweep {
         .method(MethodSpec::esmc(EsmcSettings::quick()))
 }
 
-const USAGE: &str =
-    "usage: sweep [--out DIR] [--shard K/N] [--threads T] [--quiet] [--merge FILES...]";
-
-struct Options {
+/// A resumable, shardable sweep: the reference paper's Fig. 1 by Grad's theory and ESMC.
+#[derive(Parser)]
+struct Cli {
+    /// Output folder of fig1.{jsonl,csv} (or of the shard's files).
+    #[arg(long, default_value = "sweep-out")]
     out: PathBuf,
+    /// Run only shard K of N: the tasks with index % N == K, into fig1-shard-K-of-N.*.
+    #[arg(long, value_name = "K/N", value_parser = |t: &str| parse_shard(t).map_err(|e| e.to_string()))]
     shard: Option<(usize, usize)>,
-    threads: Option<usize>,
+    /// Threads [all cores].
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// No progress bar.
+    #[arg(long)]
     quiet: bool,
+    /// Join these shard files of this sweep into OUT/fig1.{jsonl,csv} instead of running.
+    #[arg(long, num_args = 1.., value_name = "FILES")]
     merge: Option<Vec<PathBuf>>,
 }
 
-fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options {
-        out: PathBuf::from("sweep-out"),
-        shard: None,
-        threads: None,
-        quiet: false,
-        merge: None,
-    };
-    let mut it = args.iter();
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or_else(|| format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--out" => o.out = PathBuf::from(value()?),
-            "--shard" => {
-                o.shard = Some(parse_shard(value()?).map_err(|e| format!("--shard: {e}"))?);
-            }
-            "--threads" => {
-                let text = value()?;
-                o.threads = Some(
-                    text.parse()
-                        .map_err(|_| format!("--threads: '{text}' is not a count"))?,
-                );
-            }
-            "--quiet" => o.quiet = true,
-            "--merge" => {
-                o.merge = Some(it.by_ref().map(PathBuf::from).collect());
-            }
-            "--help" | "-h" => {
-                println!("{USAGE}");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown flag '{other}'\n{USAGE}")),
-        }
-    }
-    if o.merge.as_ref().is_some_and(Vec::is_empty) {
-        return Err("--merge needs at least one file".into());
-    }
-    Ok(o)
-}
-
-fn run(o: &Options) -> granular_rheology::Result<()> {
+fn run(o: &Cli) -> granular_rheology::Result<String> {
     let sweep = fig1();
+    let mut text = String::new();
     if let Some(inputs) = &o.merge {
         let files = SweepFiles::in_dir(&o.out, "fig1");
-        let summary = merge(inputs, &files)?;
-        let records = read_records(&files.jsonl)?;
-        let pending = sweep.pending(&records);
-        println!(
-            "merged {} records ({} duplicates left out) into {} and {}; {} of {} tasks missing",
+        let summary = sweep.merge(inputs, &files)?;
+        let pending = sweep.pending(&read_records(&files.jsonl)?);
+        let _ = write!(
+            text,
+            "merged {} records ({} duplicates left out) into {}; {} of {} tasks missing",
             summary.records,
             summary.duplicates,
             files.jsonl.display(),
-            files.csv.display(),
             pending.len(),
             sweep.len()
         );
-        if !summary.fingerprint.is_empty() && summary.fingerprint != sweep.fingerprint() {
-            eprintln!("note: these files are not from this example's sweep");
-        }
-        return Ok(());
+        return Ok(text);
     }
-    let (files, runner) = match o.shard {
+    let (files, mut runner) = match o.shard {
         Some((k, n)) => (
             SweepFiles::shard(&o.out, "fig1", k, n),
             sweep.runner().shard(k, n),
         ),
         None => (SweepFiles::in_dir(&o.out, "fig1"), sweep.runner()),
     };
-    let mut runner = runner.progress_bar(!o.quiet);
+    runner = runner.progress_bar(!o.quiet);
     if let Some(t) = o.threads {
-        runner = runner.threads(t);
+        runner = runner.threads(usize::from(t));
     }
     let summary = runner.run(&files)?;
-    println!("{summary}");
-    println!("{}\n{}", files.jsonl.display(), files.csv.display());
+    let _ = writeln!(
+        text,
+        "{summary}\n{}\n{}",
+        files.jsonl.display(),
+        files.csv.display()
+    );
     let mut records = read_records(&files.jsonl)?;
     records.sort_by(|a, b| {
-        (a.point.mass_ratio, &a.label)
-            .partial_cmp(&(b.point.mass_ratio, &b.label))
-            .unwrap_or(std::cmp::Ordering::Equal)
+        a.point
+            .mass_ratio
+            .total_cmp(&b.point.mass_ratio)
+            .then(a.label.cmp(&b.label))
     });
-    println!(
-        "{:>6} {:>6} {:>18} {:>18} {:>18} {:>18}",
+    let _ = write!(
+        text,
+        "{:>6} {:>6} {:>16} {:>16} {:>16} {:>16}",
         "m1/m2", "method", "Pi", "mu", "theta", "T1/T2"
     );
     for r in &records {
-        let cell =
-            |e: Option<granular_rheology::Estimate>| e.map_or("-".to_string(), |e| format!("{e}"));
-        match &r.rheology {
-            Some(h) => println!(
-                "{:>6} {:>6} {:>18} {:>18} {:>18} {:>18}",
+        let cell = |e: Option<granular_rheology::Estimate>| e.map_or("-".into(), |e| e.to_string());
+        let _ = match &r.rheology {
+            Some(h) => write!(
+                text,
+                "\n{:>6} {:>6} {:>16} {:>16} {:>16} {:>16}",
                 r.point.mass_ratio,
                 r.label,
                 cell(h.reduced_pressure),
@@ -147,28 +122,31 @@ fn run(o: &Options) -> granular_rheology::Result<()> {
                 cell(h.reduced_temperature),
                 cell(Some(h.temperature_ratio))
             ),
-            None => println!(
-                "{:>6} {:>6} failed: {}",
+            None => write!(
+                text,
+                "\n{:>6} {:>6} failed: {}",
                 r.point.mass_ratio,
                 r.label,
                 r.error.as_deref().unwrap_or("")
             ),
-        }
+        };
     }
-    Ok(())
+    Ok(text)
 }
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let options = match parse(&args) {
-        Ok(o) => o,
-        Err(message) => {
-            eprintln!("{message}");
-            return ExitCode::from(2);
+    match run(&Cli::parse()) {
+        Ok(text) => {
+            // A reader that closed the pipe early (`| head`) ends the output quietly.
+            let mut out = std::io::stdout().lock();
+            match writeln!(out, "{text}").and_then(|()| out.flush()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    eprintln!("error: cannot write the result: {e}");
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::SUCCESS,
+            }
         }
-    };
-    match run(&options) {
-        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

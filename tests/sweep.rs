@@ -258,6 +258,12 @@ fn files_of_another_sweep_are_refused() {
         other => panic!("expected SweepMismatch, got {other}"),
     }
     assert!(err.to_string().contains("belongs to sweep"));
+    // A sweep merges only its own files, even when all inputs agree among themselves.
+    let mine = SweepFiles::in_dir(&dir, "mine");
+    let err = ours.merge(&[&b.jsonl], &mine).unwrap_err();
+    assert!(matches!(err, Error::SweepMismatch { .. }), "{err}");
+    assert!(!mine.jsonl.exists());
+    assert_eq!(ours.merge(&[&a.jsonl], &mine).unwrap().records, 1);
     // Resuming into the other sweep's file is refused too, and leaves it alone.
     let before = std::fs::read(&b.jsonl).unwrap();
     let err = ours.runner().progress_bar(false).run(&b).unwrap_err();

@@ -2,7 +2,10 @@
 //! ranges, and value parsers that name the flag and its range when they refuse a value.
 
 use clap::{Parser, ValueEnum};
-use granular_rheology::point::{PairValue, Species};
+use granular_rheology::point::{
+    MethodSettings, MixtureSpec, PairValue, PointRequest, PointSpec, RoughSpec, Species,
+};
+use granular_rheology::{Majorant, Method, Observables, Preset, RunLength, Scheme};
 
 /// Checks that a number lies in a range; clap prefixes the flag's name.
 fn number_in(text: &str, ok: impl Fn(f64) -> bool, range: &str) -> Result<f64, String> {
@@ -252,4 +255,129 @@ pub struct Cli {
     /// No progress line and no warnings on standard error.
     #[arg(long)]
     pub quiet: bool,
+}
+
+impl Cli {
+    /// The state point of the flags: `--mixture FILE`, `--species`, or the binary shorthand.
+    pub fn point_spec(&self) -> Result<PointSpec, String> {
+        let c = self;
+        let mut mixture = if let Some(path) = &c.mixture {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("--mixture: cannot read {}: {e}", path.display()))?;
+            toml::from_str::<MixtureSpec>(&text)
+                .map_err(|e| format!("--mixture: {} is not a mixture file: {e}", path.display()))?
+        } else if !c.species.is_empty() {
+            MixtureSpec {
+                species: c.species.clone(),
+                alpha: c.alpha,
+                alpha_pairs: Vec::new(),
+                packing_fraction: c.phi,
+                boltzmann: c.boltzmann,
+            }
+        } else if c.x1 == 1.0 {
+            let mut one = MixtureSpec::binary(1.0, 1.0, 1.0, c.alpha, c.phi);
+            one.species.truncate(1);
+            one.boltzmann = c.boltzmann;
+            one
+        } else {
+            let mut two = MixtureSpec::binary(c.mass_ratio, c.size_ratio, c.x1, c.alpha, c.phi);
+            two.boltzmann = c.boltzmann;
+            two
+        };
+        let pair = |i, j, value: Option<f64>| value.map(|value| PairValue { i, j, value });
+        let binary = [
+            pair(1, 1, c.alpha11),
+            pair(2, 2, c.alpha22),
+            pair(1, 2, c.alpha12),
+        ];
+        mixture.alpha_pairs.extend(binary.into_iter().flatten());
+        mixture.alpha_pairs.extend(c.alpha_pairs.iter().copied());
+        let rough_given = [c.beta, c.beta11, c.beta22, c.beta12, c.inertia]
+            .iter()
+            .any(Option::is_some)
+            || !c.beta_pairs.is_empty();
+        let rough = rough_given.then(|| {
+            let binary = [
+                pair(1, 1, c.beta11),
+                pair(2, 2, c.beta22),
+                pair(1, 2, c.beta12),
+            ];
+            RoughSpec {
+                beta: c.beta.unwrap_or(-1.0),
+                beta_pairs: binary
+                    .into_iter()
+                    .flatten()
+                    .chain(c.beta_pairs.iter().copied())
+                    .collect(),
+                inertia: c.inertia,
+            }
+        });
+        Ok(PointSpec {
+            dimension: c.dim as usize,
+            mixture,
+            shear_rate: c.shear_rate,
+            rough,
+        })
+    }
+
+    /// The request of the flags: the method's own preset, then every flag given over it.
+    pub fn request(&self) -> Result<PointRequest, String> {
+        let c = self;
+        let (method, md) = match c.method {
+            MethodArg::Esmc => (Method::Esmc, false),
+            MethodArg::Md => (Method::Md, true),
+            MethodArg::Grad => (Method::Grad, false),
+            MethodArg::NavierStokes => (Method::NavierStokes, false),
+        };
+        if md && c.boltzmann {
+            return Err(
+                "--boltzmann: MD moves real hard particles and has no Boltzmann limit; use \
+                    --method esmc, grad or navier-stokes"
+                    .into(),
+            );
+        }
+        let preset = match c.preset {
+            PresetArg::Quick => Preset::Quick,
+            PresetArg::Standard => Preset::Standard,
+            PresetArg::Publication => Preset::Publication,
+        };
+        let mut settings = MethodSettings::preset(method, preset);
+        let run = match &mut settings {
+            MethodSettings::Esmc(s) => {
+                s.config.particles = c.particles.unwrap_or(s.config.particles);
+                s.config.replicas = c.replicas.unwrap_or(s.config.replicas);
+                s.config.scheme = match c.scheme {
+                    SchemeArg::Exact => Scheme::Exact,
+                    SchemeArg::Stepped => Scheme::Stepped { dt: c.dt },
+                };
+                s.config.epoch = c.epoch;
+                s.config.majorant = match c.majorant {
+                    MajorantArg::Bounds => Majorant::ParticleBounds,
+                    MajorantArg::Maximum => Majorant::SpeciesMaximum,
+                };
+                if c.observe == ObserveArg::Rheology {
+                    s.config.observables = Observables::RHEOLOGY_ONLY;
+                }
+                Some(&mut s.run)
+            }
+            MethodSettings::Md(s) => {
+                s.config.particles = c.particles.unwrap_or(s.config.particles);
+                s.config.collapse_guard = c.tc;
+                Some(&mut s.run)
+            }
+            MethodSettings::Grad | MethodSettings::NavierStokes => None,
+        };
+        if let Some(run) = run {
+            let collisions =
+                |given: Option<f64>, preset| given.map_or(preset, RunLength::CollisionsPerParticle);
+            run.warm_up = collisions(c.warmup, run.warm_up);
+            run.measure = collisions(c.collisions, run.measure);
+            run.windows = c.windows.unwrap_or(run.windows);
+        }
+        Ok(PointRequest {
+            point: c.point_spec()?,
+            method: settings,
+            seed: c.seed,
+        })
+    }
 }

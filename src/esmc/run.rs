@@ -11,7 +11,7 @@
 use super::{Esmc, EsmcConfig};
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, VecD, Vector};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::mixture::{Mixture, PairTable};
 use crate::observe::{Observer, ReducedUnits, Rheology, Snapshot, WindowSample};
 use crate::run::{RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
@@ -87,6 +87,8 @@ where
 
     /// As [`Esmc::run_replicas`], with an observer for each replica from
     /// `make_observer(replica)`; returns them beside the combined report, in replica order.
+    /// When the plan's stop flag ends the run, the replicas that had finished no measurement
+    /// window are left out, with their observers.
     pub fn run_replicas_observed<M, O, F>(
         mixture: &M,
         shear: S,
@@ -139,6 +141,23 @@ where
         };
         #[cfg(not(feature = "rayon"))]
         let results: Vec<Result<(RunReport<D>, O)>> = (0..replicas).map(run_one).collect();
+        // A stop reaches the replicas at different stages (with more replicas than threads,
+        // some before they start): those that finished no window have nothing to give and
+        // are left out, so that the finished windows of the others are kept.
+        let results = if plan.stop.is_stopped() {
+            let measured = |r: &Result<(RunReport<D>, O)>| matches!(r, Ok((report, _)) if !report.windows.is_empty());
+            let kept: Vec<_> = results.into_iter().filter(measured).collect();
+            if kept.is_empty() {
+                return Err(Error::TooFewSamples {
+                    what: "measurement windows (the run was stopped before a replica finished one)",
+                    needed: 1,
+                    found: 0,
+                });
+            }
+            kept
+        } else {
+            results
+        };
         let (reports, observers): (Vec<RunReport<D>>, Vec<O>) = results
             .into_iter()
             .collect::<Result<Vec<_>>>()?

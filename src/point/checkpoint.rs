@@ -121,8 +121,25 @@ where
         handles
             .into_iter()
             .map(|h| h.join().expect("a replica thread panicked"))
-            .collect::<Result<Vec<_>>>()
-    })?;
+            .collect::<Vec<_>>()
+    });
+    // As in `Esmc::run_replicas`: after a stop, the replicas without a finished window are
+    // left out.
+    let reports: Vec<RunReport<D>> = if plan.stop.is_stopped() {
+        reports
+            .into_iter()
+            .filter_map(|r| r.ok().filter(|r| !r.windows.is_empty()))
+            .collect()
+    } else {
+        reports.into_iter().collect::<Result<_>>()?
+    };
+    if reports.is_empty() {
+        return Err(Error::TooFewSamples {
+            what: "measurement windows (the run was stopped before a replica finished one)",
+            needed: 1,
+            found: 0,
+        });
+    }
     combine_replicas(&ReducedUnits::of(mix), reports)
 }
 

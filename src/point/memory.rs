@@ -1,19 +1,22 @@
 //! Sizes beyond the machine, refused before anything is allocated.
 //!
 //! A simulation's memory grows as particles × bytes per particle, for every ESMC replica that
-//! runs at once. The bytes per particle below are the peak resident memory of runs at
-//! N = 10⁶ (`/usr/bin/time -v`, `docs/performance.md`, "Memory"), rounded up by a quarter
-//! for the allocator's slack. A run whose estimate exceeds the memory the operating system
+//! runs at once. The bytes per particle below are the growth of the peak resident memory from
+//! N = 10⁵ to 10⁶ (`/usr/bin/time`, `docs/performance.md`, "Peak memory of a state point"),
+//! the larger of disks and spheres and of resident and allocated, rounded up by a quarter for
+//! the allocator's slack. A run whose estimate exceeds the memory the operating system
 //! reports available is refused with the estimate; so are replica and window counts that
 //! would run for days without a better answer.
 
 use super::{MethodSettings, PointRequest};
 use crate::error::{Error, Result};
 
-/// ESMC's peak bytes per particle of one replica, disks and spheres (smooth; spins add 24).
-pub const ESMC_BYTES_PER_PARTICLE: u64 = 240;
-/// Event-driven MD's peak bytes per particle, disks and spheres (smooth; spins add 24).
-pub const MD_BYTES_PER_PARTICLE: u64 = 720;
+/// ESMC's peak bytes per particle of one replica (resident growth measured 38 for disks, 45
+/// for spheres; 56 allocated in 3D, `docs/performance.md`; spins add 24).
+pub const ESMC_BYTES_PER_PARTICLE: u64 = 70;
+/// Event-driven MD's peak bytes per particle (measured 337 for disks, 352 for spheres; spins
+/// add 24).
+pub const MD_BYTES_PER_PARTICLE: u64 = 440;
 /// The most replicas of one point: beyond this a sweep over seeds is the better tool.
 pub const MAX_REPLICAS: usize = 1024;
 /// The most measurement windows: beyond this windows hold too few collisions to be

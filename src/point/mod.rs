@@ -8,7 +8,7 @@
 //! after defaults, the rheology with error bars, the pressure tensor, the work counters, the
 //! run's [`Diagnostics`] and the [`Warning`]s drawn from them (homogeneity of an MD box, few
 //! effective samples, the cooling bias of free-cooling windows, the collapse guard). Each
-//! method takes its own defaults from its [`Preset`](crate::Preset): MD runs MD's standard
+//! method takes its own defaults from its [`Preset`]: MD runs MD's standard
 //! preset, not ESMC's particle count.
 //!
 //! ```

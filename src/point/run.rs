@@ -24,7 +24,7 @@ pub struct PointControl {
     /// Called at every window's end.
     pub progress: Option<ProgressCallback>,
     /// Saves the run's state at every window's end and continues from it when the file
-    /// exists (`checkpoint` feature; see [`super::checkpoint`]).
+    /// exists (`checkpoint` feature, module `point::checkpoint`).
     pub checkpoint: Option<std::path::PathBuf>,
 }
 

@@ -263,6 +263,29 @@ pub fn merge(inputs: &[impl AsRef<Path>], output: &SweepFiles) -> Result<MergeSu
     })
 }
 
+impl super::Sweep {
+    /// [`merge`] for the files of this sweep only: an input holding a record of another
+    /// sweep (another fingerprint) is refused with [`Error::SweepMismatch`] before anything is
+    /// written.
+    pub fn merge(&self, inputs: &[impl AsRef<Path>], output: &SweepFiles) -> Result<MergeSummary> {
+        let expected = self.fingerprint();
+        for input in inputs {
+            let path = input.as_ref();
+            if let Some(r) = read_records(path)?
+                .into_iter()
+                .find(|r| r.fingerprint != expected)
+            {
+                return Err(Error::SweepMismatch {
+                    path: path.display().to_string(),
+                    expected,
+                    found: r.fingerprint,
+                });
+            }
+        }
+        merge(inputs, output)
+    }
+}
+
 /// Writes `bytes` to a temporary file next to `path`, then renames it over `path`.
 fn replace_file(path: &Path, bytes: &[u8]) -> Result<()> {
     let mut tmp = path.as_os_str().to_owned();

@@ -14,8 +14,7 @@
 //! 3D bench state (spheres, φ = 0.1, α = 0.7, m1/m2 = 4, a = 1); `3d-cooling`, its
 //! homogeneous cooling state (constant-temperature formulation); `2d-heavy`, the paper's 2D
 //! state at m1/m2 = 100, whose heavy species relaxes over tens of collisions per particle. `measure` is the measured
-//! collisions per particle [400], `warm-up` those before the measurement [100]. Runs are spread over the cores where the `rayon` feature
-//! is on.
+//! collisions per particle [400], `warm-up` those before the measurement [100]. Runs are spread over the cores.
 
 use granular_rheology::observe::calibration;
 use granular_rheology::prelude::*;
@@ -128,18 +127,10 @@ fn run(method: &str, state: State, seed: u64, size: Size) -> Result<Observed> {
     }
 }
 
-#[cfg(feature = "rayon")]
 fn all_runs(method: &str, state: State, runs: u64, size: Size) -> Result<Vec<Observed>> {
     use rayon::prelude::*;
     (1..=runs)
         .into_par_iter()
-        .map(|seed| run(method, state, seed, size))
-        .collect()
-}
-
-#[cfg(not(feature = "rayon"))]
-fn all_runs(method: &str, state: State, runs: u64, size: Size) -> Result<Vec<Observed>> {
-    (1..=runs)
         .map(|seed| run(method, state, seed, size))
         .collect()
 }
