@@ -120,6 +120,9 @@ fn main() -> ExitCode {
         }
         stop.stop();
     });
+    if let Some(path) = c.checkpoint.as_ref().filter(|p| p.exists() && !c.quiet) {
+        eprintln!("note: continuing from {}", path.display());
+    }
     let result = run_point(&request, &control);
     if shown.load(Ordering::Relaxed) {
         eprintln!();

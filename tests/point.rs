@@ -262,3 +262,39 @@ fn sweep_files_of_earlier_versions_still_resume() {
     assert!(again.same_result(grad), "{again:?}\n{grad:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_stop_during_the_measurement_keeps_the_replicas_that_measured() {
+    // More replicas than threads: a stop raised in the first replicas' measurement reaches
+    // the last ones before or as they start, and they have nothing to give.
+    let mut request = tiny(Method::Esmc);
+    if let MethodSettings::Esmc(s) = &mut request.method {
+        s.config.replicas = 16;
+        s.run = RunSettings {
+            require_steady: false,
+            ..RunSettings::collisions(5.0, 200.0, 20)
+        };
+    }
+    let control = PointControl::default();
+    let stop = control.stop.clone();
+    let control = PointControl {
+        progress: Some(std::sync::Arc::new(
+            move |p: &granular_rheology::Progress| {
+                if p.stage == granular_rheology::Stage::Measure && p.fraction >= 0.3 {
+                    stop.stop();
+                }
+            },
+        )),
+        ..control
+    };
+    let report = run_point(&request, &control).expect("the measured windows are kept");
+    assert!(report.stopped);
+    assert!(
+        report
+            .warnings
+            .iter()
+            .any(|w| w.code == WarningCode::Stopped)
+    );
+    let theta = report.rheology.reduced_temperature.unwrap();
+    assert!(theta.mean > 0.0 && theta.samples >= 1, "{theta:?}");
+}

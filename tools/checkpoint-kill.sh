@@ -44,8 +44,8 @@ check() {
   if cmp -s "$work/reference.json" "$work/resumed.json"; then
     local resumed
     resumed=$(grep -c "note: continuing from" "$work/notes" || true)
-    echo "same JSON after $killed kills in $started starts ($resumed continued from a checkpoint;" \
-      "last: $(grep "note: continuing from" "$work/notes" | tail -1 | sed 's/.*after //')): ${flags[*]}"
+    echo "same JSON after $killed kills in $started starts ($resumed continued from a" \
+      "checkpoint): ${flags[*]}"
   else
     echo "DIFFERENT JSON after $killed kills: ${flags[*]}"
     diff <(tr ',' '\n' < "$work/reference.json") <(tr ',' '\n' < "$work/resumed.json") | head -20

@@ -139,7 +139,7 @@ pub enum ObserveArg {
 /// the next window and prints what was measured ("stopped": true); a second Ctrl-C exits at
 /// once. Every flag is explained in docs/cli.md.
 #[derive(Debug, Clone, Parser)]
-#[command(name = "rheology", version)]
+#[command(name = "rheology", version, allow_negative_numbers = true)]
 pub struct Cli {
     /// Route to the answer.
     #[arg(long, value_enum, default_value = "esmc")]

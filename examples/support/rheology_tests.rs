@@ -156,25 +156,29 @@ fn flags_a_method_does_not_use_are_named() {
 
 #[test]
 fn json_echoes_the_inputs_and_carries_the_warnings() {
+    // A single short ESMC run: few effective samples, so a warning to carry.
     let c = cli(&[
         "--method",
-        "md",
+        "esmc",
+        "--replicas",
+        "1",
         "--particles",
-        "200",
+        "300",
         "--warmup",
-        "20",
+        "30",
         "--collisions-per-particle",
-        "20",
+        "10",
         "--windows",
         "3",
         "--alpha",
-        "0.8",
+        "0.7",
     ]);
     let report = run_point(&c.request().unwrap(), &PointControl::default()).unwrap();
     let v: serde_json::Value = serde_json::from_str(&output::json(&report)).unwrap();
-    assert_eq!(v["inputs"]["point"]["mixture"]["alpha"], 0.8);
-    assert_eq!(v["inputs"]["settings"]["config"]["particles"], 200);
-    assert_eq!(v["inputs"]["method"], "md");
+    assert_eq!(v["inputs"]["point"]["mixture"]["alpha"], 0.7);
+    assert_eq!(v["inputs"]["settings"]["config"]["particles"], 300);
+    assert_eq!(v["inputs"]["settings"]["config"]["replicas"], 1);
+    assert_eq!(v["inputs"]["method"], "esmc");
     assert_eq!(v["mole_fractions"], serde_json::json!([0.5, 0.5]));
     assert_eq!(v["t_fractions"].as_array().unwrap().len(), 2);
     assert!(v["t1_t2"]["mean"].is_number());

@@ -32,7 +32,7 @@ use granular_rheology::plot::{Figure, Marker, Panel, Series};
 use granular_rheology::prelude::*;
 use granular_rheology::sweep::{
     EsmcSettings, MdSettings, Method, MethodSpec, RunSettings, StatePoint, Sweep, SweepFiles,
-    merge, parse_shard, read_records,
+    parse_shard, read_records,
 };
 use granular_rheology::theory;
 
@@ -310,25 +310,28 @@ fn make_figure(
         if files.jsonl.exists() {
             inputs.push(files.jsonl.clone());
         }
-        merge(&inputs, &files)?;
+        sweep.merge(&inputs, &files)?;
     }
     let summary = runner.run(&files)?;
     let mut records = read_records(&files.jsonl)?;
     records.sort_by(|a, b| spec.x_of(&a.point).total_cmp(&spec.x_of(&b.point)));
     let theory = spec.theory();
 
-    let mut csv = format!("{},Pi,mu,theta,T1_T2\n", spec.x_label());
-    for (x, r) in &theory {
-        let _ = write!(csv, "{x}");
-        for (_, pick) in QUANTITIES {
-            let _ = write!(csv, ",{}", pick(r).map_or(f64::NAN, |e| e.mean));
-        }
-        csv.push('\n');
-    }
-    std::fs::write(out.join(format!("{stem}-theory.csv")), csv).map_err(|e| Error::Io {
-        path: stem.clone(),
+    let path = out.join(format!("{stem}-theory.csv"));
+    let csv_error = |e: &dyn std::fmt::Display| Error::Io {
+        path: path.display().to_string(),
         message: e.to_string(),
-    })?;
+    };
+    let mut csv = csv::Writer::from_path(&path).map_err(|e| csv_error(&e))?;
+    let mut header = vec![spec.x_label().to_string()];
+    header.extend(["Pi", "mu", "theta", "T1_T2"].map(String::from));
+    csv.write_record(&header).map_err(|e| csv_error(&e))?;
+    for (x, r) in &theory {
+        let mut row = vec![x.to_string()];
+        row.extend(QUANTITIES.map(|(_, pick)| pick(r).map_or(f64::NAN, |e| e.mean).to_string()));
+        csv.write_record(&row).map_err(|e| csv_error(&e))?;
+    }
+    csv.flush().map_err(|e| csv_error(&e))?;
 
     let panels = QUANTITIES.map(|(name, pick)| {
         let mut series = vec![Series {
