@@ -144,6 +144,7 @@ where
         // A stop reaches the replicas at different stages (with more replicas than threads,
         // some before they start): those that finished no window have nothing to give and
         // are left out, so that the finished windows of the others are kept.
+        let started_replicas = results.len();
         let results = if plan.stop.is_stopped() {
             let measured = |r: &Result<(RunReport<D>, O)>| matches!(r, Ok((report, _)) if !report.windows.is_empty());
             let kept: Vec<_> = results.into_iter().filter(measured).collect();
@@ -172,7 +173,11 @@ where
             )
         });
         let wall = started.elapsed().as_secs_f64();
+        let dropped = reports.len() < started_replicas;
         let mut combined = combine_replicas(&ReducedUnits::of(mixture), reports)?;
+        // A replica left out makes the run a partial one, even where every kept replica
+        // finished before the stop.
+        combined.stopped |= dropped;
         if warm + measure > 0.0 {
             combined.counters.warm_up_seconds = wall * warm / (warm + measure);
             combined.counters.measure_seconds = wall * measure / (warm + measure);

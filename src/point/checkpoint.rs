@@ -125,6 +125,7 @@ where
     });
     // As in `Esmc::run_replicas`: after a stop, the replicas without a finished window are
     // left out.
+    let started = reports.len();
     let reports: Vec<RunReport<D>> = if plan.stop.is_stopped() {
         reports
             .into_iter()
@@ -140,7 +141,10 @@ where
             found: 0,
         });
     }
-    combine_replicas(&ReducedUnits::of(mix), reports)
+    let dropped = reports.len() < started;
+    let mut combined = combine_replicas(&ReducedUnits::of(mix), reports)?;
+    combined.stopped |= dropped;
+    Ok(combined)
 }
 
 /// An MD run that saves its state at every window's end and continues from the file.

@@ -26,8 +26,8 @@
 //! let esmc = run_point(&PointRequest::new(point, Method::Esmc, Preset::Quick, 1),
 //!     &PointControl::default())?;
 //! let (t, e) = (theory.rheology.reduced_temperature.unwrap(), esmc.rheology.reduced_temperature.unwrap());
-//! // Navier–Stokes is far outside its range at α = 0.7: θ differs by some 10 % from ESMC.
-//! assert!((t.mean / e.mean - 1.0).abs() < 0.25);
+//! // Navier–Stokes is far outside its range at α = 0.7: its θ lies some 70 % above ESMC's.
+//! assert!((0.5..0.9).contains(&(t.mean / e.mean - 1.0)));
 //! # Ok::<(), granular_rheology::Error>(())
 //! ```
 

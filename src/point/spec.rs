@@ -96,16 +96,17 @@ impl Species {
 /// the packing fraction and the contact model.
 ///
 /// ```
+/// use granular_rheology::Mixture;
 /// use granular_rheology::point::{MixtureSpec, PairValue};
 /// let spec = MixtureSpec::binary(4.0, 1.0, 0.5, 0.9, 0.2);
 /// let mix = spec.mixture::<2>()?;
-/// assert_eq!(mix.masses(), &[1.0, 0.25]);
+/// assert_eq!((mix.mass(0), mix.mass(1)), (1.0, 0.25));
 /// // One pair of a ternary mixture made more dissipative.
 /// let mut ternary = MixtureSpec::binary(1.0, 1.0, 0.5, 0.9, 0.1);
 /// ternary.species.push(ternary.species[1]);
 /// for s in &mut ternary.species { s.fraction = 1.0 / 3.0; }
 /// ternary.alpha_pairs.push(PairValue { i: 1, j: 3, value: 0.5 });
-/// assert_eq!(ternary.mixture::<3>()?.pair(2, 0).alpha, 0.5);
+/// assert_eq!(ternary.mixture::<3>()?.restitution(2, 0), 0.5);
 /// # Ok::<(), granular_rheology::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]

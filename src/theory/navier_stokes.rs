@@ -95,7 +95,7 @@ impl NavierStokesSolution {
     /// use granular_rheology::theory::navier_stokes_usf;
     /// let mix = DiscreteMixture::<2>::binary().restitution(0.9).packing_fraction(0.2).build()?;
     /// let ns = navier_stokes_usf::<2>(&mix)?;
-    /// let p = ns.reduced_pressure_tensor();
+    /// let p = ns.reduced_pressure_tensor::<2>();
     /// // The trace over d is p/(nT).
     /// assert!(((p.total().trace() / 2.0) - ns.compressibility).abs() < 1e-12);
     /// # Ok::<(), granular_rheology::Error>(())
