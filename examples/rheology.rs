@@ -16,60 +16,14 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use clap::{CommandFactory, FromArgMatches, parser::ValueSource};
 use granular_rheology::Error;
-use granular_rheology::point::{PointControl, Warning, WarningCode, run_point};
+use granular_rheology::point::{PointControl, run_point};
 
 #[path = "support/cli.rs"]
 mod cli;
 #[path = "support/output.rs"]
 mod output;
 
-use cli::{Cli, MethodArg, SchemeArg};
-
-/// The flags that only the simulations use, and those only ESMC uses.
-const SIMULATION: [&str; 7] = [
-    "particles",
-    "collisions",
-    "warmup",
-    "windows",
-    "tc",
-    "seed",
-    "preset",
-];
-const ESMC_ONLY: [&str; 6] = ["replicas", "scheme", "majorant", "dt", "epoch", "observe"];
-
-/// Warnings for the flags given that the chosen method or scheme does not use: reported, not
-/// refused, so that a script may pass one set of flags to every method.
-fn ignored(c: &Cli, given: &[String]) -> Vec<Warning> {
-    let theory = matches!(c.method, MethodArg::Grad | MethodArg::NavierStokes);
-    let stepped = c.scheme == SchemeArg::Stepped;
-    given
-        .iter()
-        .filter_map(|id| {
-            let id = id.as_str();
-            let reason = match c.method {
-                _ if theory && (SIMULATION.contains(&id) || ESMC_ONLY.contains(&id)) => {
-                    "applies to the simulations (esmc, md) only"
-                }
-                MethodArg::Grad if id == "boltzmann" => "is implied by grad, a dilute theory",
-                MethodArg::Md if ESMC_ONLY.contains(&id) => "applies to esmc only",
-                MethodArg::Esmc if id == "tc" => "applies to md only (its collapse guard)",
-                MethodArg::Esmc if id == "dt" && !stepped => "applies to --scheme stepped only",
-                MethodArg::Esmc if matches!(id, "epoch" | "majorant") && stepped => {
-                    "applies to the exact scheme only"
-                }
-                _ if id == "beta" && [c.beta11, c.beta22, c.beta12].iter().all(Option::is_some) => {
-                    "is overridden by --beta11, --beta22 and --beta12"
-                }
-                _ => return None,
-            };
-            let flag = format!("--{}", id.replace('_', "-"));
-            Some(Warning::new(
-                WarningCode::IgnoredInput,
-                format!("{flag} {reason}; ignored"),
-            ))
-        })
-        .collect()
-}
+use cli::Cli;
 
 /// Writes to standard output; a reader that closed the pipe early (`| head`) ends it quietly.
 fn emit(text: &str) -> ExitCode {
@@ -129,7 +83,7 @@ fn main() -> ExitCode {
     }
     match result {
         Ok(mut report) => {
-            report.warnings.extend(ignored(&c, &given));
+            report.warnings.extend(c.ignored(&given));
             if !c.quiet && !c.json {
                 report
                     .warnings

@@ -3,7 +3,8 @@
 
 use clap::{Parser, ValueEnum};
 use granular_rheology::point::{
-    MethodSettings, MixtureSpec, PairValue, PointRequest, PointSpec, RoughSpec, Species,
+    MethodSettings, MixtureSpec, PairValue, PointRequest, PointSpec, RoughSpec, Species, Warning,
+    WarningCode,
 };
 use granular_rheology::{Majorant, Method, Observables, Preset, RunLength, Scheme};
 
@@ -191,19 +192,19 @@ pub struct Cli {
     /// Run lengths and sizes of the method's own preset; flags given override it.
     #[arg(long, value_enum, default_value = "standard")]
     pub preset: PresetArg,
-    /// Particles N (per replica) [preset: ESMC 20000, MD 2000], also 1e5.
+    /// Particles N (per replica) [standard preset: ESMC 20000, MD 2000], also 1e5.
     #[arg(long, value_parser = count)]
     pub particles: Option<usize>,
-    /// ESMC replicas, in [1, 1024] [preset: 4].
+    /// ESMC replicas, in [1, 1024] [standard preset: 4].
     #[arg(long, value_parser = count)]
     pub replicas: Option<usize>,
-    /// Measured collisions per particle [preset: 400].
+    /// Measured collisions per particle [standard preset: ESMC 400, MD 500].
     #[arg(long = "collisions-per-particle", value_parser = positive)]
     pub collisions: Option<f64>,
-    /// Warm-up collisions per particle [preset: 100].
+    /// Warm-up collisions per particle before measuring [standard preset: 100].
     #[arg(long, value_parser = non_negative)]
     pub warmup: Option<f64>,
-    /// Measurement windows, in [2, 100000] [preset: 40].
+    /// Measurement windows behind the error bars, in [2, 100000] [standard preset: ESMC 40, MD 20].
     #[arg(long, value_parser = windows)]
     pub windows: Option<usize>,
     /// ESMC time scheme.
@@ -257,7 +258,56 @@ pub struct Cli {
     pub quiet: bool,
 }
 
+/// The flags that only the simulations use, and those only ESMC uses.
+const SIMULATION: [&str; 7] = [
+    "particles",
+    "collisions",
+    "warmup",
+    "windows",
+    "tc",
+    "seed",
+    "preset",
+];
+const ESMC_ONLY: [&str; 6] = ["replicas", "scheme", "majorant", "dt", "epoch", "observe"];
+
 impl Cli {
+    /// Warnings for the flags given that the chosen method or scheme does not use: reported, not
+    /// refused, so that a script may pass one set of flags to every method.
+    pub fn ignored(&self, given: &[String]) -> Vec<Warning> {
+        let c = self;
+        let theory = matches!(c.method, MethodArg::Grad | MethodArg::NavierStokes);
+        let stepped = c.scheme == SchemeArg::Stepped;
+        given
+            .iter()
+            .filter_map(|id| {
+                let id = id.as_str();
+                let reason = match c.method {
+                    _ if theory && (SIMULATION.contains(&id) || ESMC_ONLY.contains(&id)) => {
+                        "applies to the simulations (esmc, md) only"
+                    }
+                    MethodArg::Grad if id == "boltzmann" => "is implied by grad, a dilute theory",
+                    MethodArg::Md if ESMC_ONLY.contains(&id) => "applies to esmc only",
+                    MethodArg::Esmc if id == "tc" => "applies to md only (its collapse guard)",
+                    MethodArg::Esmc if id == "dt" && !stepped => "applies to --scheme stepped only",
+                    MethodArg::Esmc if matches!(id, "epoch" | "majorant") && stepped => {
+                        "applies to the exact scheme only"
+                    }
+                    _ if id == "beta"
+                        && [c.beta11, c.beta22, c.beta12].iter().all(Option::is_some) =>
+                    {
+                        "is overridden by --beta11, --beta22 and --beta12"
+                    }
+                    _ => return None,
+                };
+                let flag = format!("--{}", id.replace('_', "-"));
+                Some(Warning::new(
+                    WarningCode::IgnoredInput,
+                    format!("{flag} {reason}; ignored"),
+                ))
+            })
+            .collect()
+    }
+
     /// The state point of the flags: `--mixture FILE`, `--species`, or the binary shorthand.
     pub fn point_spec(&self) -> Result<PointSpec, String> {
         let c = self;

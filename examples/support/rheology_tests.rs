@@ -135,7 +135,8 @@ fn rough_flags_select_the_rough_rule() {
 fn flags_a_method_does_not_use_are_named() {
     let named = |args: &[&str], given: &[&str]| -> Vec<String> {
         let given: Vec<String> = given.iter().map(|g| g.to_string()).collect();
-        ignored(&cli(args), &given)
+        cli(args)
+            .ignored(&given)
             .into_iter()
             .map(|w| w.message)
             .collect()
