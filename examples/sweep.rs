@@ -30,11 +30,8 @@ use granular_rheology::sweep::{
 
 /// The demo sweep: Fig. 1's mass ratios by Grad's theory and a quick ESMC.
 fn fig1() -> Sweep {
-    let base = StatePoint::new(2)
-        .packing_fraction(0.05)
-        .restitution(0.9)
-        .mole_fraction(0.5)
-        .size_ratio(1.0);
+    // x1 = 1/2 and equal sizes are the defaults.
+    let base = StatePoint::new(2).packing_fraction(0.05).restitution(0.9);
     Sweep::new(2006)
         .points([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0].map(|m| base.mass_ratio(m)))
         .method(MethodSpec::grad())
