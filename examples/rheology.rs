@@ -103,7 +103,10 @@ fn main() -> ExitCode {
             ExitCode::from(130)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            match cli::flags_of(&e) {
+                Some(flags) => eprintln!("error: {flags}: {e}"),
+                None => eprintln!("error: {e}"),
+            }
             if matches!(e, Error::InelasticCollapse { .. }) {
                 eprintln!(
                     "hint: MD's guard is --tc T, a contact duration in the units of this \

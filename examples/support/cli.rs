@@ -431,3 +431,36 @@ impl Cli {
         })
     }
 }
+
+/// The flags behind a library parameter that an error names, so that the message points at
+/// what the user typed; `None` where the error names no parameter of the flags.
+pub fn flags_of(e: &granular_rheology::Error) -> Option<&'static str> {
+    use granular_rheology::Error;
+    let name = match e {
+        Error::OutOfRange { name, .. } | Error::TooLarge { name, .. } => *name,
+        Error::Composition { .. } => "mole_fraction",
+        Error::InfeasiblePacking { .. } => "packing_fraction",
+        _ => return None,
+    };
+    Some(match name {
+        "packing_fraction" => "--phi (or packing_fraction of --mixture)",
+        "alpha" | "restitution alpha_ij" => "--alpha, --alpha11/22/12 or --alpha-pair",
+        "mass" | "mass_ratio" => "--mass-ratio or --species",
+        "diameter" | "size_ratio" | "sigma" => "--size-ratio or --species",
+        "mole_fraction" => "--x1 or --species",
+        "alpha_pairs species" => "--alpha-pair",
+        "beta_pairs species" => "--beta-pair",
+        "beta" => "--beta, --beta11/22/12 or --beta-pair",
+        "inertia" | "inertia_i" => "--inertia",
+        "particles" => "--particles",
+        "replicas" => "--replicas",
+        "windows" => "--windows",
+        "measure" => "--collisions-per-particle",
+        "dt" => "--dt",
+        "epoch" => "--epoch",
+        "collapse_guard" => "--tc",
+        "shear_rate" => "--shear-rate",
+        "dimension" => "--dim",
+        _ => return None,
+    })
+}

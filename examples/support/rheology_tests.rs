@@ -192,3 +192,28 @@ fn json_echoes_the_inputs_and_carries_the_warnings() {
     assert!(codes.contains(&"few_samples"), "{codes:?}");
     assert_eq!(v["stopped"], false);
 }
+
+#[test]
+fn library_errors_point_at_the_flags() {
+    let run = |args: &[&str]| run_point(&cli(args).request().unwrap(), &PointControl::default());
+    let e = run(&["--dim", "3", "--phi", "0.7", "--method", "grad"]).unwrap_err();
+    assert_eq!(
+        cli::flags_of(&e),
+        Some("--phi (or packing_fraction of --mixture)"),
+        "{e}"
+    );
+    let e = run(&[
+        "--species",
+        "1:1:0.5",
+        "--species",
+        "1:1:0.6",
+        "--method",
+        "grad",
+    ])
+    .unwrap_err();
+    assert_eq!(cli::flags_of(&e), Some("--x1 or --species"), "{e}");
+    let e = run(&["--alpha-pair", "1:3:0.5", "--method", "grad"]).unwrap_err();
+    assert_eq!(cli::flags_of(&e), Some("--alpha-pair"), "{e}");
+    let e = run(&["--method", "md", "--particles", "1e12"]).unwrap_err();
+    assert_eq!(cli::flags_of(&e), Some("--particles"), "{e}");
+}
