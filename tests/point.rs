@@ -298,3 +298,22 @@ fn a_stop_during_the_measurement_keeps_the_replicas_that_measured() {
     let theta = report.rheology.reduced_temperature.unwrap();
     assert!(theta.mean > 0.0 && theta.samples >= 1, "{theta:?}");
 }
+
+#[test]
+fn mixtures_read_back_through_their_builder() {
+    use granular_rheology::DiscreteMixture;
+    let mix = DiscreteMixture::<3>::binary()
+        .mass_ratio(4.0)
+        .packing_fraction(0.2)
+        .build()
+        .unwrap();
+    let text = serde_json::to_string(&mix).unwrap();
+    assert_eq!(
+        serde_json::from_str::<DiscreteMixture<3>>(&text).unwrap(),
+        mix
+    );
+    // A file cannot hold what the builder refuses: a negative mass.
+    let bad = text.replacen("\"masses\":[1.0", "\"masses\":[-1.0", 1);
+    assert_ne!(bad, text);
+    assert!(serde_json::from_str::<DiscreteMixture<3>>(&bad).is_err());
+}

@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 
 /// How the mixture's pair correlation at contact is modelled.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ContactModel {
     /// The paper's Enskog contact values, Eqs. (16) for disks and (17) for spheres.
     #[default]

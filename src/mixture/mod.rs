@@ -18,6 +18,9 @@ pub use contact::{ContactModel, enskog_contact_value, monodisperse_contact_value
 use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result, check};
 
+#[cfg(feature = "serde")]
+mod fields;
+
 /// Fails unless every mole fraction is positive: the solvers simulate each species with
 /// particles of its own, where theory admits an absent one (x_i = 0).
 pub(crate) fn require_every_species(mole_fractions: &[f64]) -> Result<()> {
@@ -303,8 +306,17 @@ impl PairTable {
 }
 
 /// The stock [`Mixture`]: any number of species, validated by [`MixtureBuilder`] or
-/// [`BinaryMixtureBuilder`].
+/// [`BinaryMixtureBuilder`]. With the `serde` feature it is written as its fields and read
+/// back through the builder, so a file cannot hold a mixture the builder would refuse.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(
+        try_from = "fields::MixtureFields",
+        bound(deserialize = "Dim<D>: Dimension")
+    )
+)]
 pub struct DiscreteMixture<const D: usize> {
     masses: Vec<f64>,
     diameters: Vec<f64>,
