@@ -88,12 +88,8 @@ fn run(o: &Cli) -> granular_rheology::Result<String> {
         runner = runner.threads(usize::from(t));
     }
     let summary = runner.run(&files)?;
-    let _ = writeln!(
-        text,
-        "{summary}\n{}\n{}",
-        files.jsonl.display(),
-        files.csv.display()
-    );
+    let (jsonl, csv) = (files.jsonl.display(), files.csv.display());
+    let _ = writeln!(text, "{summary}\n{jsonl}\n{csv}");
     let mut records = read_records(&files.jsonl)?;
     records.sort_by(|a, b| {
         a.point

@@ -52,6 +52,8 @@ use run::rough_steady_shear_rate;
 pub use builder::EsmcBuilder;
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
 pub use run::combine_replicas;
+#[cfg(feature = "checkpoint")]
+pub(crate) use run::finished_replicas;
 
 use rand_distr::{Distribution, Exp1};
 

@@ -141,29 +141,8 @@ where
         };
         #[cfg(not(feature = "rayon"))]
         let results: Vec<Result<(RunReport<D>, O)>> = (0..replicas).map(run_one).collect();
-        // A stop reaches the replicas at different stages (with more replicas than threads,
-        // some before they start): those that finished no window have nothing to give and
-        // are left out, so that the finished windows of the others are kept.
-        let started_replicas = results.len();
-        let results = if plan.stop.is_stopped() {
-            let measured = |r: &Result<(RunReport<D>, O)>| matches!(r, Ok((report, _)) if !report.windows.is_empty());
-            let kept: Vec<_> = results.into_iter().filter(measured).collect();
-            if kept.is_empty() {
-                return Err(Error::TooFewSamples {
-                    what: "measurement windows (the run was stopped before a replica finished one)",
-                    needed: 1,
-                    found: 0,
-                });
-            }
-            kept
-        } else {
-            results
-        };
-        let (reports, observers): (Vec<RunReport<D>>, Vec<O>) = results
-            .into_iter()
-            .collect::<Result<Vec<_>>>()?
-            .into_iter()
-            .unzip();
+        let (kept, dropped) = finished_replicas(results, plan.stop.is_stopped(), |(r, _)| r)?;
+        let (reports, observers): (Vec<RunReport<D>>, Vec<O>) = kept.into_iter().unzip();
         // With more replicas than threads the slowest replica is not the wall time: split
         // the measured wall time between the stages in proportion to the replicas' own.
         let (warm, measure) = reports.iter().fold((0.0, 0.0), |(w, m), r| {
@@ -173,7 +152,6 @@ where
             )
         });
         let wall = started.elapsed().as_secs_f64();
-        let dropped = reports.len() < started_replicas;
         let mut combined = combine_replicas(&ReducedUnits::of(mixture), reports)?;
         // A replica left out makes the run a partial one, even where every kept replica
         // finished before the stop.
@@ -184,6 +162,37 @@ where
         }
         Ok((combined, observers))
     }
+}
+
+/// The replicas' results: all of them, or after a stop (`stopped`) those that finished a
+/// measurement window, with whether any was left out. A stop reaches the replicas at
+/// different stages (with more replicas than threads, some before they start), and those
+/// without a window have nothing to give.
+pub(crate) fn finished_replicas<T, const D: usize>(
+    results: Vec<Result<T>>,
+    stopped: bool,
+    report: impl Fn(&T) -> &RunReport<D>,
+) -> Result<(Vec<T>, bool)>
+where
+    Dim<D>: Dimension,
+{
+    if !stopped {
+        return Ok((results.into_iter().collect::<Result<_>>()?, false));
+    }
+    let started = results.len();
+    let kept: Vec<T> = results
+        .into_iter()
+        .filter_map(|r| r.ok().filter(|t| !report(t).windows.is_empty()))
+        .collect();
+    if kept.is_empty() {
+        return Err(Error::TooFewSamples {
+            what: "measurement windows (the run was stopped before a replica finished one)",
+            needed: 1,
+            found: 0,
+        });
+    }
+    let dropped = kept.len() < started;
+    Ok((kept, dropped))
 }
 
 /// Combines independent replica reports: one duration-weighted sample per replica, errors

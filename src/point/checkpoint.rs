@@ -19,7 +19,7 @@ use super::run::{PointRule, PointShear};
 use crate::dim::{Dim, Dimension};
 use crate::edmd::{Edmd, EdmdConfig};
 use crate::error::{Error, Result};
-use crate::esmc::{Esmc, EsmcConfig, combine_replicas};
+use crate::esmc::{Esmc, EsmcConfig, combine_replicas, finished_replicas};
 use crate::mixture::DiscreteMixture;
 use crate::observe::ReducedUnits;
 use crate::run::{RunPlan, RunReport};
@@ -124,24 +124,8 @@ where
             .collect::<Vec<_>>()
     });
     // As in `Esmc::run_replicas`: after a stop, the replicas without a finished window are
-    // left out.
-    let started = reports.len();
-    let reports: Vec<RunReport<D>> = if plan.stop.is_stopped() {
-        reports
-            .into_iter()
-            .filter_map(|r| r.ok().filter(|r| !r.windows.is_empty()))
-            .collect()
-    } else {
-        reports.into_iter().collect::<Result<_>>()?
-    };
-    if reports.is_empty() {
-        return Err(Error::TooFewSamples {
-            what: "measurement windows (the run was stopped before a replica finished one)",
-            needed: 1,
-            found: 0,
-        });
-    }
-    let dropped = reports.len() < started;
+    // left out, and the run counts as stopped.
+    let (reports, dropped) = finished_replicas(reports, plan.stop.is_stopped(), |r| r)?;
     let mut combined = combine_replicas(&ReducedUnits::of(mix), reports)?;
     combined.stopped |= dropped;
     Ok(combined)
