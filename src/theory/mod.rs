@@ -54,6 +54,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod cooling;
+mod enskog_grad;
 mod eos;
 mod grad;
 mod navier_stokes;
@@ -64,6 +65,7 @@ pub use cooling::{
     CoolingState, SonineCooling, cooling_state, haff_temperature, partial_cooling_rates,
     van_noije_ernst_a2,
 };
+pub use enskog_grad::{EnskogGradSolution, enskog_grad_usf};
 pub use eos::{elastic_compressibility, enskog_compressibility};
 pub use grad::{GradSolution, dilute_grad};
 pub use navier_stokes::{
