@@ -79,6 +79,7 @@ fn a_sweep_point_is_the_point_run_alone() {
             point: point.spec(),
             method: MethodSettings::Esmc(settings),
             seed: task.seed,
+            closure: None,
         },
         &PointControl::default(),
     )
@@ -316,4 +317,47 @@ fn mixtures_read_back_through_their_builder() {
     let bad = text.replacen("\"masses\":[1.0", "\"masses\":[-1.0", 1);
     assert_ne!(bad, text);
     assert!(serde_json::from_str::<DiscreteMixture<3>>(&bad).is_err());
+}
+
+#[test]
+fn the_theory_routes_are_their_library_functions_in_either_closure() {
+    use granular_rheology::theory::{self, ChapmanEnskogReference, Closure};
+    let mix = paper_2d().mixture.mixture::<2>().unwrap();
+    let run = |method, closure| {
+        let mut r = PointRequest::new(paper_2d(), method, Preset::Standard, 1);
+        r.closure = closure;
+        run_point(&r, &PointControl::default())
+    };
+    let eg = run(Method::EnskogGrad, None).unwrap();
+    assert_eq!(
+        eg.rheology,
+        theory::enskog_grad_usf::<2>(&mix).unwrap().rheology()
+    );
+    assert_eq!(
+        run(Method::EnskogGrad, Some(Closure::Maxwellian))
+            .unwrap()
+            .rheology,
+        eg.rheology
+    );
+    // Navier–Stokes in the first-Sonine closure takes the Sonine cooling-state temperatures.
+    let ns = run(Method::NavierStokes, Some(Closure::Sonine)).unwrap();
+    let hcs = theory::cooling_state::<2>(&mix).unwrap().sonine.unwrap();
+    let fractions: Vec<f64> = ns
+        .rheology
+        .temperature_fractions
+        .iter()
+        .map(|e| e.mean)
+        .collect();
+    assert_eq!(fractions, hcs.temperature_fractions);
+    let direct = theory::navier_stokes_usf_closure::<2>(
+        &mix,
+        ChapmanEnskogReference::HomogeneousCooling,
+        Closure::Sonine,
+    )
+    .unwrap();
+    assert_eq!(ns.rheology, direct.rheology());
+    for method in [Method::Grad, Method::EnskogGrad] {
+        let e = run(method, Some(Closure::Sonine)).unwrap_err();
+        assert!(matches!(e, Error::NotModelled { .. }), "{e}");
+    }
 }

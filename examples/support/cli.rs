@@ -6,6 +6,7 @@ use granular_rheology::point::{
     MethodSettings, MixtureSpec, PairValue, PointRequest, PointSpec, RoughSpec, Species, Warning,
     WarningCode,
 };
+use granular_rheology::theory::Closure;
 use granular_rheology::{Majorant, Method, Observables, Preset, RunLength, Scheme};
 
 /// Checks that a number lies in a range; clap prefixes the flag's name.
@@ -96,6 +97,16 @@ pub enum MethodArg {
     Grad,
     /// Chapman–Enskog Navier–Stokes solution of the Enskog equation.
     NavierStokes,
+    /// Grad's solution of the Enskog equation (dense, non-Newtonian).
+    EnskogGrad,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ClosureArg {
+    /// Maxwellians at the partial temperatures.
+    Maxwellian,
+    /// First-Sonine cooling state: fourth cumulants a_i (cooling state, navier-stokes).
+    Sonine,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -189,6 +200,10 @@ pub struct Cli {
     /// The Boltzmann limit: chi_ij = 1, no collisional transfer (not MD).
     #[arg(long)]
     pub boltzmann: bool,
+    /// Closure of the theory routes [default: sonine for the cooling state where it exists,
+    /// maxwellian under shear]; grad and enskog-grad under shear take maxwellian only.
+    #[arg(long, value_enum)]
+    pub closure: Option<ClosureArg>,
     /// Run lengths and sizes of the method's own preset; flags given override it.
     #[arg(long, value_enum, default_value = "standard")]
     pub preset: PresetArg,
@@ -275,7 +290,10 @@ impl Cli {
     /// refused, so that a script may pass one set of flags to every method.
     pub fn ignored(&self, given: &[String]) -> Vec<Warning> {
         let c = self;
-        let theory = matches!(c.method, MethodArg::Grad | MethodArg::NavierStokes);
+        let theory = matches!(
+            c.method,
+            MethodArg::Grad | MethodArg::NavierStokes | MethodArg::EnskogGrad
+        );
         let stepped = c.scheme == SchemeArg::Stepped;
         given
             .iter()
@@ -286,6 +304,9 @@ impl Cli {
                         "applies to the simulations (esmc, md) only"
                     }
                     MethodArg::Grad if id == "boltzmann" => "is implied by grad, a dilute theory",
+                    _ if !theory && id == "closure" => {
+                        "applies to the theories (grad, navier-stokes, enskog-grad) only"
+                    }
                     MethodArg::Md if ESMC_ONLY.contains(&id) => "applies to esmc only",
                     MethodArg::Esmc if id == "tc" => "applies to md only (its collapse guard)",
                     MethodArg::Esmc if id == "dt" && !stepped => "applies to --scheme stepped only",
@@ -378,11 +399,12 @@ impl Cli {
             MethodArg::Md => (Method::Md, true),
             MethodArg::Grad => (Method::Grad, false),
             MethodArg::NavierStokes => (Method::NavierStokes, false),
+            MethodArg::EnskogGrad => (Method::EnskogGrad, false),
         };
         if md && c.boltzmann {
             return Err(
                 "--boltzmann: MD moves real hard particles and has no Boltzmann limit; use \
-                    --method esmc, grad or navier-stokes"
+                    --method esmc, grad, navier-stokes or enskog-grad"
                     .into(),
             );
         }
@@ -415,7 +437,9 @@ impl Cli {
                 s.config.collapse_guard = c.tc;
                 Some(&mut s.run)
             }
-            MethodSettings::Grad | MethodSettings::NavierStokes => None,
+            MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => {
+                None
+            }
         };
         if let Some(run) = run {
             let collisions =
@@ -428,6 +452,10 @@ impl Cli {
             point: c.point_spec()?,
             method: settings,
             seed: c.seed,
+            closure: c.closure.map(|k| match k {
+                ClosureArg::Maxwellian => Closure::Maxwellian,
+                ClosureArg::Sonine => Closure::Sonine,
+            }),
         })
     }
 }

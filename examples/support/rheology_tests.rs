@@ -153,6 +153,44 @@ fn flags_a_method_does_not_use_are_named() {
         named(&["--method", "grad", "--seed", "3"], &["method", "seed"])[0].starts_with("--seed")
     );
     assert!(named(&["--method", "md", "--tc", "1e-4"], &["method", "tc"]).is_empty());
+    assert!(
+        named(&["--closure", "sonine"], &["closure"])[0]
+            .starts_with("--closure applies to the theories")
+    );
+    assert!(
+        named(
+            &["--method", "enskog-grad", "--closure", "maxwellian"],
+            &["method", "closure"]
+        )
+        .is_empty()
+    );
+}
+
+#[test]
+fn the_closure_reaches_the_theory_and_sonine_is_refused_under_grad_shear() {
+    let run = |args: &[&str]| run_point(&cli(args).request().unwrap(), &PointControl::default());
+    let cooling = |closure: &str| {
+        run(&[
+            "--method",
+            "navier-stokes",
+            "--shear-rate",
+            "0",
+            "--closure",
+            closure,
+        ])
+        .unwrap()
+        .rheology
+    };
+    // The two closures give different cooling states, each its library branch.
+    let (maxwellian, sonine) = (cooling("maxwellian"), cooling("sonine"));
+    assert!(maxwellian.kurtosis.iter().all(Option::is_none));
+    assert!(sonine.kurtosis.iter().all(Option::is_some));
+    assert_ne!(
+        maxwellian.temperature_ratio.mean,
+        sonine.temperature_ratio.mean
+    );
+    let e = run(&["--method", "enskog-grad", "--closure", "sonine"]).unwrap_err();
+    assert!(e.to_string().contains("--closure maxwellian"), "{e}");
 }
 
 #[test]

@@ -45,7 +45,7 @@ pub fn estimated_bytes(request: &PointRequest) -> u64 {
         MethodSettings::Md(s) => {
             (s.config.particles as u64).saturating_mul(MD_BYTES_PER_PARTICLE + spin)
         }
-        MethodSettings::Grad | MethodSettings::NavierStokes => 0,
+        MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => 0,
     }
 }
 
@@ -75,7 +75,9 @@ pub fn check(request: &PointRequest) -> Result<()> {
             (s.config.particles, s.run.windows)
         }
         MethodSettings::Md(s) => (s.config.particles, s.run.windows),
-        MethodSettings::Grad | MethodSettings::NavierStokes => return Ok(()),
+        MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => {
+            return Ok(());
+        }
     };
     if windows > MAX_WINDOWS {
         return Err(Error::TooLarge {

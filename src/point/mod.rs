@@ -48,6 +48,7 @@ pub use settings::{EsmcSettings, MdSettings, Method, MethodSettings, RunSettings
 pub use spec::{MixtureSpec, PairValue, PointSpec, RoughSpec, Species};
 
 use crate::preset::Preset;
+use crate::theory::Closure;
 
 /// One state point by one method with one seed: everything that decides the answer.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,6 +61,15 @@ pub struct PointRequest {
     pub method: MethodSettings,
     /// The seed of the simulation (ignored by theory).
     pub seed: u64,
+    /// The closure of the theory routes; `None` takes each route's own: the first-Sonine
+    /// cooling state where it exists (else the Maxwellian one), Maxwellian temperatures for
+    /// Navier–Stokes under shear, Grad's trial functions for the Grad theories. The simulations
+    /// ignore it.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
+    pub closure: Option<Closure>,
 }
 
 impl PointRequest {
@@ -69,6 +79,7 @@ impl PointRequest {
             point,
             method: MethodSettings::preset(method, preset),
             seed,
+            closure: None,
         }
     }
 
@@ -79,7 +90,7 @@ impl PointRequest {
         match &mut out.method {
             MethodSettings::Esmc(s) => s.config.seed = self.seed,
             MethodSettings::Md(s) => s.config.seed = self.seed,
-            MethodSettings::Grad | MethodSettings::NavierStokes => {}
+            MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => {}
         }
         out
     }

@@ -13,7 +13,7 @@ use crate::observe::{PressureTensor, Rheology};
 use crate::run::{ProgressCallback, RunPlan, RunReport, StopFlag};
 use crate::shear::{HomogeneousCooling, ShearState, UniformShear};
 use crate::solver::Solver as _;
-use crate::theory;
+use crate::theory::{self, Closure};
 
 /// What steers a run without being part of its result: the stop flag, a progress callback
 /// and, with the `checkpoint` feature, a checkpoint file.
@@ -108,7 +108,9 @@ where
 {
     let mix = request.point.mixture.mixture::<D>()?;
     let out = match (&request.method, &request.point.rough) {
-        (MethodSettings::Grad | MethodSettings::NavierStokes, _) => theory_point(request, &mix)?,
+        (MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad, _) => {
+            theory_point(request, &mix)?
+        }
         (_, None) => simulate(request, control, &mix, SmoothInelastic)?,
         (_, Some(rough)) => simulate(request, control, &mix, rough.rule(&mix)?)?,
     };
@@ -321,9 +323,9 @@ fn no_checkpoints() -> Error {
     }
 }
 
-/// Kinetic theory: Grad's dilute solution or the Navier–Stokes Enskog solution under shear;
-/// the cooling-state theory (Boltzmann or Enskog contact values, rough particles' Maxwellian
-/// one) at zero shear.
+/// Kinetic theory: Grad's dilute solution, the Enskog–Grad solution or the Navier–Stokes
+/// Enskog solution under shear; the cooling-state theory (Boltzmann or Enskog contact values,
+/// rough particles' Maxwellian one) at zero shear, in the request's closure.
 fn theory_point<const D: usize>(
     request: &PointRequest,
     mix: &DiscreteMixture<D>,
@@ -338,6 +340,7 @@ where
         mix.clone()
     };
     let sheared = request.point.shear_rate != 0.0;
+    let sonine = request.closure == Some(Closure::Sonine);
     let isotropic = |rheology: Rheology| {
         let kinetic = Tensor::<D>::identity();
         let z = rheology.compressibility.mean;
@@ -350,6 +353,12 @@ where
             },
         )
     };
+    let grad_sonine = Error::NotModelled {
+        solver: "the Grad theories",
+        what: "a first-Sonine closure under shear (--closure sonine)",
+        fix: "use --closure maxwellian: Grad's trial functions are built on the Maxwellian; or \
+              --method navier-stokes, which takes the Sonine cooling-state temperatures",
+    };
     let (rheology, pressure) = match (&request.point.rough, sheared) {
         (Some(_), true) => {
             return Err(Error::NotModelled {
@@ -359,14 +368,37 @@ where
                       for rough particles under shear",
             });
         }
+        (Some(_), false) if sonine => {
+            return Err(Error::NotModelled {
+                solver: "the rough cooling-state theory",
+                what: "a first-Sonine closure (--closure sonine)",
+                fix: "use --closure maxwellian",
+            });
+        }
         (Some(rough), false) => {
             isotropic(theory::rough_cooling_state::<D>(&mix, &rough.rule(&mix)?)?.rheology())
         }
         (None, false) => {
             let state = theory::cooling_state::<D>(&mix)?;
-            isotropic(state.sonine_rheology().unwrap_or_else(|| state.rheology()))
+            isotropic(match request.closure {
+                None => state.sonine_rheology().unwrap_or_else(|| state.rheology()),
+                Some(Closure::Maxwellian) => state.rheology(),
+                Some(Closure::Sonine) => {
+                    state
+                        .sonine_rheology()
+                        .ok_or_else(|| Error::NoConvergence {
+                            what: "first-Sonine cooling state (--closure sonine)",
+                            detail: "its linearised equations have no root here, or give a \
+                                 cumulant |a_i| >= 1; use --closure maxwellian"
+                                .to_string(),
+                        })?
+                }
+            })
         }
         (None, true) if grad => {
+            if sonine {
+                return Err(grad_sonine);
+            }
             let solution = theory::dilute_grad::<D>(&mix)?;
             let kinetic = solution.pressure();
             (
@@ -377,8 +409,19 @@ where
                 },
             )
         }
+        (None, true) if matches!(request.method, MethodSettings::EnskogGrad) => {
+            if sonine {
+                return Err(grad_sonine);
+            }
+            let solution = theory::enskog_grad_usf::<D>(&mix)?;
+            (solution.rheology(), solution.reduced_pressure_tensor())
+        }
         (None, true) => {
-            let solution = theory::navier_stokes_usf::<D>(&mix)?;
+            let solution = theory::navier_stokes_usf_closure::<D>(
+                &mix,
+                theory::ChapmanEnskogReference::HomogeneousCooling,
+                request.closure.unwrap_or(Closure::Maxwellian),
+            )?;
             (solution.rheology(), solution.reduced_pressure_tensor())
         }
     };

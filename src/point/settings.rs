@@ -172,23 +172,36 @@ pub enum Method {
     ///
     /// [`theory::navier_stokes_usf`]: crate::theory::navier_stokes_usf
     NavierStokes,
+    /// Grad's solution of the Enskog equation for steady shear, the contact shift to all
+    /// orders ([`theory::enskog_grad_usf`]); at zero shear the Enskog cooling state.
+    ///
+    /// [`theory::enskog_grad_usf`]: crate::theory::enskog_grad_usf
+    EnskogGrad,
 }
 
 impl Method {
-    /// `esmc`, `md`, `grad` or `navier-stokes`, as the `rheology` example spells them.
+    /// `esmc`, `md`, `grad`, `navier-stokes` or `enskog-grad`, as the `rheology` example
+    /// spells them.
     pub fn name(&self) -> &'static str {
         match self {
             Method::Esmc => "esmc",
             Method::Md => "md",
             Method::Grad => "grad",
             Method::NavierStokes => "navier-stokes",
+            Method::EnskogGrad => "enskog-grad",
         }
     }
     /// The inverse of [`Method::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        [Method::Esmc, Method::Md, Method::Grad, Method::NavierStokes]
-            .into_iter()
-            .find(|m| m.name() == name)
+        [
+            Method::Esmc,
+            Method::Md,
+            Method::Grad,
+            Method::NavierStokes,
+            Method::EnskogGrad,
+        ]
+        .into_iter()
+        .find(|m| m.name() == name)
     }
 }
 
@@ -208,6 +221,8 @@ pub enum MethodSettings {
     Grad,
     /// Navier–Stokes Enskog theory.
     NavierStokes,
+    /// Grad's solution of the Enskog equation.
+    EnskogGrad,
 }
 
 impl MethodSettings {
@@ -228,7 +243,16 @@ impl MethodSettings {
             Method::Md => MethodSettings::Md(MdSettings::preset(preset)),
             Method::Grad => MethodSettings::Grad,
             Method::NavierStokes => MethodSettings::NavierStokes,
+            Method::EnskogGrad => MethodSettings::EnskogGrad,
         }
+    }
+
+    /// Whether this is one of the kinetic theories (no seed, no run length, no error bars).
+    pub fn is_theory(&self) -> bool {
+        matches!(
+            self,
+            MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad
+        )
     }
 
     /// The method.
@@ -238,6 +262,7 @@ impl MethodSettings {
             MethodSettings::Md(_) => Method::Md,
             MethodSettings::Grad => Method::Grad,
             MethodSettings::NavierStokes => Method::NavierStokes,
+            MethodSettings::EnskogGrad => Method::EnskogGrad,
         }
     }
 }

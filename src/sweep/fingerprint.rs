@@ -121,6 +121,7 @@ impl MethodSpec {
             }
             MethodSettings::Grad => "grad".to_string(),
             MethodSettings::NavierStokes => "navier-stokes".to_string(),
+            MethodSettings::EnskogGrad => "enskog-grad".to_string(),
         };
         format!("{}: {settings}", self.label)
     }
@@ -135,7 +136,9 @@ impl Sweep {
             && self.methods.iter().any(|m| match &m.settings {
                 MethodSettings::Md(_) => true,
                 MethodSettings::Esmc(s) => s.config.temperature_control == TemperatureControl::Free,
-                MethodSettings::Grad | MethodSettings::NavierStokes => false,
+                MethodSettings::Grad
+                | MethodSettings::NavierStokes
+                | MethodSettings::EnskogGrad => false,
             })
     }
 

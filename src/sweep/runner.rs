@@ -32,6 +32,7 @@ impl Sweep {
             point: point.spec(),
             method: spec.settings.clone(),
             seed: task.seed,
+            closure: None,
         };
         let control = PointControl {
             stop: stop.clone(),

@@ -237,6 +237,10 @@ impl MethodSpec {
     pub fn navier_stokes() -> Self {
         Self::from(MethodSettings::NavierStokes)
     }
+    /// Grad's solution of the Enskog equation, labelled `enskog-grad`.
+    pub fn enskog_grad() -> Self {
+        Self::from(MethodSettings::EnskogGrad)
+    }
     /// Replaces the label.
     pub fn label(mut self, label: impl Into<String>) -> Self {
         self.label = label.into();

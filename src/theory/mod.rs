@@ -70,13 +70,41 @@ pub use eos::{elastic_compressibility, enskog_compressibility};
 pub use grad::{GradSolution, dilute_grad};
 pub use navier_stokes::{
     ChapmanEnskogReference, NavierStokesSolution, ShearViscosity, navier_stokes_usf,
-    navier_stokes_usf_with, shear_viscosity,
+    navier_stokes_usf_closure, navier_stokes_usf_with, shear_viscosity,
 };
 pub use rough_cooling::{RoughCoolingState, rough_cooling_state};
 
 use crate::dim::{Dim, Dimension};
 use crate::error::{Error, Result};
 use crate::mixture::{Mixture, mass_fraction};
+
+/// The closure of the velocity distributions in the cooling-state temperatures that a theory
+/// uses.
+///
+/// The Maxwellian closure takes every species Maxwellian at its own temperature; the
+/// first-Sonine closure adds the fourth cumulants a_i ([`CoolingState::sonine`]), which move
+/// the temperature ratio and the cooling rate. Grad's trial functions under shear are built on
+/// the Maxwellian, so the Grad theories take the Maxwellian closure only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum Closure {
+    /// Maxwellians at the partial temperatures.
+    Maxwellian,
+    /// Maxwellians times the first Sonine polynomial, with the cumulants of the
+    /// linearised fourth-moment balance.
+    Sonine,
+}
+
+impl Closure {
+    /// `maxwellian` or `sonine`, as the command line spells them.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Closure::Maxwellian => "maxwellian",
+            Closure::Sonine => "sonine",
+        }
+    }
+}
 
 /// K_d = π^((d−1)/2)/Γ(d/2) = S_d/(2√π): √π for disks, 2√π for spheres.
 pub(crate) fn k_d<const D: usize>() -> f64

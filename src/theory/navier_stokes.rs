@@ -412,3 +412,80 @@ fn viscosity(p: &Params, k: f64, temps: &[f64], zeta: f64, c: f64) -> Result<Vis
         kappa,
     })
 }
+
+/// [`navier_stokes_usf_with`] in a chosen closure of the cooling-state temperatures: the
+/// Maxwellian one, or the first-Sonine one ([`super::SonineCooling`]), whose partial
+/// temperatures and cooling rate then enter the viscosity and the balance η a² = (d/2) n T ζ.
+///
+/// Errors: as [`navier_stokes_usf`]; with [`Closure::Sonine`], also
+/// [`Error::NoConvergence`] where the mixture has no first-Sonine cooling state.
+///
+/// ```
+/// use granular_rheology::prelude::*;
+/// use granular_rheology::theory::{self, ChapmanEnskogReference, Closure};
+/// let mix = DiscreteMixture::<3>::binary().mass_ratio(4.0).restitution(0.7)
+///     .packing_fraction(0.1).build()?;
+/// let hc = ChapmanEnskogReference::HomogeneousCooling;
+/// let maxwellian = theory::navier_stokes_usf_closure::<3>(&mix, hc, Closure::Maxwellian)?;
+/// assert_eq!(maxwellian, theory::navier_stokes_usf::<3>(&mix)?);
+/// let sonine = theory::navier_stokes_usf_closure::<3>(&mix, hc, Closure::Sonine)?;
+/// let hcs = theory::cooling_state::<3>(&mix)?.sonine.unwrap();
+/// assert_eq!(sonine.temperature_fractions, hcs.temperature_fractions);
+/// # Ok::<(), granular_rheology::Error>(())
+/// ```
+pub fn navier_stokes_usf_closure<const D: usize>(
+    mixture: &(impl Mixture<D> + ?Sized),
+    reference: ChapmanEnskogReference,
+    closure: super::Closure,
+) -> Result<NavierStokesSolution>
+where
+    Dim<D>: Dimension,
+{
+    if closure == super::Closure::Maxwellian {
+        return navier_stokes_usf_with::<D>(mixture, reference);
+    }
+    let p = Params::of::<D, _>(mixture)?;
+    if p.elastic() {
+        return Err(Error::OutOfRange {
+            name: "restitution alpha_ij",
+            value: 1.0,
+            expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
+        });
+    }
+    let sonine =
+        super::cooling_state::<D>(mixture)?
+            .sonine
+            .ok_or_else(|| Error::NoConvergence {
+                what: "first-Sonine cooling state (closure sonine)",
+                detail:
+                    "its linearised equations have no root here, or give a cumulant |a_i| >= 1; \
+                     use the Maxwellian closure"
+                        .to_string(),
+            })?;
+    let zeta = sonine.cooling_rate;
+    if !(zeta.is_finite() && zeta > 0.0) {
+        return Err(Error::NoConvergence {
+            what: "Navier-Stokes USF cooling rate",
+            detail: format!("zeta = {zeta:e} is not positive"),
+        });
+    }
+    let k = k_d::<D>();
+    let temps = sonine.temperature_fractions;
+    let v = viscosity(&p, k, &temps, zeta, reference.cooling_factor())?;
+    let eta0 = (p.d + 2.0) * p.mass[0].sqrt() / (8.0 * k * p.diameter[0].powi(D as i32 - 1));
+    Ok(NavierStokesSolution {
+        dimension: D,
+        shear_rate: (0.5 * p.d * p.n * zeta / v.total).sqrt(),
+        temperature_ratio: sonine.temperature_ratio,
+        compressibility: sonine.compressibility,
+        temperature_fractions: temps,
+        cooling_rate: zeta,
+        viscosity: v.total,
+        kinetic_viscosities: v.kinetic,
+        collisional_viscosity: v.collisional,
+        bulk_viscosity: v.kappa,
+        reduced_viscosity: v.total / eta0,
+        number_density: p.n,
+        units: ReducedUnits::of::<D, _>(mixture),
+    })
+}

@@ -337,6 +337,7 @@ impl Setup {
             point,
             method,
             seed,
+            closure: None,
         };
         let report = run_point(&request, &PointControl::default())?;
         let collisions = report.counters.map_or(0, |c| c.collisions);
