@@ -41,9 +41,11 @@ use crate::observe::{PressureTensor, ReducedUnits, Rheology};
 use moments::{PairMoments, Sym, basis_len, pair_moments, traceless};
 
 /// Resolution of the σ̂ cubature: 48 nodes on the half circle, 12 × 24 on the quarter sphere.
-/// Doubling it changes no moment by more than 1e−6 relative at a σ_ij/√(T_i/m_i + T_j/m_j)
-/// up to 2.8 (test `cubature_converges_to_one_part_in_a_million`), and the solution of the
-/// paper's states by less than 1e−9.
+/// Already level 1 (half the nodes) agrees with level 4 to 1e−6 relative in the kinetic,
+/// transfer and dissipation moments at a σ_ij/√(T_i/m_i + T_j/m_j) ≈ 2.8, beyond the densest
+/// states solved (test `cubature_converges_to_one_part_in_a_million`); at this level the
+/// solution moves by less than 1e−9 when the level is doubled, at (α, φ) = (0.9, 0.2) and
+/// (0.5, 0.4) in both dimensions (test `energy_balance_and_cubature_convergence_*`).
 const CUBATURE_LEVEL: usize = 2;
 
 /// Newton iterations before the solve gives up.

@@ -118,9 +118,9 @@ fn basis_action(d: usize, k: usize, s: &[f64; 3]) -> ([f64; 3], f64) {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PairMoments {
     pub kinetic: Sym,
-    /// The trace of the gain and loss parts of `kinetic` in absolute value: the scale of the
-    /// energy a species exchanges in collisions, which the energy-balance residual is
-    /// measured against.
+    /// The two parts of the change of V_1² in a collision, β²q² and −2βq σ̂·V_1, averaged
+    /// apart and added in absolute value: the scale of the energy a species exchanges in
+    /// collisions, against which the energy-balance residual is measured.
     pub exchange: f64,
     pub kinetic_own: [Sym; 3],
     pub kinetic_partner: [Sym; 3],
@@ -168,6 +168,7 @@ pub(crate) fn pair_moments(
         }
         let c2 = c * c;
         let k20 = m[2];
+        // K21 = 2 w_h M_1 > 0 by the recurrence.
         let k21 = m[3] - c * m[2];
         let k22 = m[4] - 2.0 * c * m[3] + c2 * m[2];
         let k23 = m[5] - 3.0 * c * m[4] + 3.0 * c2 * m[3] - c2 * c * m[2];
@@ -176,7 +177,7 @@ pub(crate) fn pair_moments(
         let dyad = Sym::dyad(s);
         out.kinetic
             .add_scaled(w * (beta * beta * k30 - 2.0 * beta * lam * k21), &dyad);
-        out.exchange += w * (beta * beta * k30 + 2.0 * beta * lam * k21.abs());
+        out.exchange += w * (beta * beta * k30 + 2.0 * beta * lam * k21);
         out.transfer.add_scaled(w * k20, &dyad);
         out.dissipation += w * k30;
         let cubic = k23 - 3.0 * wh * k21;
