@@ -5,8 +5,9 @@
 //! towards it; at weak dissipation (α near 1) that takes hundreds of collisions per particle.
 //! [`steady_temperature`] estimates it from the Chapman–Enskog Navier–Stokes solution
 //! ([`crate::theory::navier_stokes_usf`]): T = θ m_1 σ_1² a², with θ the reduced temperature
-//! of Eq. (14). Where the theory has no answer (today: more than two species) it says why
-//! instead of picking a number, so a driver can tell its user.
+//! of Eq. (14), for any number of species. Where the theory has no answer (elastic
+//! particles, or partial temperatures it cannot solve for) it says why instead of picking a
+//! number, so a driver can tell its user.
 //!
 //! The solvers themselves take the temperature through their configuration
 //! ([`crate::EdmdConfig::temperature`], [`crate::EsmcConfig::initial_temperature`]); this module
@@ -37,6 +38,9 @@ impl StartTemperature {
 
 /// The Navier–Stokes estimate T = θ m_1 σ_1² a² of the steady temperature of uniform shear
 /// flow of `mixture` at `shear_rate`.
+///
+/// [`StartTemperature::Unknown`] carries the theory's reason where it has no solution: all
+/// α_ij = 1 (elastic particles heat up without end), or no partial temperatures found.
 ///
 /// Errors: [`crate::Error::OutOfRange`] for a shear rate that is zero or not finite (the
 /// cooling state has no steady temperature).

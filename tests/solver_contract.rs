@@ -345,17 +345,17 @@ fn md_states_fork_into_identical_runs() {
 #[test]
 fn the_start_temperature_says_when_it_has_no_estimate() {
     use granular_rheology::start::{StartTemperature, steady_temperature};
-    let ternary = DiscreteMixture::<3>::builder()
+    // Elastic particles heat up without end under shear: no steady temperature.
+    let elastic = DiscreteMixture::<3>::builder()
         .species(1.0, 1.0, 0.3)
         .species(2.0, 1.0, 0.3)
         .species(4.0, 1.0, 0.4)
-        .restitution(0.9)
         .packing_fraction(0.1)
         .build()
         .unwrap();
-    match steady_temperature(&ternary, 1.0).unwrap() {
-        StartTemperature::Unknown(why) => assert!(why.contains("species"), "{why}"),
-        other => panic!("a ternary has no Navier-Stokes estimate yet: {other:?}"),
+    match steady_temperature(&elastic, 1.0).unwrap() {
+        StartTemperature::Unknown(why) => assert!(why.contains("restitution"), "{why}"),
+        other => panic!("elastic particles have no steady temperature: {other:?}"),
     }
     let binary = dilute_binary::<3>(0.9, 0.1);
     let theta = granular_rheology::theory::navier_stokes_usf::<3>(&binary)

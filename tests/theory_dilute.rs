@@ -746,20 +746,33 @@ fn elastic_particles_are_rejected() {
     assert!(matches!(err, Error::OutOfRange { .. }), "{err}");
 }
 
+/// Three species: every species balances its own viscous heating, a P_i,xy = −(d/2) p_i ζ_i
+/// (per nT: a P*_i,xy = −(d/2) x_i γ_i ζ_i), and the heavier species run hotter.
 #[test]
-fn three_species_are_rejected() {
+fn three_species_balance_energy_species_by_species() {
+    let x = [0.3, 0.3, 0.4];
     let mix = DiscreteMixture::<2>::builder()
-        .species(1.0, 1.0, 0.3)
-        .species(2.0, 1.0, 0.3)
-        .species(3.0, 1.0, 0.4)
+        .species(1.0, 1.0, x[0])
+        .species(2.0, 1.0, x[1])
+        .species(3.0, 1.0, x[2])
         .restitution(0.8)
         .boltzmann()
         .build()
         .unwrap();
-    assert!(matches!(
-        theory::dilute_grad::<2>(&mix),
-        Err(Error::Shape { found: 3, .. })
-    ));
+    let grad = theory::dilute_grad::<2>(&mix).unwrap();
+    let gamma = &grad.temperature_fractions;
+    assert!(gamma[0] < gamma[1] && gamma[1] < gamma[2], "{gamma:?}");
+    let sum: f64 = x.iter().zip(gamma).map(|(x, g)| x * g).sum();
+    assert!((sum - 1.0).abs() < 1e-14, "{sum}");
+    for i in 0..3 {
+        let work = grad.shear_rate * grad.partial_pressure[i].get(0, 1);
+        let loss = -x[i] * gamma[i] * grad.partial_cooling_rates[i];
+        assert!(
+            (work - loss).abs() < 1e-12 * loss.abs(),
+            "species {i}: a P_xy = {work:e}, -(d/2) p zeta = {loss:e}"
+        );
+    }
+    assert_eq!(grad.temperature_ratio, gamma[0] / gamma[1]);
 }
 
 /// Notes §7.4: with a tracer species 1 (x1 → 0) the host obeys the one-component solution.

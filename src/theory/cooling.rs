@@ -7,12 +7,14 @@
 //!
 //! with w_i = T_i/m_i, S_ij = w_i + w_j and Z_d = 2√2 K_d/d (√(2π) for disks, 4√(2π)/3 for
 //! spheres); the total ζ = Σ_i x_i γ_i ζ_i is the paper's Eq. (10) at zero shear, with the
-//! contact values (16)-(17). In the HCS all T_i decay at one rate, so ζ_1 = ζ_2 fixes
-//! T_1/T_2 (Garzó & Dufty, Phys. Rev. E 60, 5706 (1999)). The first-Sonine correction
-//! f_i = f_M,i [1 + a_i S_2(c_i²)] follows from the linearised ⟨V²⟩ and ⟨V⁴⟩ balances; for one
-//! species it is van Noije & Ernst's a₂ with ζ = ζ_M (1 + 3a₂/16). One species cools by
-//! Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
+//! contact values (16)-(17). In the HCS all T_i decay at one rate, so ζ_i = ζ_s fixes the
+//! ratios T_i/T_s (Garzó & Dufty, Phys. Rev. E 60, 5706 (1999)): for two species by a scan
+//! of ln(T_1/T_2) that counts the roots, for more by Newton's method from equipartition. The
+//! first-Sonine correction f_i = f_M,i [1 + a_i S_2(c_i²)] follows from the linearised ⟨V²⟩
+//! and ⟨V⁴⟩ balances; for one species it is van Noije & Ernst's a₂ with ζ = ζ_M (1 + 3a₂/16).
+//! One species cools by Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
 
+use super::temperatures::{Drift, scaled_difference, solve_temperatures};
 use super::{
     Params, check_temperatures, k_d, log_ratio_root, mixture_temperature, numerics::solve_linear,
 };
@@ -142,9 +144,10 @@ pub fn haff_temperature(t0: f64, zeta0: f64, t: f64) -> Result<f64> {
 /// The first-Sonine (fourth-cumulant) branch of the homogeneous cooling state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SonineCooling {
-    /// T_1/T_2 from ζ_1 = ζ_2 with the cumulant corrections (1 for one species).
+    /// T_1/T_2 of the first two species, from ζ_i = ζ_s with the cumulant corrections (1 for
+    /// one species).
     pub temperature_ratio: f64,
-    /// T_i/T.
+    /// T_i/T, every species.
     pub temperature_fractions: Vec<f64>,
     /// Cumulants a_i, ⟨V⁴⟩_i = d(d+2)(T_i/m_i)²(1 + a_i) (Garzó–Dufty's c_i = 2a_i).
     pub cumulants: Vec<f64>,
@@ -168,9 +171,10 @@ pub struct CoolingState {
     pub reference_mass: f64,
     /// σ_1, the paper's length unit.
     pub reference_diameter: f64,
-    /// T_1/T_2 of the Maxwellian theory, from ζ_1 = ζ_2 (1 for one species).
+    /// T_1/T_2 of the first two species in the Maxwellian theory, from ζ_i = ζ_s (1 for one
+    /// species); [`temperature_fractions`](Self::temperature_fractions) has every species.
     pub temperature_ratio: f64,
-    /// T_i/T, Maxwellian theory.
+    /// T_i/T, Maxwellian theory, every species.
     pub temperature_fractions: Vec<f64>,
     /// Maxwellian partial cooling rates ζ_i at T = 1 (all equal in the HCS).
     pub partial_cooling_rates: Vec<f64>,
@@ -178,13 +182,15 @@ pub struct CoolingState {
     pub cooling_rate: f64,
     /// p/(nT) of the Enskog equation of state at the HCS partial temperatures.
     pub compressibility: f64,
-    /// Number of distinct roots of ζ_1 = ζ_2 found for ln(T_1/T_2) in [−40, 40]; the state
-    /// is the root nearest equipartition. 1 for one species, and for elastic or identical
-    /// species, where equipartition is taken without a scan.
+    /// Number of distinct roots of ζ_1 = ζ_2 found for ln(T_1/T_2) in [−40, 40] for two
+    /// species; the state is the root nearest equipartition. 1 for one species, and for
+    /// elastic or identical species, where equipartition is taken without a scan. For three
+    /// or more species 1: the root Newton's method reaches from equipartition, with no scan
+    /// for others.
     pub roots: usize,
-    /// The first-Sonine branch; `None` where its linearised equations have no root or give a
-    /// cumulant |a_i| ≥ 1, outside their range (three or more species are an error of
-    /// [`cooling_state`], not `None`).
+    /// The first-Sonine branch; `None` where its linearised equations have no root (for
+    /// three or more species: none that Newton's method reaches from the Maxwellian
+    /// temperatures) or give a cumulant |a_i| ≥ 1, outside their range.
     pub sonine: Option<SonineCooling>,
 }
 
@@ -257,7 +263,8 @@ impl CoolingState {
 }
 
 /// The HCS temperatures (T = 1) of the Maxwellian theory: T_1/T_2 from ζ_1 = ζ_2 for two
-/// species, T = 1 for one; with the number of roots found (1 where no scan is needed).
+/// species, T = 1 for one, ζ_i = ζ_s for every i by Newton's method for more; with the number
+/// of roots found (1 where no scan is needed, and for three or more species).
 pub(crate) fn hcs_temperatures(p: &Params, k: f64) -> Result<(Vec<f64>, usize)> {
     match p.s {
         1 => Ok((vec![1.0], 1)),
@@ -272,12 +279,30 @@ pub(crate) fn hcs_temperatures(p: &Params, k: f64) -> Result<(Vec<f64>, usize)> 
             let root = log_ratio_root("HCS temperature ratio (zeta_1 = zeta_2)", &mut residual)?;
             Ok((p.binary_temperatures(root.s), root.roots))
         }
-        found => Err(Error::Shape {
-            name: "species (the HCS temperature ratio is solved for one or two species)",
-            found,
-            expected: 2,
-        }),
+        s => {
+            if p.elastic() || p.identical_species() {
+                return Ok((vec![1.0; s], 1));
+            }
+            let mut residual = |t: &[f64]| Some(equal_rates(&maxwellian_rates(p, k, t)));
+            let temps = solve_temperatures(
+                "HCS temperatures (zeta_i = zeta_s for every species i)",
+                &p.x,
+                &vec![1.0; s],
+                Drift::Falls,
+                &mut residual,
+            )?;
+            Ok((temps, 1))
+        }
     }
+}
+
+/// The scaled residuals of one common cooling rate, (ζ_i − ζ_s)/(|ζ_i| + |ζ_s|), i < s.
+fn equal_rates(zeta: &[f64]) -> Vec<f64> {
+    let last = zeta[zeta.len() - 1];
+    zeta[..zeta.len() - 1]
+        .iter()
+        .map(|&z| scaled_difference(z, last))
+        .collect()
 }
 
 /// Coefficients of the linearised first-Sonine moments for one pair (i, j) at temperatures
@@ -358,10 +383,13 @@ pub(crate) fn sonine_at(p: &Params, k: f64, temps: &[f64]) -> Option<(Vec<f64>, 
     Some((cumulants, zeta))
 }
 
-fn sonine_branch(p: &Params, k: f64, maxwell_log_ratio: f64) -> Option<SonineCooling> {
+/// The first-Sonine HCS from the Maxwellian temperatures `maxwell`: for two species the root
+/// of ζ_1 = ζ_2 nearest the Maxwellian ratio, for more Newton's method started there.
+fn sonine_branch(p: &Params, k: f64, maxwell: &[f64]) -> Option<SonineCooling> {
     let temps = match p.s {
         1 => vec![1.0],
         2 => {
+            let maxwell_log_ratio = (maxwell[0] / maxwell[1]).ln();
             let mut residual = |s: f64| match sonine_at(p, k, &p.binary_temperatures(s)) {
                 Some((_, z)) => (z[0] - z[1]) / (z[0].abs() + z[1].abs()),
                 None => f64::NAN,
@@ -378,7 +406,18 @@ fn sonine_branch(p: &Params, k: f64, maxwell_log_ratio: f64) -> Option<SonineCoo
             };
             p.binary_temperatures(s)
         }
-        _ => return None,
+        s if p.elastic() || p.identical_species() => vec![1.0; s],
+        _ => {
+            let mut residual = |t: &[f64]| sonine_at(p, k, t).map(|(_, z)| equal_rates(&z));
+            solve_temperatures(
+                "first-Sonine HCS temperatures",
+                &p.x,
+                maxwell,
+                Drift::Falls,
+                &mut residual,
+            )
+            .ok()?
+        }
     };
     let (cumulants, rates) = sonine_at(p, k, &temps)?;
     if cumulants.iter().any(|a| !a.is_finite() || a.abs() >= 1.0)
@@ -398,14 +437,17 @@ fn sonine_branch(p: &Params, k: f64, maxwell_log_ratio: f64) -> Option<SonineCoo
     })
 }
 
-/// The homogeneous cooling state of a one- or two-species mixture at T = 1: the Maxwellian
-/// temperature ratio from ζ_1 = ζ_2, the partial and total cooling rates, the Enskog
-/// compressibility at those temperatures, and the first-Sonine branch.
+/// The homogeneous cooling state of a mixture of any number of species at T = 1: the
+/// Maxwellian partial temperatures from one common cooling rate ζ_i = ζ_s, the partial and
+/// total cooling rates, the Enskog compressibility at those temperatures, and the
+/// first-Sonine branch.
 ///
+/// Two species are solved by a scan of ln(T_1/T_2) ∈ [−40, 40] that takes the root nearest
+/// equipartition; three or more by damped Newton in ln(T_i/T_s) from equipartition, with a
+/// pseudo-time relaxation of the cooling towards its attracting state as a second start.
 /// Uses the mixture's contact values χ_ij (1 in the Boltzmann limit). Elastic mixtures give
-/// T_1/T_2 = 1 and ζ = 0. Errors: an invalid mixture, three or more species
-/// ([`Error::Shape`]), or no root of ζ_1 = ζ_2 for ln(T_1/T_2) in [−40, 40]
-/// ([`Error::NoConvergence`]).
+/// equipartition and ζ = 0. Errors: an invalid mixture, or no root of ζ_i = ζ_s
+/// ([`Error::NoConvergence`]; for two species none with ln(T_1/T_2) in [−40, 40]).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -430,7 +472,7 @@ where
     let cooling_rate = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>();
     let compressibility = super::eos::compressibility_of(&p, &temps);
     let ratio = if p.s >= 2 { temps[0] / temps[1] } else { 1.0 };
-    let sonine = sonine_branch(&p, k, ratio.ln());
+    let sonine = sonine_branch(&p, k, &temps);
     if !(cooling_rate.is_finite() && rates.iter().all(|z| z.is_finite())) {
         return Err(Error::NoConvergence {
             what: "HCS cooling rates",

@@ -11,14 +11,16 @@
 //! with the Maxwellian partial cooling rates ζ_i at T_i and the pair rates of the theory notes
 //! (their Eqs. (3.1) and §3.1). The yy and xy moment balances give Π_yy = −τ⁻¹(p_i ζ_i) and
 //! P_xy = −a τ⁻¹ P_yy; the energy balance a P_i,xy = −(d/2) p_i ζ_i, the paper's Eq. (2) for
-//! each species, fixes T_1/T_2 and the shear rate. The linear closure gives P_zz = P_yy (no
-//! second normal stress difference). All reduced quantities depend only on the mass and size
-//! ratios, x_1 and the α_ij; the paper's μ, θ, Π of Eqs. (13)-(15) pick up their φ dependence
-//! from the collision frequency ∝ n alone: θ ∝ φ⁻², μ, Π ∝ φ⁻¹.
+//! each species, fixes the ratios T_i/T_s and the shear rate. The linear closure gives
+//! P_zz = P_yy (no second normal stress difference). All reduced quantities depend only on the
+//! mass and size ratios, the mole fractions and the α_ij; the paper's μ, θ, Π of Eqs.
+//! (13)-(15) pick up their φ dependence from the collision frequency ∝ n alone: θ ∝ φ⁻²,
+//! μ, Π ∝ φ⁻¹.
 //!
 //! The equations are solved per particle (every species quantity divided by n_i), so the
 //! tracer limits x_i → 0, including x_i = 0 exactly, stay well conditioned.
 
+use super::temperatures::{Drift, scaled_difference, solve_temperatures};
 use super::{Params, cooling::maxwellian_rates, k_d, log_ratio_root, numerics::solve_linear};
 use crate::dim::{Dim, Dimension, Tensor};
 use crate::error::{Error, Result};
@@ -32,9 +34,11 @@ pub struct GradSolution<const D: usize> {
     /// Shear rate a of the steady state at T = 1 (u = a y x̂, paper Eq. (1)).
     pub shear_rate: f64,
     /// a* = a/ν with ν = n σ_12^(d−1) v_0, v_0 = [2T(m_1+m_2)/(m_1m_2)]^(1/2) (the theory
-    /// notes' unit; σ_12 = σ_1 and m_2 = m_1 for one species).
+    /// notes' unit; σ_12 = σ_1 and m_2 = m_1 for one species). With three or more species
+    /// "2" is the last one, so that splitting any other species in parts leaves a* alone.
     pub reduced_shear_rate: f64,
-    /// T_1/T_2 (1 for one species).
+    /// T_1/T_2 of the first two species (1 for one species);
+    /// [`temperature_fractions`](Self::temperature_fractions) has every species.
     pub temperature_ratio: f64,
     /// T_i/T.
     pub temperature_fractions: Vec<f64>,
@@ -49,12 +53,13 @@ pub struct GradSolution<const D: usize> {
     pub number_density: f64,
     /// The paper's reduced units (species 1, index 0).
     pub units: ReducedUnits,
-    /// ν_0 = [8K_d/(d+2)] n σ_12^(d−1) [2T/(m_1+m_2)]^(1/2) at T = 1, the elastic
-    /// Navier–Stokes frequency p/η_0 for identical species.
+    /// ν_0 = [8K_d/(d+2)] n σ_12^(d−1) [2T/(m_1+m_2)]^(1/2) at T = 1 (species "2" the last
+    /// one, as in a*), the elastic Navier–Stokes frequency p/η_0 for identical species.
     pub nu0: f64,
     /// Number of distinct roots of the energy-balance residual found for ln(T_1/T_2) in
-    /// [−40, 40] (1 for one species). The solution is the root nearest equipartition; more
-    /// than one root has not been seen (theory notes, §5).
+    /// [−40, 40] for two species (1 for one species). The solution is the root nearest
+    /// equipartition; more than one root has not been seen (theory notes, §5). For three or
+    /// more species 1: the root Newton's method reaches, with no scan for others.
     pub roots: usize,
 }
 
@@ -164,20 +169,23 @@ fn moments(p: &Params, k: f64, temps: &[f64]) -> Option<Moments> {
     })
 }
 
-/// Steady uniform shear flow of a dilute (Boltzmann) mixture of one or two species in Grad's
-/// approximation, at T = 1.
+/// Steady uniform shear flow of a dilute (Boltzmann) mixture of any number of species in
+/// Grad's approximation, at T = 1.
 ///
 /// The mixture's number density sets the collision frequency; its contact values are not used
-/// (this is the χ_ij = 1 limit whatever the contact model). The temperature ratio is the root
-/// of the scaled energy-balance residual in ln(T_1/T_2) ∈ [−40, 40] nearest equipartition,
-/// bracketed on a grid and refined by Brent's method; every refined root is re-checked, so a
-/// sign change across a singular collision matrix is not taken for a root, and the number of
-/// roots is reported in [`GradSolution::roots`].
+/// (this is the χ_ij = 1 limit whatever the contact model). The partial temperatures make the
+/// scaled energy-balance residuals ξ_i L_s − ξ_s L_i vanish (ξ_i = −P_i,xy/(a n_i), L_i =
+/// T_i ζ_i). For two species that is the root in ln(T_1/T_2) ∈ [−40, 40] nearest
+/// equipartition, bracketed on a grid and refined by Brent's method; every refined root is
+/// re-checked, so a sign change across a singular collision matrix is not taken for a root,
+/// and the number of roots is reported in [`GradSolution::roots`]. Three or more species are
+/// solved by damped Newton in ln(T_i/T_s) from equipartition, with a pseudo-time relaxation
+/// of the energy balances as a second start.
 ///
-/// Errors: an invalid mixture; three or more species ([`Error::Shape`]); all α_ij = 1
-/// ([`Error::OutOfRange`]: elastic particles have no steady shear state); no root (the detail
-/// says where the moment equations are singular, if anywhere), or a root with a* ≤ 0 or a
-/// non-positive normal stress ([`Error::NoConvergence`]).
+/// Errors: an invalid mixture; all α_ij = 1 ([`Error::OutOfRange`]: elastic particles have
+/// no steady shear state); no root (the detail says where the moment equations are singular,
+/// if anywhere), or a root with a* ≤ 0 or a non-positive normal stress
+/// ([`Error::NoConvergence`]).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -200,13 +208,6 @@ where
     Dim<D>: Dimension,
 {
     let p = Params::of::<D, _>(mixture)?.boltzmann();
-    if p.s > 2 {
-        return Err(Error::Shape {
-            name: "species (the Grad USF solution is for one or two species)",
-            found: p.s,
-            expected: 2,
-        });
-    }
     if p.elastic() {
         return Err(Error::OutOfRange {
             name: "restitution alpha_ij",
@@ -215,24 +216,45 @@ where
         });
     }
     let k = k_d::<D>();
-    let (log_ratio, roots) = if p.s == 1 {
-        (0.0, 1)
-    } else {
-        let mut residual = |s: f64| match moments(&p, k, &p.binary_temperatures(s)) {
-            Some(mo) => {
-                let u = mo.xi[0] * mo.loss[1];
-                let v = mo.xi[1] * mo.loss[0];
-                (u - v) / (u.abs() + v.abs())
-            }
-            None => f64::NAN,
-        };
-        let root = log_ratio_root(
-            "Grad USF temperature ratio (energy balance per species)",
-            &mut residual,
-        )?;
-        (root.s, root.roots)
+    let (temps, roots) = match p.s {
+        1 => (vec![1.0], 1),
+        2 => {
+            let mut residual = |s: f64| match moments(&p, k, &p.binary_temperatures(s)) {
+                Some(mo) => {
+                    let u = mo.xi[0] * mo.loss[1];
+                    let v = mo.xi[1] * mo.loss[0];
+                    (u - v) / (u.abs() + v.abs())
+                }
+                None => f64::NAN,
+            };
+            let root = log_ratio_root(
+                "Grad USF temperature ratio (energy balance per species)",
+                &mut residual,
+            )?;
+            (p.binary_temperatures(root.s), root.roots)
+        }
+        s => {
+            let last = s - 1;
+            let mut residual = |t: &[f64]| {
+                let mo = moments(&p, k, t)?;
+                Some(
+                    (0..last)
+                        .map(|i| {
+                            scaled_difference(mo.xi[i] * mo.loss[last], mo.xi[last] * mo.loss[i])
+                        })
+                        .collect(),
+                )
+            };
+            let temps = solve_temperatures(
+                "Grad USF temperatures (energy balance per species)",
+                &p.x,
+                &vec![1.0; s],
+                Drift::Rises,
+                &mut residual,
+            )?;
+            (temps, 1)
+        }
     };
-    let temps = p.binary_temperatures(log_ratio);
     let mo = moments(&p, k, &temps).ok_or_else(|| Error::NoConvergence {
         what: "Grad USF moment equations",
         detail: format!("singular collision matrix at T_i = {temps:?}"),
@@ -244,7 +266,7 @@ where
     if !(a2.is_finite() && a2 > 0.0) {
         return Err(Error::NoConvergence {
             what: "Grad USF shear rate",
-            detail: format!("a^2 = {a2:e} at T1/T2 = {:e}", log_ratio.exp()),
+            detail: format!("a^2 = {a2:e} at T_i/T = {temps:?}"),
         });
     }
     let a = a2.sqrt();
@@ -281,7 +303,7 @@ where
     Ok(GradSolution {
         shear_rate: a,
         reduced_shear_rate: a / (freq * v0),
-        temperature_ratio: if p.s == 2 { temps[0] / temps[1] } else { 1.0 },
+        temperature_ratio: if p.s >= 2 { temps[0] / temps[1] } else { 1.0 },
         cooling_rate: (0..p.s).map(|i| p.x[i] * mo.loss[i]).sum(),
         partial_cooling_rates: mo.zeta,
         temperature_fractions: temps,

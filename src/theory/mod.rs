@@ -1,8 +1,8 @@
 //! Kinetic theory of granular mixtures: the analytic route to the same [`Rheology`](crate::Rheology) that the
 //! Enskog Monte Carlo and event-driven solvers measure.
 //!
-//! Five models, all generic over the dimension (`D = 2` disks, `D = 3` spheres) and all
-//! evaluated at the temperature unit T = 1:
+//! Five models, all generic over the dimension (`D = 2` disks, `D = 3` spheres), all for any
+//! number of species and all evaluated at the temperature unit T = 1:
 //!
 //! * [`dilute_grad`]: the Boltzmann limit of steady uniform shear flow (paper Eq. (1)) in
 //!   Grad's approximation (Montanero & Garzó, Physica A 310, 17 (2002), in d dimensions): the
@@ -12,7 +12,8 @@
 //!   carry their exact φ dependence, θ ∝ φ⁻² and μ, Π ∝ φ⁻¹.
 //! * [`cooling_state`]: the homogeneous cooling state of the Enskog mixture, with the partial
 //!   cooling rates (the Maxwellian form of Eq. (10) species by species, contact values (16)-(17)),
-//!   the temperature ratio from ζ_1 = ζ_2, and the first-Sonine (fourth-cumulant) correction;
+//!   the partial temperatures from one common rate ζ_i = ζ_s, and the first-Sonine
+//!   (fourth-cumulant) correction;
 //!   [`haff_temperature`] is Haff's law T(t) = T_0/(1 + ζ_0 t/2)².
 //! * [`rough_cooling_state`]: the homogeneous cooling state of a mixture of rough particles
 //!   ([`RoughInelastic`](crate::collision::RoughInelastic), any number of species) in the
@@ -22,7 +23,7 @@
 //! * [`enskog_compressibility`]: the Enskog equation of state p/(nT) with partial
 //!   temperatures, the trace of the collisional transfer (8) at zero shear.
 //! * [`shear_viscosity`] and [`navier_stokes_usf`]: the Chapman–Enskog Navier–Stokes shear viscosity of the moderately
-//!   dense binary mixture in the first Sonine approximation (Garzó & Montanero, Phys. Rev. E 68,
+//!   dense mixture in the first Sonine approximation (Garzó & Montanero, Phys. Rev. E 68,
 //!   041302 (2003)), applied to steady shear through the balance (2), η a² = (d/2) n T ζ, as
 //!   in the paper's Fig. 6.
 //!
@@ -30,6 +31,11 @@
 //! Granular Matter 8, 103 (2006)). The per-dimension constants come from [`Dimension`]: the
 //! solid angle S_d, through K_d = π^((d−1)/2)/Γ(d/2) = S_d/(2√π), and the particle volume
 //! factor v_d. Every result is finite or an [`Error`].
+//!
+//! The partial temperatures of one or two species come from a scan of ln(T_1/T_2) that finds
+//! every root in [−40, 40] and takes the one nearest equipartition; three or more species are
+//! solved by damped Newton in ln(T_i/T_s) from equipartition, which finds one root and does not
+//! look for others. `temperature_ratio` is always T_1/T_2 of the first two species.
 //!
 //! ```
 //! use granular_rheology::prelude::*;
@@ -59,6 +65,7 @@ mod grad;
 mod navier_stokes;
 mod numerics;
 mod rough_cooling;
+mod temperatures;
 
 pub use cooling::{
     CoolingState, SonineCooling, cooling_state, haff_temperature, partial_cooling_rates,

@@ -61,7 +61,8 @@ pub struct NavierStokesSolution {
     pub dimension: usize,
     /// Steady shear rate a at T = 1, from η a² = (d/2) n T ζ.
     pub shear_rate: f64,
-    /// T_1/T_2 of the homogeneous cooling state (1 for one species).
+    /// T_1/T_2 of the first two species in the homogeneous cooling state (1 for one species);
+    /// [`temperature_fractions`](Self::temperature_fractions) has every species.
     pub temperature_ratio: f64,
     /// T_i/T.
     pub temperature_fractions: Vec<f64>,
@@ -138,8 +139,8 @@ impl NavierStokesSolution {
     }
 }
 
-/// The first-Sonine Navier–Stokes shear viscosity of a one- or two-species Enskog mixture at
-/// its homogeneous-cooling partial temperatures, at T = 1.
+/// The first-Sonine Navier–Stokes shear viscosity of an Enskog mixture at its
+/// homogeneous-cooling partial temperatures, at T = 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShearViscosity {
     /// η = Σ_i η_i^k + η^c at T = 1 (η ∝ √T).
@@ -159,13 +160,13 @@ pub struct ShearViscosity {
     pub cooling_rate: f64,
 }
 
-/// The Enskog shear viscosity of a one- or two-species mixture in the leading Sonine
+/// The Enskog shear viscosity of a mixture of any number of species in the leading Sonine
 /// approximation, expanded about the chosen reference state, with the HCS partial
-/// temperatures and cooling rate (elastic particles: equipartition and ζ = 0, the classical
-/// Enskog viscosity).
+/// temperatures of [`cooling_state`](super::cooling_state) and its cooling rate (elastic
+/// particles: equipartition and ζ = 0, the classical Enskog viscosity).
 ///
-/// Errors: an invalid mixture; three or more species ([`Error::Shape`]); no HCS temperature
-/// ratio or a non-positive viscosity ([`Error::NoConvergence`]).
+/// Errors: an invalid mixture; no HCS temperatures or a non-positive viscosity
+/// ([`Error::NoConvergence`]).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -199,13 +200,6 @@ fn shear_viscosity_of<const D: usize>(
 where
     Dim<D>: Dimension,
 {
-    if p.s > 2 {
-        return Err(Error::Shape {
-            name: "species (the Navier-Stokes viscosity is solved for one or two species)",
-            found: p.s,
-            expected: 2,
-        });
-    }
     let k = k_d::<D>();
     let (temps, _) = hcs_temperatures(p, k)?;
     let rates = maxwellian_rates(p, k, &temps);
@@ -224,15 +218,14 @@ where
     })
 }
 
-/// The Navier–Stokes prediction for steady USF of a one- or two-species Enskog mixture
-/// (the paper's Fig. 6 lines): HCS temperature ratio and cooling rate, Enskog pressure,
+/// The Navier–Stokes prediction for steady USF of an Enskog mixture of any number of species
+/// (the paper's Fig. 6 lines): HCS partial temperatures and cooling rate, Enskog pressure,
 /// first-Sonine shear viscosity about the homogeneous cooling state, and a from the balance
 /// η a² = (d/2) n T ζ.
 ///
 /// Uses the mixture's contact values; in the Boltzmann limit the collisional parts vanish.
-/// Errors: an invalid mixture; three or more species ([`Error::Shape`]); all α_ij = 1
-/// ([`Error::OutOfRange`]); no HCS temperature ratio or a non-positive viscosity
-/// ([`Error::NoConvergence`]).
+/// Errors: an invalid mixture; all α_ij = 1 ([`Error::OutOfRange`]); no HCS temperatures or a
+/// non-positive viscosity ([`Error::NoConvergence`]).
 ///
 /// ```
 /// use granular_rheology::prelude::*;
@@ -286,7 +279,7 @@ where
     Ok(NavierStokesSolution {
         dimension: D,
         shear_rate: a,
-        temperature_ratio: if p.s == 2 { temps[0] / temps[1] } else { 1.0 },
+        temperature_ratio: if p.s >= 2 { temps[0] / temps[1] } else { 1.0 },
         compressibility: compressibility_of(&p, &temps),
         temperature_fractions: temps,
         cooling_rate: zeta,
