@@ -656,3 +656,64 @@ fn a_tracer_among_three_species_disks() {
 fn a_tracer_among_three_species_spheres() {
     check_tracer::<3>();
 }
+
+fn enskog_grad_splits<const D: usize>()
+where
+    Dim<D>: Dimension,
+{
+    for state in states::<D>() {
+        let binary = theory::enskog_grad_usf::<D>(&mixture::<D>(&state, Split::None)).unwrap();
+        for split in [Split::A, Split::B] {
+            let ctx = format!("d = {D}, {}, split {split:?}", state.name);
+            let kinds = split.kinds();
+            let eg = theory::enskog_grad_usf::<D>(&mixture::<D>(&state, split)).unwrap();
+            agree_each(
+                "T_i/T",
+                &eg.temperature_fractions,
+                &binary.temperature_fractions,
+                &kinds,
+                &ctx,
+            );
+            agree("a", eg.shear_rate, binary.shear_rate, &ctx);
+            agree("zeta", eg.cooling_rate, binary.cooling_rate, &ctx);
+            let (p, q) = (
+                eg.reduced_pressure_tensor(),
+                binary.reduced_pressure_tensor(),
+            );
+            for r in 0..D {
+                for c in 0..D {
+                    agree("P^k/nT", p.kinetic.get(r, c), q.kinetic.get(r, c), &ctx);
+                    agree(
+                        "P^c/nT",
+                        p.collisional.get(r, c),
+                        q.collisional.get(r, c),
+                        &ctx,
+                    );
+                    let parts: Vec<f64> = eg.kinetic_pressure.iter().map(|t| t.get(r, c)).collect();
+                    let sums = summed(&parts, &kinds);
+                    for (sum, part) in sums.iter().zip(&binary.kinetic_pressure) {
+                        agree(
+                            "P^k_i/nT summed over the halves",
+                            *sum,
+                            part.get(r, c),
+                            &ctx,
+                        );
+                    }
+                }
+            }
+            agree_rheology(&eg.rheology(), &binary.rheology(), &ctx);
+        }
+    }
+}
+
+#[test]
+fn a_split_species_shears_as_one_in_enskog_grad_disks() {
+    enskog_grad_splits::<2>();
+    report("Enskog-Grad, disks");
+}
+
+#[test]
+fn a_split_species_shears_as_one_in_enskog_grad_spheres() {
+    enskog_grad_splits::<3>();
+    report("Enskog-Grad, spheres");
+}

@@ -11,7 +11,8 @@
 //! (Grad) solution at the same packing: Fig. 1 φ = 0.05, α = 0.9; Fig. 2 φ = 0.05, α = 0.75;
 //! Fig. 3 φ = 0.1, α = 0.9; Fig. 4 φ = 0.2, α = 0.9; Fig. 5 φ = 0.2, α = 0.75. Fig. 6: hard
 //! spheres, φ = 0.1, m1/m2 = 4, against α from 0.5 to 0.95, with the Chapman–Enskog
-//! Navier–Stokes solution (α = 1 has no steady shear state).
+//! Navier–Stokes solution (α = 1 has no steady shear state). Figs. 3-6 also carry the
+//! Enskog–Grad solution at the figure's packing (`OUT/figN-enskog-grad.csv`).
 //!
 //! Each figure is a sweep (`granular_rheology::sweep`): its points are appended to
 //! `OUT/figN.jsonl` and `OUT/figN.csv` as they finish, so an interrupted run resumes; the
@@ -247,6 +248,30 @@ impl Spec {
             .collect()
     }
 
+    /// The Enskog–Grad line of the dense figures (3-6), as (x, Rheology); none for the
+    /// φ = 0.05 figures, where it lies on the Boltzmann line.
+    fn enskog_grad(&self) -> Vec<(f64, Rheology)> {
+        if self.number < 3 {
+            return Vec::new();
+        }
+        self.theory_values()
+            .into_iter()
+            .filter_map(|x| {
+                let p = self.point(x);
+                let r = if self.dimension == 2 {
+                    theory::enskog_grad_usf::<2>(&p.mixture::<2>().ok()?)
+                        .ok()?
+                        .rheology()
+                } else {
+                    theory::enskog_grad_usf::<3>(&p.mixture::<3>().ok()?)
+                        .ok()?
+                        .rheology()
+                };
+                Some((x, r))
+            })
+            .collect()
+    }
+
     fn theory_label(&self) -> &'static str {
         if self.against_alpha() {
             "Navier-Stokes"
@@ -317,31 +342,29 @@ fn make_figure(
     records.sort_by(|a, b| spec.x_of(&a.point).total_cmp(&spec.x_of(&b.point)));
     let theory = spec.theory();
 
-    let path = out.join(format!("{stem}-theory.csv"));
-    let csv_error = |e: &dyn std::fmt::Display| Error::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let mut csv = csv::Writer::from_path(&path).map_err(|e| csv_error(&e))?;
-    let mut header = vec![spec.x_label().to_string()];
-    header.extend(["Pi", "mu", "theta", "T1_T2"].map(String::from));
-    csv.write_record(&header).map_err(|e| csv_error(&e))?;
-    for (x, r) in &theory {
-        let mut row = vec![x.to_string()];
-        row.extend(QUANTITIES.map(|(_, pick)| pick(r).map_or(f64::NAN, |e| e.mean).to_string()));
-        csv.write_record(&row).map_err(|e| csv_error(&e))?;
+    let enskog_grad = spec.enskog_grad();
+    write_line(&out.join(format!("{stem}-theory.csv")), spec, &theory)?;
+    if !enskog_grad.is_empty() {
+        write_line(
+            &out.join(format!("{stem}-enskog-grad.csv")),
+            spec,
+            &enskog_grad,
+        )?;
     }
-    csv.flush().map_err(|e| csv_error(&e))?;
 
     let panels = QUANTITIES.map(|(name, pick)| {
-        let mut series = vec![Series {
-            label: spec.theory_label().to_string(),
+        let line = |label: &str, values: &[(f64, Rheology)]| Series {
+            label: label.to_string(),
             marker: Marker::Line,
-            points: theory
+            points: values
                 .iter()
                 .filter_map(|(x, r)| pick(r).map(|e| (*x, e.mean, 0.0)))
                 .collect(),
-        }];
+        };
+        let mut series = vec![line(spec.theory_label(), &theory)];
+        if !enskog_grad.is_empty() {
+            series.push(line("Enskog-Grad", &enskog_grad));
+        }
         for (method, label, marker) in [
             (Method::Esmc, "ESMC", Marker::Circle),
             (Method::Md, "MD", Marker::Triangle),
@@ -397,6 +420,24 @@ fn make_figure(
         println!("  failed: {f}");
     }
     Ok(())
+}
+
+/// Writes one theory line as CSV: x, Π, μ, θ, T1/T2.
+fn write_line(path: &Path, spec: &Spec, values: &[(f64, Rheology)]) -> Result<()> {
+    let csv_error = |e: &dyn std::fmt::Display| Error::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut csv = csv::Writer::from_path(path).map_err(|e| csv_error(&e))?;
+    let mut header = vec![spec.x_label().to_string()];
+    header.extend(["Pi", "mu", "theta", "T1_T2"].map(String::from));
+    csv.write_record(&header).map_err(|e| csv_error(&e))?;
+    for (x, r) in values {
+        let mut row = vec![x.to_string()];
+        row.extend(QUANTITIES.map(|(_, pick)| pick(r).map_or(f64::NAN, |e| e.mean).to_string()));
+        csv.write_record(&row).map_err(|e| csv_error(&e))?;
+    }
+    csv.flush().map_err(|e| csv_error(&e))
 }
 
 /// The relative difference (a − b)/b of two estimates with its standard error.
