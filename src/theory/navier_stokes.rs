@@ -410,7 +410,7 @@ fn viscosity(p: &Params, k: f64, temps: &[f64], zeta: f64, c: f64) -> Result<Vis
 /// Maxwellian one, or the first-Sonine one ([`super::SonineCooling`]), whose partial
 /// temperatures and cooling rate then enter the viscosity and the balance η a² = (d/2) n T ζ.
 ///
-/// Errors: as [`navier_stokes_usf`]; with [`Closure::Sonine`], also
+/// Errors: as [`navier_stokes_usf`]; with [`super::Closure::Sonine`], also
 /// [`Error::NoConvergence`] where the mixture has no first-Sonine cooling state.
 ///
 /// ```
