@@ -71,6 +71,7 @@ pub mod plot;
 pub mod point;
 mod prefetch;
 pub mod preset;
+pub mod replicas;
 pub mod run;
 #[cfg(feature = "serde")]
 mod serde_arrays;

@@ -210,7 +210,8 @@ pub struct Cli {
     /// Particles N (per replica) [standard preset: ESMC 20000, MD 2000], also 1e5.
     #[arg(long, value_parser = count)]
     pub particles: Option<usize>,
-    /// ESMC replicas, in [1, 1024] [standard preset: 4].
+    /// Independent replicas run in parallel, in [1, 1024] [standard preset: ESMC 4, MD 1]; MD
+    /// runs one box per replica, each of --particles.
     #[arg(long, value_parser = count)]
     pub replicas: Option<usize>,
     /// Measured collisions per particle [standard preset: ESMC 400, MD 500].
@@ -274,7 +275,8 @@ pub struct Cli {
 }
 
 /// The flags that only the simulations use, and those only ESMC uses.
-const SIMULATION: [&str; 7] = [
+const SIMULATION: [&str; 8] = [
+    "replicas",
     "particles",
     "collisions",
     "warmup",
@@ -283,7 +285,7 @@ const SIMULATION: [&str; 7] = [
     "seed",
     "preset",
 ];
-const ESMC_ONLY: [&str; 6] = ["replicas", "scheme", "majorant", "dt", "epoch", "observe"];
+const ESMC_ONLY: [&str; 5] = ["scheme", "majorant", "dt", "epoch", "observe"];
 
 impl Cli {
     /// Warnings for the flags given that the chosen method or scheme does not use: reported, not
@@ -435,6 +437,7 @@ impl Cli {
             MethodSettings::Md(s) => {
                 s.config.particles = c.particles.unwrap_or(s.config.particles);
                 s.config.collapse_guard = c.tc;
+                s.config.replicas = c.replicas.unwrap_or(s.config.replicas);
                 Some(&mut s.run)
             }
             MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => {

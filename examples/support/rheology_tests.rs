@@ -143,16 +143,28 @@ fn flags_a_method_does_not_use_are_named() {
     };
     assert!(named(&["--dt", "0.02"], &["dt"])[0].starts_with("--dt applies to --scheme stepped"));
     assert!(
-        named(
-            &["--method", "md", "--replicas", "4"],
-            &["method", "replicas"]
-        )[0]
-        .starts_with("--replicas applies to esmc only")
+        named(&["--method", "md", "--epoch", "2"], &["method", "epoch"])[0]
+            .starts_with("--epoch applies to esmc only")
     );
     assert!(
         named(&["--method", "grad", "--seed", "3"], &["method", "seed"])[0].starts_with("--seed")
     );
     assert!(named(&["--method", "md", "--tc", "1e-4"], &["method", "tc"]).is_empty());
+    assert!(
+        named(
+            &["--method", "md", "--replicas", "2"],
+            &["method", "replicas"]
+        )
+        .is_empty()
+    );
+    let MethodSettings::Md(md) = cli(&["--method", "md", "--replicas", "2"])
+        .request()
+        .unwrap()
+        .method
+    else {
+        panic!("an MD request")
+    };
+    assert_eq!(md.config.replicas, 2);
     assert!(
         named(&["--closure", "sonine"], &["closure"])[0]
             .starts_with("--closure applies to the theories")

@@ -61,6 +61,17 @@ pub struct EdmdConfig {
     /// flow does not carry particles across cells. Needs at least 7 cells along x; with fewer
     /// the solver falls back to a fixed grid.
     pub sliding_cells: bool,
+    /// Independent boxes of `particles` each that [`Edmd::run_replicas`] runs side by side
+    /// (default 1), box r from its own initial state (box 0 from `seed`, the others from
+    /// seeds derived from it), combined as ESMC combines its replicas. [`Edmd::new`] builds
+    /// one box whatever this says.
+    #[cfg_attr(feature = "serde", serde(default = "one_box"))]
+    pub replicas: usize,
+}
+
+#[cfg(feature = "serde")]
+fn one_box() -> usize {
+    1
 }
 
 impl Default for EdmdConfig {
@@ -75,6 +86,7 @@ impl Default for EdmdConfig {
             temperature: 1.0,
             melt_collisions: 20.0,
             sliding_cells: true,
+            replicas: 1,
         }
     }
 }
@@ -110,6 +122,13 @@ impl EdmdConfig {
             self.temperature > 0.0,
             "a temperature > 0",
         )?;
+        if !(1..=crate::replicas::MAX_REPLICAS).contains(&self.replicas) {
+            return Err(Error::OutOfRange {
+                name: "replicas",
+                value: self.replicas as f64,
+                expected: "1 <= replicas <= 1024",
+            });
+        }
         check(
             "melt_collisions",
             self.melt_collisions,

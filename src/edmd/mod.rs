@@ -66,6 +66,7 @@ mod measure;
 mod nlist;
 mod predict;
 mod queue;
+mod replicas;
 mod run;
 mod storage;
 

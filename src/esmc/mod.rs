@@ -49,11 +49,11 @@ use measure::{Accumulators, SyncSums};
 use rng::Xoshiro256PlusPlus;
 use run::rough_steady_shear_rate;
 
+pub use crate::replicas::combine_replicas;
+#[cfg(feature = "checkpoint")]
+pub(crate) use crate::replicas::finished_replicas;
 pub use builder::EsmcBuilder;
 pub use config::{EsmcConfig, Majorant, Observables, Scheme, TemperatureControl};
-pub use run::combine_replicas;
-#[cfg(feature = "checkpoint")]
-pub(crate) use run::finished_replicas;
 
 use rand_distr::{Distribution, Exp1};
 

@@ -11,9 +11,9 @@
 use super::{Esmc, EsmcConfig};
 use crate::collision::EnskogCollision;
 use crate::dim::{Dim, Dimension, VecD, Vector};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::mixture::{Mixture, PairTable};
-use crate::observe::{Observer, ReducedUnits, Rheology, Snapshot, WindowSample};
+use crate::observe::{Observer, ReducedUnits, Snapshot, WindowSample};
 use crate::run::{RunCounters, RunLength, RunPlan, RunReport, Stage, StopFlag};
 use crate::shear::ShearState;
 use crate::solver::{EsmcSolver, Solver, StepStats, Target};
@@ -141,7 +141,8 @@ where
         };
         #[cfg(not(feature = "rayon"))]
         let results: Vec<Result<(RunReport<D>, O)>> = (0..replicas).map(run_one).collect();
-        let (kept, dropped) = finished_replicas(results, plan.stop.is_stopped(), |(r, _)| r)?;
+        let (kept, dropped) =
+            crate::replicas::finished_replicas(results, plan.stop.is_stopped(), |(r, _)| r)?;
         let (reports, observers): (Vec<RunReport<D>>, Vec<O>) = kept.into_iter().unzip();
         // With more replicas than threads the slowest replica is not the wall time: split
         // the measured wall time between the stages in proportion to the replicas' own.
@@ -152,7 +153,7 @@ where
             )
         });
         let wall = started.elapsed().as_secs_f64();
-        let mut combined = combine_replicas(&ReducedUnits::of(mixture), reports)?;
+        let mut combined = crate::replicas::combine_replicas(&ReducedUnits::of(mixture), reports)?;
         // A replica left out makes the run a partial one, even where every kept replica
         // finished before the stop.
         combined.stopped |= dropped;
@@ -162,88 +163,6 @@ where
         }
         Ok((combined, observers))
     }
-}
-
-/// The replicas' results: all of them, or after a stop (`stopped`) those that finished a
-/// measurement window, with whether any was left out. A stop reaches the replicas at
-/// different stages (with more replicas than threads, some before they start), and those
-/// without a window have nothing to give.
-pub(crate) fn finished_replicas<T, const D: usize>(
-    results: Vec<Result<T>>,
-    stopped: bool,
-    report: impl Fn(&T) -> &RunReport<D>,
-) -> Result<(Vec<T>, bool)>
-where
-    Dim<D>: Dimension,
-{
-    if !stopped {
-        return Ok((results.into_iter().collect::<Result<_>>()?, false));
-    }
-    let started = results.len();
-    let kept: Vec<T> = results
-        .into_iter()
-        .filter_map(|r| r.ok().filter(|t| !report(t).windows.is_empty()))
-        .collect();
-    if kept.is_empty() {
-        return Err(Error::TooFewSamples {
-            what: "measurement windows (the run was stopped before a replica finished one)",
-            needed: 1,
-            found: 0,
-        });
-    }
-    let dropped = kept.len() < started;
-    Ok((kept, dropped))
-}
-
-/// Combines independent replica reports: one duration-weighted sample per replica, errors
-/// from their scatter; counters add up (wall times are the slowest replica's, the wall time
-/// of replicas that ran side by side; [`Esmc::run_replicas`] replaces them by the measured
-/// wall time of the whole run).
-pub fn combine_replicas<const D: usize>(
-    units: &ReducedUnits,
-    mut reports: Vec<RunReport<D>>,
-) -> Result<RunReport<D>>
-where
-    Dim<D>: Dimension,
-{
-    if reports.len() == 1 {
-        return Ok(reports.pop().unwrap());
-    }
-    let per_replica: Vec<WindowSample<D>> = reports
-        .iter()
-        .map(|r| {
-            let w: Vec<(f64, &WindowSample<D>)> =
-                r.windows.iter().map(|w| (w.duration, w)).collect();
-            WindowSample::weighted_average(&w)
-        })
-        .collect();
-    // Error bars from the scatter of the replica means, and from the autocorrelation of all
-    // replicas' window series; few replicas make the first unreliable, and a transient
-    // that differs from replica to replica shows only in it, so the larger of the two is
-    // reported.
-    let from_replicas = Rheology::from_samples(units, &per_replica)?;
-    let series: Vec<&[WindowSample<D>]> = reports.iter().map(|r| r.windows.as_slice()).collect();
-    let from_windows = Rheology::from_series(units, &series)?;
-    let rheology = from_replicas.with_larger_errors(&from_windows);
-    let all: Vec<(f64, &WindowSample<D>)> = per_replica.iter().map(|w| (w.duration, w)).collect();
-    let mean = WindowSample::weighted_average(&all);
-    let mut counters = RunCounters::default();
-    for r in &reports {
-        counters.candidates += r.counters.candidates;
-        counters.collisions += r.counters.collisions;
-        counters.majorant_raises += r.counters.majorant_raises;
-        counters.warm_up_seconds = counters.warm_up_seconds.max(r.counters.warm_up_seconds);
-        counters.measure_seconds = counters.measure_seconds.max(r.counters.measure_seconds);
-    }
-    Ok(RunReport {
-        rheology,
-        reduced_pressure_tensor: mean
-            .pressure
-            .scaled(1.0 / (mean.number_density * mean.temperature())),
-        stopped: reports.iter().any(|r| r.stopped),
-        windows: reports.into_iter().flat_map(|r| r.windows).collect(),
-        counters,
-    })
 }
 
 /// Rough cooling rate and shear viscosity at temperature `t` of an equivalent one-component

@@ -17,8 +17,7 @@ pub const ESMC_BYTES_PER_PARTICLE: u64 = 70;
 /// Event-driven MD's peak bytes per particle (measured 337 for disks, 352 for spheres; spins
 /// add 24).
 pub const MD_BYTES_PER_PARTICLE: u64 = 440;
-/// The most replicas of one point: beyond this a sweep over seeds is the better tool.
-pub const MAX_REPLICAS: usize = 1024;
+pub use crate::replicas::MAX_REPLICAS;
 /// The most measurement windows: beyond this windows hold too few collisions to be
 /// independent, and the Γ-method's cost grows without a better error bar.
 pub const MAX_WINDOWS: usize = 100_000;
@@ -43,7 +42,10 @@ pub fn estimated_bytes(request: &PointRequest) -> u64 {
                 .saturating_mul(at_once)
         }
         MethodSettings::Md(s) => {
-            (s.config.particles as u64).saturating_mul(MD_BYTES_PER_PARTICLE + spin)
+            let at_once = s.config.replicas.min(threads()).max(1) as u64;
+            (s.config.particles as u64)
+                .saturating_mul(MD_BYTES_PER_PARTICLE + spin)
+                .saturating_mul(at_once)
         }
         MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => 0,
     }
@@ -60,21 +62,29 @@ fn threads() -> usize {
 /// Refuses replica and window counts beyond [`MAX_REPLICAS`] and [`MAX_WINDOWS`], and a
 /// run whose [`estimated_bytes`] exceed [`available_bytes`].
 pub fn check(request: &PointRequest) -> Result<()> {
+    let too_many = |replicas: usize| {
+        (replicas > MAX_REPLICAS).then(|| Error::TooLarge {
+            name: "replicas",
+            value: replicas as f64,
+            reason: format!(
+                "at most {MAX_REPLICAS} replicas per point; for more independent runs, sweep \
+                 over seeds"
+            ),
+        })
+    };
     let (particles, windows) = match &request.method {
         MethodSettings::Esmc(s) => {
-            if s.config.replicas > MAX_REPLICAS {
-                return Err(Error::TooLarge {
-                    name: "replicas",
-                    value: s.config.replicas as f64,
-                    reason: format!(
-                        "at most {MAX_REPLICAS} replicas per point; for more independent runs, \
-                         sweep over seeds"
-                    ),
-                });
+            if let Some(e) = too_many(s.config.replicas) {
+                return Err(e);
             }
             (s.config.particles, s.run.windows)
         }
-        MethodSettings::Md(s) => (s.config.particles, s.run.windows),
+        MethodSettings::Md(s) => {
+            if let Some(e) = too_many(s.config.replicas) {
+                return Err(e);
+            }
+            (s.config.particles, s.run.windows)
+        }
         MethodSettings::Grad | MethodSettings::NavierStokes | MethodSettings::EnskogGrad => {
             return Ok(());
         }

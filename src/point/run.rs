@@ -255,21 +255,46 @@ where
     let guard = config.collapse_guard.is_some();
     let start_temperature = config.temperature;
     let plan = plan(&s.run, control);
-    let (md, report) = match &control.checkpoint {
+    let inspect = |md: &Edmd<D, K, S>| (md.homogeneity(), md.event_counts());
+    let (report, boxes) = match &control.checkpoint {
+        None if config.replicas > 1 => {
+            Edmd::run_replicas_inspected(mix, shear, rule, config, &plan, inspect)?
+        }
         None => {
             let mut md = Edmd::with_rule(mix, shear, rule, config)?;
             let report = md.run(&plan, &mut ())?;
-            (md, report)
+            (report, vec![inspect(&md)])
         }
-        Some(path) => checkpointed_md(request, path, mix, shear, rule, config, &plan)?,
+        Some(_) if config.replicas > 1 => {
+            return Err(Error::NotModelled {
+                solver: "a checkpointed MD point",
+                what: "several boxes (replicas > 1)",
+                fix: "checkpoint one box per point, or run the boxes as a sweep over seeds",
+            });
+        }
+        Some(path) => {
+            let (md, report) = checkpointed_md(request, path, mix, shear, rule, config, &plan)?;
+            (report, vec![inspect(&md)])
+        }
     };
-    let h = md.homogeneity();
-    let counts = md.event_counts();
+    // The least homogeneous box speaks for the point; the guard's counts add up.
+    let worst = |f: fn(&crate::edmd::Homogeneity) -> f64| {
+        boxes
+            .iter()
+            .map(|(h, _)| f(h))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let mut counts = crate::edmd::EventCounts::default();
+    for (_, c) in &boxes {
+        counts.collisions += c.collisions;
+        counts.guarded += c.guarded;
+        counts.guarded_at_tenth += c.guarded_at_tenth;
+    }
     let mut out = Outcome::from_run(report, !S::SHEARED);
     out.diagnostics.start_temperature = Some(start_temperature);
-    out.diagnostics.clustering_index = Some(h.clustering_index);
-    out.diagnostics.flow_index = Some(h.flow_index);
-    out.diagnostics.density_deviation = Some(h.density_deviation);
+    out.diagnostics.clustering_index = Some(worst(|h| h.clustering_index));
+    out.diagnostics.flow_index = Some(worst(|h| h.flow_index));
+    out.diagnostics.density_deviation = Some(worst(|h| h.density_deviation));
     if guard {
         out.diagnostics.guarded_fraction = Some(counts.guarded_fraction());
         out.diagnostics.guarded_fraction_at_tenth =

@@ -91,6 +91,7 @@ impl MethodSpec {
                     temperature,
                     melt_collisions,
                     sliding_cells,
+                    replicas,
                 } = &s.config;
                 let queue = match queue {
                     QueueKind::BinaryHeap => "binary-heap",
@@ -111,11 +112,17 @@ impl MethodSpec {
                 } else {
                     ""
                 };
+                // Written only for several boxes, so one-box fingerprints stay valid.
+                let boxes = if *replicas == 1 {
+                    String::new()
+                } else {
+                    format!(" replicas={replicas}")
+                };
                 format!(
                     "md particles={particles} queue={queue} collapse_guard={collapse_guard:?} \
                      cell_size_factor={cell_size_factor:?} profile_bins={profile_bins} \
                      temperature={temperature:?} melt_collisions={melt_collisions:?} \
-                     sliding_cells={sliding_cells}{tolerance}{start} {}",
+                     sliding_cells={sliding_cells}{tolerance}{start}{boxes} {}",
                     run(&s.run)
                 )
             }
