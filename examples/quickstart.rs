@@ -44,21 +44,28 @@ fn main() -> Result<()> {
     let md = Edmd::<2>::new(&mix, shear, md_config)?.run(&plan, &mut ())?;
     let md_seconds = started.elapsed().as_secs_f64();
 
+    let eg = theory::enskog_grad_usf::<2>(&mix)?.rheology();
     let ns = theory::navier_stokes_usf::<2>(&mix)?.rheology();
     let grad = theory::dilute_grad::<2>(&mix.to_dilute())?.rheology();
 
     println!();
     println!("steady uniform shear flow, reduced units of species 1 (Eqs. (13)-(15)):");
     println!(
-        "{:>8} {:>24} {:>24} {:>14} {:>14}",
-        "", "ESMC (N = 1e4, 4 rep.)", "MD (N = 2000)", "Navier-Stokes", "Grad (dilute)"
+        "{:>8} {:>24} {:>24} {:>12} {:>14} {:>14}",
+        "",
+        "ESMC (N = 1e4, 4 rep.)",
+        "MD (N = 2000)",
+        "Enskog-Grad",
+        "Navier-Stokes",
+        "Grad (dilute)"
     );
     let row = |name: &str, pick: &dyn Fn(&Rheology) -> Estimate| {
         println!(
-            "{:>8} {:>24} {:>24} {:>14.5} {:>14.5}",
+            "{:>8} {:>24} {:>24} {:>12.5} {:>14.5} {:>14.5}",
             name,
             pick(&esmc.rheology).to_string(),
             pick(&md.rheology).to_string(),
+            pick(&eg).mean,
             pick(&ns).mean,
             pick(&grad).mean
         );
@@ -78,8 +85,9 @@ fn main() -> Result<()> {
         md.counters.collisions as f64 / md_seconds
     );
     println!(
-        "The Grad column is the Boltzmann limit at the same density. The paper reports ESMC and MD \
-         within 5-7 % at this state; docs/validation.md compares the routes."
+        "Enskog-Grad solves the Enskog equation that ESMC samples; the Grad column is the \
+         Boltzmann limit at the same density. The paper reports ESMC and MD within 5-7 % at this \
+         state; docs/validation.md compares the routes."
     );
     Ok(())
 }
