@@ -93,7 +93,7 @@ reference_rate() {
 }
 
 (cd "$HERE" && cargo build --release --example edmd_rate 2>&1 | tail -1)
-OURS="$HERE/target/release/examples/edmd_rate"
+OURS="${CARGO_TARGET_DIR:-$HERE/target}/release/examples/edmd_rate"
 ours_rate() {
   "$OURS" "$1" "$2" default 1 "$3" | sed -E 's/.*per CPU-second ([0-9.e+]+);.*/\1/'
 }
