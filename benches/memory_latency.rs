@@ -290,7 +290,27 @@ fn env_usize(name: &str, default: usize) -> usize {
         .unwrap_or(default)
 }
 
+/// Streams over `megabytes` of memory until killed: a co-runner that takes the shared L3
+/// from whatever runs on the other cores, as another tenant of the machine would
+/// (`cargo bench --bench memory_latency -- --stream 32`, used by `benches/campaign.sh`).
+fn stream(megabytes: usize) -> ! {
+    let n = megabytes.max(1) * (1 << 20) / 8;
+    let mut a: Vec<u64> = (0..n as u64).collect();
+    let mut sum = 0u64;
+    loop {
+        for x in a.iter_mut().step_by(8) {
+            sum = sum.wrapping_add(*x);
+            *x = sum;
+        }
+        black_box(sum);
+    }
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(k) = args.iter().position(|a| a == "--stream") {
+        stream(args.get(k + 1).and_then(|m| m.parse().ok()).unwrap_or(32));
+    }
     let rounds = env_usize("MEMORY_LATENCY_ROUNDS", 7).max(1);
     let loads = env_usize("MEMORY_LATENCY_LOADS", 1 << 23).max(64);
     let model = std::fs::read_to_string("/proc/cpuinfo")
