@@ -10,13 +10,18 @@ use std::time::Instant;
 
 use granular_rheology::prelude::*;
 
-fn esmc_work() {
-    let mix = DiscreteMixture::<2>::binary()
+/// The paper's 2D state: m1/m2 = 4, α = 0.9, φ = 0.2.
+fn paper_mixture() -> DiscreteMixture<2> {
+    DiscreteMixture::<2>::binary()
         .mass_ratio(4.0)
         .restitution(0.9)
         .packing_fraction(0.2)
         .build()
-        .unwrap();
+        .unwrap()
+}
+
+fn esmc_work() {
+    let mix = paper_mixture();
     let config = EsmcConfig {
         particles: 20_000,
         replicas: 2,
@@ -38,12 +43,7 @@ fn esmc_work() {
 }
 
 fn md_work() {
-    let mix = DiscreteMixture::<2>::binary()
-        .mass_ratio(4.0)
-        .restitution(0.9)
-        .packing_fraction(0.2)
-        .build()
-        .unwrap();
+    let mix = paper_mixture();
     let config = EdmdConfig {
         particles: 2000,
         replicas: 2,

@@ -208,13 +208,7 @@ where
     Dim<D>: Dimension,
 {
     let p = Params::of::<D, _>(mixture)?.boltzmann();
-    if p.elastic() {
-        return Err(Error::OutOfRange {
-            name: "restitution alpha_ij",
-            value: 1.0,
-            expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
-        });
-    }
+    p.require_dissipation()?;
     let k = k_d::<D>();
     let (temps, roots) = match p.s {
         1 => (vec![1.0], 1),

@@ -332,6 +332,18 @@ impl Params {
     pub fn elastic(&self) -> bool {
         self.alpha.iter().all(|&a| a == 1.0)
     }
+    /// Refuses an elastic mixture (every α_ij = 1), which has no steady shear state: shear
+    /// heating has nothing to balance it.
+    pub fn require_dissipation(&self) -> Result<()> {
+        if self.elastic() {
+            return Err(Error::OutOfRange {
+                name: "restitution alpha_ij",
+                value: 1.0,
+                expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
+            });
+        }
+        Ok(())
+    }
     /// True when all species have the same mass, diameter and restitution coefficients, so
     /// that the mixture is one component with labels.
     pub fn identical_species(&self) -> bool {

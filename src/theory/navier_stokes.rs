@@ -205,6 +205,20 @@ where
     let rates = maxwellian_rates(p, k, &temps);
     let zeta = (0..p.s).map(|i| p.x[i] * temps[i] * rates[i]).sum::<f64>()
         / mixture_temperature(p, &temps);
+    viscosity_at::<D>(p, temps, zeta, reference)
+}
+
+/// The viscosity at given cooling-state temperatures and cooling rate.
+fn viscosity_at<const D: usize>(
+    p: &Params,
+    temps: Vec<f64>,
+    zeta: f64,
+    reference: ChapmanEnskogReference,
+) -> Result<ShearViscosity>
+where
+    Dim<D>: Dimension,
+{
+    let k = k_d::<D>();
     let v = viscosity(p, k, &temps, zeta, reference.cooling_factor())?;
     let eta0 = (p.d + 2.0) * p.mass[0].sqrt() / (8.0 * k * p.diameter[0].powi(D as i32 - 1));
     Ok(ShearViscosity {
@@ -215,6 +229,42 @@ where
         reduced: v.total / eta0,
         temperature_fractions: temps,
         cooling_rate: zeta,
+    })
+}
+
+/// The steady shear state of the viscosity `v`: a from η a² = (d/2) n T ζ, the Enskog
+/// pressure at its temperatures.
+fn usf_solution<const D: usize>(
+    p: &Params,
+    mixture: &(impl Mixture<D> + ?Sized),
+    v: ShearViscosity,
+) -> Result<NavierStokesSolution>
+where
+    Dim<D>: Dimension,
+{
+    let zeta = v.cooling_rate;
+    if !(zeta.is_finite() && zeta > 0.0) {
+        return Err(Error::NoConvergence {
+            what: "Navier-Stokes USF cooling rate",
+            detail: format!("zeta = {zeta:e} is not positive"),
+        });
+    }
+    let a = (0.5 * p.d * p.n * zeta / v.viscosity).sqrt();
+    let temps = v.temperature_fractions;
+    Ok(NavierStokesSolution {
+        dimension: D,
+        shear_rate: a,
+        temperature_ratio: if p.s >= 2 { temps[0] / temps[1] } else { 1.0 },
+        compressibility: compressibility_of(p, &temps),
+        temperature_fractions: temps,
+        cooling_rate: zeta,
+        viscosity: v.viscosity,
+        kinetic_viscosities: v.kinetic,
+        collisional_viscosity: v.collisional,
+        bulk_viscosity: v.bulk,
+        reduced_viscosity: v.reduced,
+        number_density: p.n,
+        units: ReducedUnits::of::<D, _>(mixture),
     })
 }
 
@@ -259,38 +309,9 @@ where
     Dim<D>: Dimension,
 {
     let p = Params::of::<D, _>(mixture)?;
-    if p.elastic() {
-        return Err(Error::OutOfRange {
-            name: "restitution alpha_ij",
-            value: 1.0,
-            expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
-        });
-    }
+    p.require_dissipation()?;
     let v = shear_viscosity_of::<D>(&p, reference)?;
-    let zeta = v.cooling_rate;
-    if !(zeta.is_finite() && zeta > 0.0) {
-        return Err(Error::NoConvergence {
-            what: "Navier-Stokes USF cooling rate",
-            detail: format!("zeta = {zeta:e} is not positive"),
-        });
-    }
-    let a = (0.5 * p.d * p.n * zeta / v.viscosity).sqrt();
-    let temps = v.temperature_fractions;
-    Ok(NavierStokesSolution {
-        dimension: D,
-        shear_rate: a,
-        temperature_ratio: if p.s >= 2 { temps[0] / temps[1] } else { 1.0 },
-        compressibility: compressibility_of(&p, &temps),
-        temperature_fractions: temps,
-        cooling_rate: zeta,
-        viscosity: v.viscosity,
-        kinetic_viscosities: v.kinetic,
-        collisional_viscosity: v.collisional,
-        bulk_viscosity: v.bulk,
-        reduced_viscosity: v.reduced,
-        number_density: p.n,
-        units: ReducedUnits::of::<D, _>(mixture),
-    })
+    usf_solution::<D>(&p, mixture, v)
 }
 
 struct Viscosity {
@@ -438,13 +459,7 @@ where
         return navier_stokes_usf_with::<D>(mixture, reference);
     }
     let p = Params::of::<D, _>(mixture)?;
-    if p.elastic() {
-        return Err(Error::OutOfRange {
-            name: "restitution alpha_ij",
-            value: 1.0,
-            expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
-        });
-    }
+    p.require_dissipation()?;
     let sonine =
         super::cooling_state::<D>(mixture)?
             .sonine
@@ -455,30 +470,11 @@ where
                      use the Maxwellian closure"
                         .to_string(),
             })?;
-    let zeta = sonine.cooling_rate;
-    if !(zeta.is_finite() && zeta > 0.0) {
-        return Err(Error::NoConvergence {
-            what: "Navier-Stokes USF cooling rate",
-            detail: format!("zeta = {zeta:e} is not positive"),
-        });
-    }
-    let k = k_d::<D>();
-    let temps = sonine.temperature_fractions;
-    let v = viscosity(&p, k, &temps, zeta, reference.cooling_factor())?;
-    let eta0 = (p.d + 2.0) * p.mass[0].sqrt() / (8.0 * k * p.diameter[0].powi(D as i32 - 1));
-    Ok(NavierStokesSolution {
-        dimension: D,
-        shear_rate: (0.5 * p.d * p.n * zeta / v.total).sqrt(),
-        temperature_ratio: sonine.temperature_ratio,
-        compressibility: sonine.compressibility,
-        temperature_fractions: temps,
-        cooling_rate: zeta,
-        viscosity: v.total,
-        kinetic_viscosities: v.kinetic,
-        collisional_viscosity: v.collisional,
-        bulk_viscosity: v.kappa,
-        reduced_viscosity: v.total / eta0,
-        number_density: p.n,
-        units: ReducedUnits::of::<D, _>(mixture),
-    })
+    let v = viscosity_at::<D>(
+        &p,
+        sonine.temperature_fractions,
+        sonine.cooling_rate,
+        reference,
+    )?;
+    usf_solution::<D>(&p, mixture, v)
 }

@@ -293,13 +293,7 @@ where
     Dim<D>: Dimension,
 {
     let p = Params::of::<D, _>(mixture)?;
-    if p.elastic() {
-        return Err(Error::OutOfRange {
-            name: "restitution alpha_ij",
-            value: 1.0,
-            expected: "at least one alpha_ij < 1 (elastic particles have no steady shear state)",
-        });
-    }
+    p.require_dissipation()?;
     solve_at_level::<D>(mixture, &p, CUBATURE_LEVEL)
 }
 
