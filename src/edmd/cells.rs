@@ -432,6 +432,51 @@ where
     // occupied cells without a branch (`count += head != NIL`); each list is then walked
     // from its first particle.
 
+    /// True when cell `c` lies a cell or more away from every face, so that its neighbours
+    /// are fixed offsets from its own index with no image shift (77 % of a 24³ grid).
+    #[inline(always)]
+    pub fn is_interior(&self, c: [usize; D]) -> bool {
+        (0..D).all(|k| c[k] >= 1 && c[k] + 1 < self.n[k])
+    }
+
+    /// [`Grid::occupied_unsheared`] for an interior cell ([`Grid::is_interior`]): only the
+    /// first particles, the image shifts being zero. The cells are visited in the order of
+    /// the general walk, so that predictions, ties included, do not depend on the walk.
+    #[inline(always)]
+    pub fn occupied_interior(&self, c: [usize; D], visit: Visit, heads: &mut [u32; 27]) -> usize {
+        debug_assert!(self.is_interior(c));
+        let span = |k: usize| match visit {
+            Visit::Layer(axis, dir) if axis == k => (dir as isize, dir as isize),
+            _ => (-1, 1),
+        };
+        let row = self.n[0] as isize;
+        let (layer, (z_lo, z_hi)) = if D == 3 {
+            (row * self.n[1] as isize, span(2))
+        } else {
+            (0, (0, 0))
+        };
+        let ((y_lo, y_hi), (x_lo, x_hi)) = (span(1), span(0));
+        let centre = self.index(c) as isize;
+        let mut count = 0;
+        let mut dz = z_lo;
+        while dz <= z_hi {
+            let mut dy = y_lo;
+            while dy <= y_hi {
+                let base = centre + dz * layer + dy * row;
+                let mut dx = x_lo;
+                while dx <= x_hi {
+                    let head = self.head[(base + dx) as usize];
+                    heads[count] = head;
+                    count += usize::from(head != NIL);
+                    dx += 1;
+                }
+                dy += 1;
+            }
+            dz += 1;
+        }
+        count
+    }
+
     /// The occupied cells among [`Grid::neighbours_unsheared`]: the first particle of each
     /// and its image shift, written to the front of `occupied`; returns how many.
     #[inline(always)]

@@ -235,7 +235,25 @@ where
         } else {
             let grid = &self.grid;
             let coords = grid.coords_of(k);
-            if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
+            if !S::SHEARED
+                && matches!(visit, Visit::All | Visit::Layer(..))
+                && grid.is_interior(coords)
+            {
+                // No image shifts: the heads alone, and a separation without the shift.
+                let mut heads = [NIL; 27];
+                let count = grid.occupied_interior(coords, visit, &mut heads);
+                for &head in &heads[..count] {
+                    prefetch::line(&pairs.state[head as usize]);
+                }
+                for &head in &heads[..count] {
+                    grid.for_each_from(head, |l| {
+                        if l != k {
+                            let dr = pairs.separation(l, VecD::<D>::ZERO);
+                            pairs.test(l, dr, 0.0);
+                        }
+                    });
+                }
+            } else if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
                 let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
                 let count = grid.occupied_unsheared(coords, visit, &mut occupied);
                 // The first particles' states are scattered: request them all before the

@@ -18,6 +18,8 @@ use crate::solver::EventKind;
 /// Largest twice-expected list length for which lists are used: a list holds at most
 /// `u16::MAX` partners.
 const MAX_LIST_CAPACITY: usize = 16_384;
+/// Partners one list renewal gathers before listing them (more go through a slow path).
+const GATHER: usize = 256;
 
 /// Position, lab velocity and the time they refer to (the delayed state), with the species,
 /// so that a pair test reads one cache line per partner.
@@ -253,18 +255,74 @@ where
         let Some(lists) = self.lists.as_mut() else {
             return;
         };
+        let reach = lists.reach * lists.reach;
+        let coords = self.grid.coords_of(k);
+        let grid = &self.grid;
+        // The partners are gathered first and listed after: the gathering loop then only
+        // reads, and keeps the centres and the cell links in registers.
+        let mut found = [0u32; GATHER];
+        let mut gathered = 0usize;
+        let mut gather = |ck: VecD<D>, head: u32, found: &mut [u32; GATHER]| {
+            let centre = &lists.centre;
+            grid.for_each_from(head, |l| {
+                let near = (ck - centre[l]).length_squared() < reach;
+                if near && l != k && !(initial && l < k) {
+                    if gathered == GATHER {
+                        // Only extreme size ratios list so many; the rest go one by one.
+                        return;
+                    }
+                    found[gathered] = l as u32;
+                    gathered += 1;
+                }
+            });
+        };
+        let ck = lists.centre[k];
+        if grid.is_interior(coords) {
+            let mut heads = [NIL; 27];
+            let count = grid.occupied_interior(coords, Visit::All, &mut heads);
+            for &head in &heads[..count] {
+                gather(ck, head, &mut found);
+            }
+        } else {
+            // Centres lie in the box and in their cells, so the image shifts of the cells
+            // are exact.
+            let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
+            let count = grid.occupied_unsheared(coords, Visit::All, &mut occupied);
+            for &(head, shift) in &occupied[..count] {
+                gather(ck - shift, head, &mut found);
+            }
+        }
+        let overflow = gathered == GATHER;
+        for &l in &found[..gathered] {
+            lists.push(k, l as usize);
+            lists.push(l as usize, k);
+        }
+        if overflow {
+            self.build_list_slowly(k, initial);
+        }
+    }
+
+    /// [`Self::build_list`] one partner at a time, for lists longer than its buffer: lists
+    /// the partners not listed yet.
+    #[cold]
+    #[inline(never)]
+    fn build_list_slowly(&mut self, k: usize, initial: bool) {
+        let Some(lists) = self.lists.as_mut() else {
+            return;
+        };
         let ck = lists.centre[k];
         let reach = lists.reach * lists.reach;
         let coords = self.grid.coords_of(k);
         let grid = &self.grid;
-        // Centres lie in the box and in their cells, so the image shifts of the cells are
-        // exact.
         let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
         let count = grid.occupied_unsheared(coords, Visit::All, &mut occupied);
         for &(head, shift) in &occupied[..count] {
             let ck = ck - shift;
             grid.for_each_from(head, |l| {
-                if l != k && !(initial && l < k) && (ck - lists.centre[l]).length_squared() < reach
+                if l != k
+                    && !(initial && l < k)
+                    && (ck - lists.centre[l]).length_squared() < reach
+                    && !lists.partners(k).contains(&(l as u32))
                 {
                     lists.push(k, l);
                     lists.push(l, k);
@@ -278,8 +336,23 @@ where
         self.advance(k);
         let mut r = self.state[k].r;
         for a in 0..D {
-            let x = r[a].rem_euclid(self.length[a]);
-            r[a] = if x >= self.length[a] { 0.0 } else { x };
+            // Since its last renewal the particle moved by less than the skin, so it is at
+            // most one period out: one addition puts it back, as `rem_euclid` would (exactly
+            // so above the box, by Sterbenz's lemma), without its division.
+            let length = self.length[a];
+            let x = if r[a] >= length {
+                r[a] - length
+            } else if r[a] < 0.0 {
+                r[a] + length
+            } else {
+                r[a]
+            };
+            let x = if (0.0..length).contains(&x) {
+                x
+            } else {
+                x.rem_euclid(length)
+            };
+            r[a] = if x >= length { 0.0 } else { x };
         }
         self.state[k].r = r;
         let Some(lists) = self.lists.as_mut() else {
