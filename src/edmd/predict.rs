@@ -96,6 +96,53 @@ where
     }
 }
 
+impl<const D: usize, Q: EventQueue> PairScan<'_, D, Q>
+where
+    Dim<D>: Dimension,
+{
+    /// [`Self::test`] for every particle of the cell lists starting at `heads` (cells with
+    /// no image shift, no sliding), keeping only the earliest collision: the same tests in
+    /// the same order, with the running minimum in registers and the event built once at
+    /// the end, which is about a fifth fewer instructions per pair than the general walk.
+    #[inline(always)]
+    fn earliest_in_cells(&mut self, heads: &[u32], next: &[u32]) {
+        debug_assert!(!self.keep_all);
+        let (state, sigma2, k) = (self.state, self.sigma2, self.k);
+        let (rk, vk, now) = (self.rk, self.vk, self.now);
+        let mut horizon = self.horizon;
+        let mut best = usize::MAX;
+        let mut overlaps = 0u64;
+        for &head in heads {
+            let mut l = head;
+            loop {
+                let p = l as usize;
+                l = next[p];
+                if p != k {
+                    let sl = &state[p];
+                    let dr = rk - (sl.r + sl.v * (now - sl.t));
+                    let dv = vk - sl.v;
+                    let sigma_sq = sigma2[sl.species as usize];
+                    let (hit, dt, overlapping) = contact_time(dr, dv, sigma_sq, horizon - now);
+                    overlaps += u64::from(overlapping);
+                    let t = now + dt;
+                    if hit & (t < horizon) {
+                        best = p;
+                        horizon = t;
+                    }
+                }
+                if l == NIL {
+                    break;
+                }
+            }
+        }
+        self.overlaps += overlaps;
+        if best != usize::MAX {
+            self.best = Event::collision(horizon, k, best, self.stamp, self.stamps[best]);
+            self.horizon = horizon;
+        }
+    }
+}
+
 impl<const D: usize, K, S, Q> Edmd<D, K, S, Q>
 where
     Dim<D>: Dimension,
@@ -245,13 +292,17 @@ where
                 for &head in &heads[..count] {
                     prefetch::line(&pairs.state[head as usize]);
                 }
-                for &head in &heads[..count] {
-                    grid.for_each_from(head, |l| {
-                        if l != k {
-                            let dr = pairs.separation(l, VecD::<D>::ZERO);
-                            pairs.test(l, dr, 0.0);
-                        }
-                    });
+                if keep_all {
+                    for &head in &heads[..count] {
+                        grid.for_each_from(head, |l| {
+                            if l != k {
+                                let dr = pairs.separation(l, VecD::<D>::ZERO);
+                                pairs.test(l, dr, 0.0);
+                            }
+                        });
+                    }
+                } else {
+                    pairs.earliest_in_cells(&heads[..count], &grid.next);
                 }
             } else if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
                 let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
