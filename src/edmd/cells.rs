@@ -630,4 +630,52 @@ mod tests {
             assert_eq!(count([new_col, 3, 2], visit), (4 + 1) * 3);
         }
     }
+    /// The interior walk finds the same occupied cells, in the same order, as the general
+    /// walk, for every interior cell of a 2D and a 3D grid and every visit.
+    #[test]
+    fn interior_walk_matches_the_general_walk() {
+        fn check<const D: usize>(length: VecD<D>, particles: usize)
+        where
+            Dim<D>: Dimension,
+        {
+            let mut g = Grid::<D>::new(length, 1.0, particles, [3; D]).unwrap();
+            // A deterministic scatter that leaves about half of the cells empty.
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            for p in 0..particles {
+                let r = VecD::<D>::from_fn(|k| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 11) as f64 / (1u64 << 53) as f64 * length[k]
+                });
+                let cell = g.index(g.locate(r));
+                g.insert(p, cell);
+            }
+            let mut visits = vec![Visit::All];
+            for axis in 0..D {
+                visits.push(Visit::Layer(axis, -1));
+                visits.push(Visit::Layer(axis, 1));
+            }
+            let mut interior = 0;
+            for cell in 0..g.cells() {
+                let c = g.coords(cell);
+                if !g.is_interior(c) {
+                    continue;
+                }
+                interior += 1;
+                for &visit in &visits {
+                    let mut general = [(NIL, VecD::<D>::ZERO); 27];
+                    let n = g.occupied_unsheared(c, visit, &mut general);
+                    let mut heads = [NIL; 27];
+                    let m = g.occupied_interior(c, visit, &mut heads);
+                    assert_eq!(m, n, "cell {c:?}, {visit:?}");
+                    for i in 0..n {
+                        assert_eq!(heads[i], general[i].0, "cell {c:?}, {visit:?}");
+                        assert_eq!(general[i].1, VecD::<D>::ZERO);
+                    }
+                }
+            }
+            assert!(interior > 0);
+        }
+        check::<3>(DVec3::new(7.0, 6.0, 5.0), 100);
+        check::<2>(glam::DVec2::new(9.0, 7.0), 30);
+    }
 }
