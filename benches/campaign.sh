@@ -10,7 +10,10 @@
 # for the machine's own CPU (RUSTFLAGS="-C target-cpu=native", in target/native), as the
 # reference is (gcc -march=native). PRESSURE=MB runs the MD table beside a co-runner that
 # streams over MB megabytes (the memory_latency bench's --stream mode): what a busy
-# neighbour on the shared L3 does to both codes. The tables are markdown, on standard output.
+# neighbour on the shared L3 does to both codes. With valgrind installed it also counts the MD
+# instructions and simulated cache misses per collision of both codes
+# (benches/edmd_counts.sh), which no load disturbs. The tables are markdown, on standard
+# output.
 set -euo pipefail
 ROUNDS=${1:-5}
 HERE=$(cd "$(dirname "$0")/.." && pwd)
@@ -59,6 +62,16 @@ if [ -n "${REFERENCE_EDMD:-}" ]; then
   echo
 else
   echo "(REFERENCE_EDMD is not set: the MD table against the reference is skipped.)"
+  echo
+fi
+
+if command -v valgrind > /dev/null; then
+  echo "## Event-driven MD: instructions and simulated cache misses per collision"
+  echo
+  bash benches/edmd_counts.sh | grep -v '^N = '
+  echo
+else
+  echo "(valgrind is not installed: the MD instruction counts are skipped.)"
   echo
 fi
 
