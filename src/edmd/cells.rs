@@ -643,7 +643,9 @@ mod tests {
             let mut state = 0x9e37_79b9_7f4a_7c15u64;
             for p in 0..particles {
                 let r = VecD::<D>::from_fn(|k| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     (state >> 11) as f64 / (1u64 << 53) as f64 * length[k]
                 });
                 let cell = g.index(g.locate(r));
