@@ -168,3 +168,69 @@ fn dense_unsheared_boxes_default_to_lists() {
     assert_eq!(skin::<3>(0.5, 1000), Some(0.6));
     assert_eq!(skin::<3>(0.4, 1000), None);
 }
+
+/// Lists longer than a renewal's gathering array (256 partners): a trace of disks 20 times
+/// larger makes every list reach 1.3 large diameters. The sequence still matches the
+/// cells', and at least one list is counted from the positions to exceed the array.
+#[test]
+fn lists_longer_than_the_gathering_array() {
+    let mix = DiscreteMixture::<2>::binary()
+        .size_ratio(20.0)
+        .mole_fraction(0.003)
+        .restitution(1.0)
+        .packing_fraction(0.3)
+        .build()
+        .unwrap();
+    let run = |skin: Option<f64>| {
+        let config = EdmdConfig {
+            particles: 1500,
+            seed: 3,
+            ..EdmdConfig::default()
+        };
+        let mut md = Edmd::<2, _, _>::new(&mix, HomogeneousCooling, config).unwrap();
+        md.set_neighbour_skin(skin).unwrap();
+        let mut seq = Vec::new();
+        while seq.len() < 1500 {
+            if let EventKind::Collision { k, l } = md.next_event().unwrap().kind {
+                seq.push((k.min(l), k.max(l)));
+            }
+        }
+        assert_eq!(md.max_overlap_brute(1e-9), None);
+        (md, seq)
+    };
+    let (lists, with_lists) = run(Some(0.3));
+    let (_, with_cells) = run(None);
+    let same = with_cells
+        .iter()
+        .zip(&with_lists)
+        .take_while(|(x, y)| x == y)
+        .count();
+    assert!(same >= 1000, "{same} collisions agree");
+    // A list holds every centre within σ_max (1 + skin) of its own, and each centre lies
+    // within σ_max skin / 2 of its particle: every particle within σ_max is listed.
+    let sigma_max = mix.diameter(0).max(mix.diameter(1));
+    let snapshot = lists.snapshot();
+    let positions = snapshot.positions.unwrap();
+    let length = (positions.len() as f64 / mix.number_density()).sqrt();
+    let most = positions
+        .iter()
+        .map(|p| {
+            positions
+                .iter()
+                .filter(|q| {
+                    let mut d = *p - **q;
+                    for a in 0..2 {
+                        d[a] -= length * (d[a] / length).round();
+                    }
+                    d.length() < sigma_max
+                })
+                .count()
+                - 1
+        })
+        .max()
+        .unwrap();
+    assert!(
+        most > 256,
+        "the longest list holds at least {most} partners"
+    );
+}

@@ -18,7 +18,7 @@ use crate::solver::EventKind;
 /// Largest twice-expected list length for which lists are used: a list holds at most
 /// `u16::MAX` partners.
 const MAX_LIST_CAPACITY: usize = 16_384;
-/// Partners one list renewal gathers before listing them (more go through a slow path).
+/// Partners one list renewal gathers in an array before listing them (more go to a vector).
 const GATHER: usize = 256;
 
 /// Position, lab velocity and the time they refer to (the delayed state), with the species,
@@ -259,20 +259,22 @@ where
         let coords = self.grid.coords_of(k);
         let grid = &self.grid;
         // The partners are gathered first and listed after: the gathering loop then only
-        // reads, and keeps the centres and the cell links in registers.
+        // reads, and keeps the centres and the cell links in registers. Only extreme size
+        // ratios find more than the array holds; the rest go to a vector, in walk order.
         let mut found = [0u32; GATHER];
         let mut gathered = 0usize;
-        let mut gather = |ck: VecD<D>, head: u32, found: &mut [u32; GATHER]| {
+        let mut more = Vec::new();
+        let mut gather = |ck: VecD<D>, head: u32| {
             let centre = &lists.centre;
             grid.for_each_from(head, |l| {
                 let near = (ck - centre[l]).length_squared() < reach;
                 if near && l != k && !(initial && l < k) {
-                    if gathered == GATHER {
-                        // Only extreme size ratios list so many; the rest go one by one.
-                        return;
+                    if gathered < GATHER {
+                        found[gathered] = l as u32;
+                        gathered += 1;
+                    } else {
+                        more.push(l as u32);
                     }
-                    found[gathered] = l as u32;
-                    gathered += 1;
                 }
             });
         };
@@ -281,7 +283,7 @@ where
             let mut heads = [NIL; 27];
             let count = grid.occupied_interior(coords, Visit::All, &mut heads);
             for &head in &heads[..count] {
-                gather(ck, head, &mut found);
+                gather(ck, head);
             }
         } else {
             // Centres lie in the box and in their cells, so the image shifts of the cells
@@ -289,45 +291,12 @@ where
             let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
             let count = grid.occupied_unsheared(coords, Visit::All, &mut occupied);
             for &(head, shift) in &occupied[..count] {
-                gather(ck - shift, head, &mut found);
+                gather(ck - shift, head);
             }
         }
-        let overflow = gathered == GATHER;
-        for &l in &found[..gathered] {
+        for &l in found[..gathered].iter().chain(&more) {
             lists.push(k, l as usize);
             lists.push(l as usize, k);
-        }
-        if overflow {
-            self.build_list_slowly(k, initial);
-        }
-    }
-
-    /// [`Self::build_list`] one partner at a time, for lists longer than its buffer: lists
-    /// the partners not listed yet.
-    #[cold]
-    #[inline(never)]
-    fn build_list_slowly(&mut self, k: usize, initial: bool) {
-        let Some(lists) = self.lists.as_mut() else {
-            return;
-        };
-        let ck = lists.centre[k];
-        let reach = lists.reach * lists.reach;
-        let coords = self.grid.coords_of(k);
-        let grid = &self.grid;
-        let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
-        let count = grid.occupied_unsheared(coords, Visit::All, &mut occupied);
-        for &(head, shift) in &occupied[..count] {
-            let ck = ck - shift;
-            grid.for_each_from(head, |l| {
-                if l != k
-                    && !(initial && l < k)
-                    && (ck - lists.centre[l]).length_squared() < reach
-                    && !lists.partners(k).contains(&(l as u32))
-                {
-                    lists.push(k, l);
-                    lists.push(l, k);
-                }
-            });
         }
     }
 
