@@ -630,6 +630,7 @@ mod tests {
             assert_eq!(count([new_col, 3, 2], visit), (4 + 1) * 3);
         }
     }
+
     /// The interior walk finds the same occupied cells, in the same order, as the general
     /// walk, for every interior cell of a 2D and a 3D grid and every visit.
     #[test]

@@ -103,7 +103,8 @@ where
     /// [`Self::test`] for every particle of the cell lists starting at `heads` (cells with
     /// no image shift, no sliding), keeping only the earliest collision: the same tests in
     /// the same order, with the running minimum in registers and the event built once at
-    /// the end, which is about a fifth fewer instructions per pair than the general walk.
+    /// the end (1.3 % of the instructions of a collision of elastic spheres at φ = 0.4,
+    /// `docs/performance.md`).
     #[inline(always)]
     fn earliest_in_cells(&mut self, heads: &[u32], next: &[u32]) {
         debug_assert!(!self.keep_all);
