@@ -20,6 +20,16 @@ fn paper_mixture() -> DiscreteMixture<2> {
         .unwrap()
 }
 
+/// Warm-up of 20 and `measure` collisions per particle in 8 windows, steady or not: the
+/// bench times work, not a result.
+fn plan(measure: f64) -> RunPlan {
+    RunPlan::steady_state()
+        .warm_up(20.0)
+        .measure(measure)
+        .windows(8)
+        .require_steady(false)
+}
+
 fn esmc_work() {
     let mix = paper_mixture();
     let config = EsmcConfig {
@@ -27,11 +37,7 @@ fn esmc_work() {
         replicas: 2,
         ..EsmcConfig::default()
     };
-    let plan = RunPlan::steady_state()
-        .warm_up(20.0)
-        .measure(180.0)
-        .windows(8)
-        .require_steady(false);
+    let plan = plan(180.0);
     Esmc::<2>::run_replicas(
         &mix,
         UniformShear::new(1.0).unwrap(),
@@ -49,11 +55,7 @@ fn md_work() {
         replicas: 2,
         ..EdmdConfig::default()
     };
-    let plan = RunPlan::steady_state()
-        .warm_up(20.0)
-        .measure(200.0)
-        .windows(8)
-        .require_steady(false);
+    let plan = plan(200.0);
     Edmd::run_replicas(
         &mix,
         UniformShear::new(1.0).unwrap(),

@@ -458,6 +458,7 @@ where
         let ((y_lo, y_hi), (x_lo, x_hi)) = (span(1), span(0));
         let centre = self.index(c) as isize;
         let mut count = 0;
+        // Plain counters: inclusive ranges cost an extra test per step in this hot walk.
         let mut dz = z_lo;
         while dz <= z_hi {
             let mut dy = y_lo;

@@ -283,7 +283,10 @@ where
         } else {
             let grid = &self.grid;
             let coords = grid.coords_of(k);
+            // A queue that keeps every event takes the general walk below, which gives
+            // interior cells the same zero shifts in the same order.
             if !S::SHEARED
+                && !keep_all
                 && matches!(visit, Visit::All | Visit::Layer(..))
                 && grid.is_interior(coords)
             {
@@ -293,18 +296,7 @@ where
                 for &head in &heads[..count] {
                     prefetch::line(&pairs.state[head as usize]);
                 }
-                if keep_all {
-                    for &head in &heads[..count] {
-                        grid.for_each_from(head, |l| {
-                            if l != k {
-                                let dr = pairs.separation(l, VecD::<D>::ZERO);
-                                pairs.test(l, dr, 0.0);
-                            }
-                        });
-                    }
-                } else {
-                    pairs.earliest_in_cells(&heads[..count], &grid.next);
-                }
+                pairs.earliest_in_cells(&heads[..count], &grid.next);
             } else if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
                 let mut occupied = [(NIL, VecD::<D>::ZERO); 27];
                 let count = grid.occupied_unsheared(coords, visit, &mut occupied);
