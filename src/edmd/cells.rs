@@ -445,35 +445,69 @@ where
     #[inline(always)]
     pub fn occupied_interior(&self, c: [usize; D], visit: Visit, heads: &mut [u32; 27]) -> usize {
         debug_assert!(self.is_interior(c));
-        let span = |k: usize| match visit {
-            Visit::Layer(axis, dir) if axis == k => (dir as isize, dir as isize),
-            _ => (-1, 1),
-        };
-        let row = self.n[0] as isize;
-        let (layer, (z_lo, z_hi)) = if D == 3 {
-            (row * self.n[1] as isize, span(2))
-        } else {
-            (0, (0, 0))
-        };
-        let ((y_lo, y_hi), (x_lo, x_hi)) = (span(1), span(0));
-        let centre = self.index(c) as isize;
-        let mut count = 0;
-        // Plain counters: inclusive ranges cost an extra test per step in this hot walk.
-        let mut dz = z_lo;
-        while dz <= z_hi {
-            let mut dy = y_lo;
-            while dy <= y_hi {
-                let base = centre + dz * layer + dy * row;
-                let mut dx = x_lo;
-                while dx <= x_hi {
-                    let head = self.head[(base + dx) as usize];
-                    heads[count] = head;
-                    count += usize::from(head != NIL);
-                    dx += 1;
-                }
-                dy += 1;
+        let centre = self.index(c);
+        // Each visit gets its own copy of the walk with constant spans, which the compiler
+        // unrolls into straight loads: 5 instructions a cell instead of 16 for loops over
+        // spans known only at run time (`benches/edmd_counts.sh`).
+        match visit {
+            Visit::Layer(0, -1) => self.heads_in_block::<-1, -1, -1, 1, -1, 1>(centre, heads),
+            Visit::Layer(0, 1) => self.heads_in_block::<1, 1, -1, 1, -1, 1>(centre, heads),
+            Visit::Layer(1, -1) => self.heads_in_block::<-1, 1, -1, -1, -1, 1>(centre, heads),
+            Visit::Layer(1, 1) => self.heads_in_block::<-1, 1, 1, 1, -1, 1>(centre, heads),
+            Visit::Layer(2, -1) if D == 3 => {
+                self.heads_in_block::<-1, 1, -1, 1, -1, -1>(centre, heads)
             }
-            dz += 1;
+            Visit::Layer(2, 1) if D == 3 => {
+                self.heads_in_block::<-1, 1, -1, 1, 1, 1>(centre, heads)
+            }
+            Visit::All => self.heads_in_block::<-1, 1, -1, 1, -1, 1>(centre, heads),
+            _ => panic!("{visit:?} is not a walk of an unsheared interior cell"),
+        }
+    }
+
+    /// The first particles of the occupied cells of the block [X0, X1] × [Y0, Y1] (×
+    /// [Z0, Z1] in 3D) of offsets around the interior cell `centre`, x fastest, written to
+    /// the front of `heads`; returns how many.
+    #[inline(always)]
+    fn heads_in_block<
+        const X0: isize,
+        const X1: isize,
+        const Y0: isize,
+        const Y1: isize,
+        const Z0: isize,
+        const Z1: isize,
+    >(
+        &self,
+        centre: usize,
+        heads: &mut [u32; 27],
+    ) -> usize {
+        let row = self.n[0] as isize;
+        let (layer, z0, z1) = if D == 3 {
+            (row * self.n[1] as isize, Z0, Z1)
+        } else {
+            (0, 0, 0)
+        };
+        let centre = centre as isize;
+        // The whole block in one slice: one bounds check instead of one per cell.
+        let low = centre + z0 * layer + Y0 * row + X0;
+        let high = centre + z1 * layer + Y1 * row + X1;
+        let block = &self.head[low as usize..=high as usize];
+        let mut count = 0;
+        for dz in z0..=z1 {
+            for dy in Y0..=Y1 {
+                for dx in X0..=X1 {
+                    let at = (centre + dz * layer + dy * row + dx - low) as usize;
+                    debug_assert!(at < block.len() && count < heads.len());
+                    // SAFETY: `at` lies between 0 (the block's first cell) and
+                    // high − low (its last), and `count` counts at most the block's cells,
+                    // at most 3^D ≤ 27.
+                    unsafe {
+                        let head = *block.get_unchecked(at);
+                        *heads.get_unchecked_mut(count) = head;
+                        count += usize::from(head != NIL);
+                    }
+                }
+            }
         }
         count
     }

@@ -300,6 +300,7 @@ where
             self.reorder();
         }
         loop {
+            self.queue.settle();
             let tq = self.queue.peek_time();
             let ts = if S::SHEARED {
                 self.le.next

@@ -113,13 +113,15 @@ where
         let mut horizon = self.horizon;
         let mut best = usize::MAX;
         let mut overlaps = 0u64;
+        // Equal lengths let the one bounds check of `state[p]` cover `next[p]` too.
+        let next = &next[..state.len()];
         for &head in heads {
             let mut l = head;
             loop {
                 let p = l as usize;
+                let sl = &state[p];
                 l = next[p];
                 if p != k {
-                    let sl = &state[p];
                     let dr = rk - (sl.r + sl.v * (now - sl.t));
                     let dv = vk - sl.v;
                     let sigma_sq = sigma2[sl.species as usize];

@@ -134,6 +134,10 @@ pub trait EventQueue: Send + core::fmt::Debug {
     fn peek_time(&self) -> f64;
     /// Removes and returns the earliest event.
     fn pop(&mut self) -> Option<Event>;
+    /// Finishes any work a [`EventQueue::pop`] put off, so that [`EventQueue::peek_time`]
+    /// reads the queue's order directly. The solver calls it before every peek; a queue
+    /// that puts nothing off keeps this default, which does nothing.
+    fn settle(&mut self) {}
     /// Number of stored events.
     fn len(&self) -> usize;
     /// True when nothing is stored.
@@ -247,6 +251,12 @@ pub struct SingleEventQueue {
     /// Slot of particle 0's leaf; particle p's leaf is slot `first_leaf + p`.
     first_leaf: usize,
     stored: usize,
+    /// The owner of the last popped event while its leaf still holds that event's time.
+    /// The solver replaces the owner's events next, which walks the same path to the root:
+    /// putting off the pop's own walk saves one walk of the tree per event (see
+    /// [`SingleEventQueue::update`] for why the order stays exact meanwhile).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pending: Option<u32>,
 }
 
 /// One particle's earliest collision and its next crossing (or list renewal).
@@ -266,13 +276,29 @@ impl EventPair {
 }
 
 /// A node of the tournament tree: the winning particle of its subtree and the winner's key
-/// (its earliest event time).
+/// (its earliest event time), stored as the one integer the walk compares
+/// ([`ordering_key`]), so that no level has to assemble it.
 #[derive(Debug, Clone, Copy)]
 #[repr(C)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-struct Node {
-    key: f64,
-    winner: u32,
+struct Node(u128);
+
+impl Node {
+    #[inline(always)]
+    fn new(time: f64, winner: u32) -> Self {
+        Self(ordering_key(time, winner))
+    }
+
+    /// The winner's earliest event time.
+    #[inline(always)]
+    fn key(self) -> f64 {
+        f64::from_bits((self.0 >> 32) as u64)
+    }
+
+    #[inline(always)]
+    fn winner(self) -> u32 {
+        self.0 as u32
+    }
 }
 
 /// Four sibling nodes in one cache line. In large systems the walk up the tree misses the
@@ -305,12 +331,21 @@ impl SingleEventQueue {
 
     /// Recomputes the winners on the path from `particle`'s leaf to the root, stopping where
     /// a subtree's winner is unchanged and is another particle.
+    ///
+    /// While a popped owner is pending, its leaf holds a time earlier than its true key, and
+    /// walks of other particles may let it win where it should not. Every node off its path
+    /// is still exact, and its own walk, which stops only at a node it did not win,
+    /// recomputes every node it did win: after that walk the tree is the one an eager update
+    /// would have left.
     #[inline]
     fn update(&mut self, particle: usize) {
+        if self.pending == Some(particle as u32) {
+            self.pending = None;
+        }
         let mut slot = self.first_leaf + particle;
         let pair = &self.events[particle];
         let time = pair.collision.time.min(pair.crossing.time);
-        self.node_mut(slot).key = time;
+        *self.node_mut(slot) = Node::new(time, particle as u32);
         // The walk compares (time, particle) as one integer: event times are never negative,
         // so their bit patterns order like the times, and ties go to the lower particle
         // number whatever the tree's shape. The outcomes are coin flips, so they are
@@ -318,7 +353,7 @@ impl SingleEventQueue {
         // become a branch).
         while slot > ROOT {
             let group = slot / 4;
-            let [a, b, c, d] = self.groups[group].0.map(|n| ordering_key(n.key, n.winner));
+            let [a, b, c, d] = self.groups[group].0.map(|n| n.0);
             let ab = core::hint::select_unpredictable(b < a, b, a);
             let cd = core::hint::select_unpredictable(d < c, d, c);
             let key = core::hint::select_unpredictable(cd < ab, cd, ab);
@@ -327,14 +362,38 @@ impl SingleEventQueue {
             slot = group + 2;
             let win = key as u32;
             let parent = self.node_mut(slot);
-            if win == parent.winner && win != particle as u32 {
+            if win == parent.winner() && win != particle as u32 {
                 return;
             }
-            *parent = Node {
-                key: f64::from_bits((key >> 32) as u64),
-                winner: win,
-            };
+            *parent = Node(key);
         }
+    }
+
+    /// The walk a pop put off, if any.
+    #[inline]
+    fn settle_pending(&mut self) {
+        if let Some(k) = self.pending {
+            self.update(k as usize);
+        }
+    }
+
+    /// The earliest time while `pending`'s leaf is out of date, without writing: the
+    /// pending particle's true key against the siblings along its path, whose subtrees do
+    /// not contain it and so are exact.
+    fn earliest_with_pending(&self, pending: usize) -> f64 {
+        let pair = &self.events[pending];
+        let mut best = ordering_key(pair.collision.time.min(pair.crossing.time), pending as u32);
+        let mut slot = self.first_leaf + pending;
+        while slot > ROOT {
+            let group = slot / 4;
+            for (i, n) in self.groups[group].0.iter().enumerate() {
+                if 4 * group + i != slot {
+                    best = best.min(n.0);
+                }
+            }
+            slot = group + 2;
+        }
+        f64::from_bits((best >> 32) as u64)
     }
 
     /// Bytes of the tree for `particles` leaves.
@@ -374,22 +433,24 @@ impl EventQueue for SingleEventQueue {
         let (first_leaf, slots) = Self::layout(particles);
         self.first_leaf = first_leaf;
         self.events = vec![EventPair::NONE; particles];
-        let empty = Node {
-            key: f64::INFINITY,
-            winner: u32::MAX,
-        };
+        let empty = Node::new(f64::INFINITY, u32::MAX);
         self.groups = vec![Siblings([empty; 4]); slots.div_ceil(4)];
         for p in 0..particles {
-            self.node_mut(first_leaf + p).winner = p as u32;
+            *self.node_mut(first_leaf + p) = Node::new(f64::INFINITY, p as u32);
         }
         // Every key is infinite: the lowest particle number of each subtree wins (padding
         // leaves carry u32::MAX and never win over a particle).
         for slot in (ROOT..first_leaf).rev() {
             let children = self.groups[slot - 2].0;
-            let winner = children.iter().map(|n| n.winner).min().unwrap_or(u32::MAX);
-            self.node_mut(slot).winner = winner;
+            let winner = children
+                .iter()
+                .map(|n| n.winner())
+                .min()
+                .unwrap_or(u32::MAX);
+            *self.node_mut(slot) = Node::new(f64::INFINITY, winner);
         }
         self.stored = 0;
+        self.pending = None;
     }
 
     #[inline]
@@ -449,15 +510,24 @@ impl EventQueue for SingleEventQueue {
         if self.groups.is_empty() {
             return f64::INFINITY;
         }
-        self.node(ROOT).key
+        match self.pending {
+            None => self.node(ROOT).key(),
+            Some(k) => self.earliest_with_pending(k as usize),
+        }
+    }
+
+    #[inline]
+    fn settle(&mut self) {
+        self.settle_pending();
     }
 
     #[inline]
     fn pop(&mut self) -> Option<Event> {
-        if self.groups.is_empty() || self.node(ROOT).key == f64::INFINITY {
+        self.settle_pending();
+        if self.groups.is_empty() || self.node(ROOT).key() == f64::INFINITY {
             return None;
         }
-        let k = self.node(ROOT).winner as usize;
+        let k = self.node(ROOT).winner() as usize;
         let pair = &mut self.events[k];
         let event = if pair.collision.time <= pair.crossing.time {
             core::mem::replace(&mut pair.collision, Event::NONE)
@@ -465,7 +535,7 @@ impl EventQueue for SingleEventQueue {
             core::mem::replace(&mut pair.crossing, Event::NONE)
         };
         self.stored -= 1;
-        self.update(k);
+        self.pending = Some(k as u32);
         Some(event)
     }
 
@@ -478,6 +548,7 @@ impl EventQueue for SingleEventQueue {
     }
 
     fn retain(&mut self, keep: &mut dyn FnMut(&Event) -> bool) {
+        self.settle_pending();
         for k in 0..self.events.len() {
             let mut changed = false;
             let pair = &mut self.events[k];
@@ -556,6 +627,10 @@ impl EventQueue for QueueSelect {
     fn pop(&mut self) -> Option<Event> {
         dispatch!(self, q => q.pop())
     }
+    #[inline]
+    fn settle(&mut self) {
+        dispatch!(self, q => q.settle())
+    }
     fn len(&self) -> usize {
         dispatch!(self, q => q.len())
     }
@@ -622,18 +697,28 @@ mod tests {
                 } else {
                     q.push_crossing(Event::crossing(t, k, 1, 0));
                 }
-                if rng.random_range(0..3) == 0 {
-                    // The earliest stored event by (time, owner), found by brute force.
-                    let expected = (0..particles)
+                // The earliest stored event by (time, owner), found by brute force.
+                let earliest = |q: &SingleEventQueue| {
+                    (0..particles)
                         .flat_map(|p| [q.events[p].collision, q.events[p].crossing])
                         .filter(|e| e.time < f64::INFINITY)
                         .map(|e| (e.time, e.owner))
-                        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                };
+                // Checked after every operation: pops put their walk off, and the next
+                // operation may concern another particle, or be another pop or a peek.
+                let expected = earliest(&q);
+                assert_eq!(q.peek_time(), expected.map_or(f64::INFINITY, |e| e.0));
+                for _ in 0..rng.random_range(0..3) {
+                    let expected = earliest(&q);
                     assert_eq!(q.peek_time(), expected.map_or(f64::INFINITY, |e| e.0));
                     let popped = q.pop().map(|e| (e.time, e.owner));
                     assert_eq!(popped, expected, "{particles} particles");
                     if let Some((t, _)) = popped {
                         now = t;
+                    }
+                    if rng.random::<bool>() {
+                        q.settle();
                     }
                 }
             }
