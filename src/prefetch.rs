@@ -20,6 +20,22 @@ pub(crate) fn line<T>(value: &T) {
     let _ = value;
 }
 
+/// [`line`] for `slice[index]`, without the bounds check: a hot loop that knows its index
+/// is in bounds pays nothing for proving it again, and an index out of bounds only wastes
+/// the hint.
+#[inline(always)]
+pub(crate) fn element<T>(slice: &[T], index: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let at = slice.as_ptr().wrapping_add(index).cast::<i8>();
+        // SAFETY: a prefetch is only a hint and never faults, whatever the address.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>(at) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (slice, index);
+}
+
 /// Asks the cache for the lines holding the first and the last byte of `value`: all of it
 /// for values of at most one cache line, wherever they sit.
 #[inline(always)]

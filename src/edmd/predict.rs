@@ -25,6 +25,20 @@ const EXPIRY_FACE: u32 = 2 * 8;
 /// apart).
 #[inline(always)]
 fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (bool, f64, bool) {
+    contact_time_within_reach(dr, dv, sigma_sq, -2.0 * window)
+}
+
+/// [`contact_time`] with the window given as `reach` = −2·window, which a scan computes
+/// once per horizon instead of once per pair. The early reject c < (−2b)·window reads
+/// c < b·reach: doubling is exact in binary, so both products round the same number and
+/// the outcome is bit for bit the same.
+#[inline(always)]
+fn contact_time_within_reach<V: Vector>(
+    dr: V,
+    dv: V,
+    sigma_sq: f64,
+    reach: f64,
+) -> (bool, f64, bool) {
     let b = dr.dot(dv);
     let c = dr.length_squared() - sigma_sq;
     let disc = b * b - dv.length_squared() * c;
@@ -32,7 +46,7 @@ fn contact_time<V: Vector>(dr: V, dv: V, sigma_sq: f64, window: f64) -> (bool, f
     // the window. Overlapping approaching pairs pass all three (disc ≥ b², c ≤ 0 < −2b·w).
     // The tests are combined without short-circuits: each alone is close to a coin flip,
     // and one rarely taken branch costs less than three mispredicted ones.
-    let hit = (b < 0.0) & (disc >= 0.0) & (c < -2.0 * b * window);
+    let hit = (b < 0.0) & (disc >= 0.0) & (c < b * reach);
     // Computed whether or not it is needed: cheaper than a branch that is a coin flip.
     let t = c.max(0.0) / (disc.max(0.0).sqrt() - b);
     (hit, t, (c <= 0.0) & hit)
@@ -111,6 +125,7 @@ where
         let (state, sigma2, k) = (self.state, self.sigma2, self.k);
         let (rk, vk, now) = (self.rk, self.vk, self.now);
         let mut horizon = self.horizon;
+        let mut reach = -2.0 * (horizon - now);
         let mut best = usize::MAX;
         let mut overlaps = 0u64;
         // Equal lengths let the one bounds check of `state[p]` cover `next[p]` too.
@@ -125,12 +140,13 @@ where
                     let dr = rk - (sl.r + sl.v * (now - sl.t));
                     let dv = vk - sl.v;
                     let sigma_sq = sigma2[sl.species as usize];
-                    let (hit, dt, overlapping) = contact_time(dr, dv, sigma_sq, horizon - now);
+                    let (hit, dt, overlapping) = contact_time_within_reach(dr, dv, sigma_sq, reach);
                     overlaps += u64::from(overlapping);
                     let t = now + dt;
                     if hit & (t < horizon) {
                         best = p;
                         horizon = t;
+                        reach = -2.0 * (horizon - now);
                     }
                 }
                 if l == NIL {
@@ -296,7 +312,7 @@ where
                 let mut heads = [NIL; 27];
                 let count = grid.occupied_interior(coords, visit, &mut heads);
                 for &head in &heads[..count] {
-                    prefetch::line(&pairs.state[head as usize]);
+                    prefetch::element(pairs.state, head as usize);
                 }
                 pairs.earliest_in_cells(&heads[..count], &grid.next);
             } else if !S::SHEARED && matches!(visit, Visit::All | Visit::Layer(..)) {
