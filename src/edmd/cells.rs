@@ -378,43 +378,68 @@ where
         &self,
         c: [usize; D],
         visit: Visit,
+        f: F,
+    ) {
+        // As in `occupied_interior`, each visit has its own copy of the walk with constant
+        // spans, so that the compiler unrolls it (`benches/edmd_counts.sh`).
+        match visit {
+            Visit::Layer(0, -1) => self.unsheared_block::<-1, -1, -1, 1, -1, 1, F>(c, f),
+            Visit::Layer(0, 1) => self.unsheared_block::<1, 1, -1, 1, -1, 1, F>(c, f),
+            Visit::Layer(1, -1) => self.unsheared_block::<-1, 1, -1, -1, -1, 1, F>(c, f),
+            Visit::Layer(1, 1) => self.unsheared_block::<-1, 1, 1, 1, -1, 1, F>(c, f),
+            Visit::Layer(2, -1) if D == 3 => self.unsheared_block::<-1, 1, -1, 1, -1, -1, F>(c, f),
+            Visit::Layer(2, 1) if D == 3 => self.unsheared_block::<-1, 1, -1, 1, 1, 1, F>(c, f),
+            Visit::All => self.unsheared_block::<-1, 1, -1, 1, -1, 1, F>(c, f),
+            _ => panic!("{visit:?} is not a walk of an unsheared box"),
+        }
+    }
+
+    /// [`Grid::neighbours_unsheared`] for the block of offsets [X0, X1] × [Y0, Y1] (×
+    /// [Z0, Z1] in 3D) around cell `c`, z slowest and x fastest.
+    #[inline(always)]
+    fn unsheared_block<
+        const X0: i64,
+        const X1: i64,
+        const Y0: i64,
+        const Y1: i64,
+        const Z0: i64,
+        const Z1: i64,
+        F: FnMut(usize, VecD<D>),
+    >(
+        &self,
+        c: [usize; D],
         mut f: F,
     ) {
-        debug_assert!(matches!(visit, Visit::All | Visit::Layer(..)));
         // Per axis: the neighbour coordinates' contributions to the cell index, with the
         // image shift of each.
         let mut index = [[0usize; 3]; D];
         let mut shift = [[0.0f64; 3]; D];
-        let mut count = [0usize; D];
+        let spans = [(X0, X1), (Y0, Y1), (Z0, Z1)];
         let mut stride = 1usize;
         for k in 0..D {
-            let (lo, hi) = match visit {
-                Visit::Layer(axis, dir) if axis == k => (dir, dir),
-                _ => (-1, 1),
-            };
+            let (lo, hi) = spans[k];
             let n = self.n[k] as i64;
-            for d in lo..=hi {
+            for (slot, d) in (lo..=hi).enumerate() {
                 let x = wrap_coordinate(c[k] as i64 + d, n);
-                index[k][count[k]] = x.0 as usize * stride;
-                shift[k][count[k]] = x.1 * self.length[k];
-                count[k] += 1;
+                index[k][slot] = x.0 as usize * stride;
+                shift[k][slot] = x.1 * self.length[k];
             }
             stride *= self.n[k];
         }
         let (zs, z_count) = if D == 3 {
-            (index[D - 1], count[D - 1])
+            (index[D - 1], (Z1 - Z0 + 1) as usize)
         } else {
             ([0; 3], 1)
         };
         for iz in 0..z_count {
-            for iy in 0..count[1] {
+            for iy in 0..(Y1 - Y0 + 1) as usize {
                 let base = zs[iz] + index[1][iy];
                 let mut s = VecD::<D>::ZERO;
                 s[1] = shift[1][iy];
                 if D == 3 {
                     s[D - 1] = shift[D - 1][iz];
                 }
-                for ix in 0..count[0] {
+                for ix in 0..(X1 - X0 + 1) as usize {
                     s[0] = shift[0][ix];
                     f(base + index[0][ix], s);
                 }
