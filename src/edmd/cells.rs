@@ -472,8 +472,8 @@ where
         debug_assert!(self.is_interior(c));
         let centre = self.index(c);
         // Each visit gets its own copy of the walk with constant spans, which the compiler
-        // unrolls into straight loads: 5 instructions a cell instead of 16 for loops over
-        // spans known only at run time (`benches/edmd_counts.sh`).
+        // unrolls into straight loads: about 7 instructions a cell instead of 16 for loops
+        // over spans known only at run time (`benches/edmd_counts.sh`).
         match visit {
             Visit::Layer(0, -1) => self.heads_in_block::<-1, -1, -1, 1, -1, 1>(centre, heads),
             Visit::Layer(0, 1) => self.heads_in_block::<1, 1, -1, 1, -1, 1>(centre, heads),
