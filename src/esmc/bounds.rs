@@ -615,7 +615,7 @@ impl EpochBounds {
         // one in seven) only cost the rejection sampling a few tries.
         let len = s.excess_members.len();
         if len == s.excess_members.capacity() {
-            s.excess_members.reserve(len);
+            grow_excess_list(&mut s.excess_members);
         }
         let joins = above & (b.slot == ABSENT);
         let slot = if joins { len as u32 } else { b.slot };
@@ -638,6 +638,15 @@ impl EpochBounds {
             s.excess_coefficient * (total - old_total),
         )
     }
+}
+
+/// Doubles the capacity of a full excess list. Out of line and cold: it runs a few times per
+/// epoch, and inlined its call would cost the update's straight path register saves at
+/// every collision.
+#[cold]
+#[inline(never)]
+fn grow_excess_list(members: &mut Vec<ExcessEntry>) {
+    members.reserve(members.len());
 }
 
 /// Fills `alias` with an alias table of `weights` (non-negative, summing to `total` > 0):
