@@ -26,6 +26,24 @@ use crate::dim::{Dim, Dimension, VecD, Vector};
 /// End of a cell's list.
 pub(crate) const NIL: u32 = u32::MAX;
 
+/// Calls `$grid.$walk::<X0, X1, Y0, Y1, Z0, Z1>($args)` with the constant offset spans of a
+/// full or layer visit, so that each visit gets its own unrolled copy of the walk; any
+/// other visit panics (the walks of an unsheared box never see one).
+macro_rules! with_constant_spans {
+    ($visit:expr, $grid:ident . $walk:ident ( $($arg:expr),* )) => {
+        match $visit {
+            Visit::Layer(0, -1) => $grid.$walk::<-1, -1, -1, 1, -1, 1>($($arg),*),
+            Visit::Layer(0, 1) => $grid.$walk::<1, 1, -1, 1, -1, 1>($($arg),*),
+            Visit::Layer(1, -1) => $grid.$walk::<-1, 1, -1, -1, -1, 1>($($arg),*),
+            Visit::Layer(1, 1) => $grid.$walk::<-1, 1, 1, 1, -1, 1>($($arg),*),
+            Visit::Layer(2, -1) if D == 3 => $grid.$walk::<-1, 1, -1, 1, -1, -1>($($arg),*),
+            Visit::Layer(2, 1) if D == 3 => $grid.$walk::<-1, 1, -1, 1, 1, 1>($($arg),*),
+            Visit::All => $grid.$walk::<-1, 1, -1, 1, -1, 1>($($arg),*),
+            visit => panic!("{visit:?} is not a walk of an unsheared box"),
+        }
+    };
+}
+
 /// The instantaneous state of the sliding images.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Slide {
@@ -382,16 +400,7 @@ where
     ) {
         // As in `occupied_interior`, each visit has its own copy of the walk with constant
         // spans, so that the compiler unrolls it (`benches/edmd_counts.sh`).
-        match visit {
-            Visit::Layer(0, -1) => self.unsheared_block::<-1, -1, -1, 1, -1, 1, F>(c, f),
-            Visit::Layer(0, 1) => self.unsheared_block::<1, 1, -1, 1, -1, 1, F>(c, f),
-            Visit::Layer(1, -1) => self.unsheared_block::<-1, 1, -1, -1, -1, 1, F>(c, f),
-            Visit::Layer(1, 1) => self.unsheared_block::<-1, 1, 1, 1, -1, 1, F>(c, f),
-            Visit::Layer(2, -1) if D == 3 => self.unsheared_block::<-1, 1, -1, 1, -1, -1, F>(c, f),
-            Visit::Layer(2, 1) if D == 3 => self.unsheared_block::<-1, 1, -1, 1, 1, 1, F>(c, f),
-            Visit::All => self.unsheared_block::<-1, 1, -1, 1, -1, 1, F>(c, f),
-            _ => panic!("{visit:?} is not a walk of an unsheared box"),
-        }
+        with_constant_spans!(visit, self.unsheared_block(c, f))
     }
 
     /// [`Grid::neighbours_unsheared`] for the block of offsets [X0, X1] × [Y0, Y1] (×
@@ -404,11 +413,10 @@ where
         const Y1: i64,
         const Z0: i64,
         const Z1: i64,
-        F: FnMut(usize, VecD<D>),
     >(
         &self,
         c: [usize; D],
-        mut f: F,
+        mut f: impl FnMut(usize, VecD<D>),
     ) {
         // Per axis: the neighbour coordinates' contributions to the cell index, with the
         // image shift of each.
@@ -474,20 +482,7 @@ where
         // Each visit gets its own copy of the walk with constant spans, which the compiler
         // unrolls into straight loads: about 7 instructions a cell instead of 16 for loops
         // over spans known only at run time (`benches/edmd_counts.sh`).
-        match visit {
-            Visit::Layer(0, -1) => self.heads_in_block::<-1, -1, -1, 1, -1, 1>(centre, heads),
-            Visit::Layer(0, 1) => self.heads_in_block::<1, 1, -1, 1, -1, 1>(centre, heads),
-            Visit::Layer(1, -1) => self.heads_in_block::<-1, 1, -1, -1, -1, 1>(centre, heads),
-            Visit::Layer(1, 1) => self.heads_in_block::<-1, 1, 1, 1, -1, 1>(centre, heads),
-            Visit::Layer(2, -1) if D == 3 => {
-                self.heads_in_block::<-1, 1, -1, 1, -1, -1>(centre, heads)
-            }
-            Visit::Layer(2, 1) if D == 3 => {
-                self.heads_in_block::<-1, 1, -1, 1, 1, 1>(centre, heads)
-            }
-            Visit::All => self.heads_in_block::<-1, 1, -1, 1, -1, 1>(centre, heads),
-            _ => panic!("{visit:?} is not a walk of an unsheared interior cell"),
-        }
+        with_constant_spans!(visit, self.heads_in_block(centre, heads))
     }
 
     /// The first particles of the occupied cells of the block [X0, X1] × [Y0, Y1] (×
@@ -495,24 +490,24 @@ where
     /// the front of `heads`; returns how many.
     #[inline(always)]
     fn heads_in_block<
-        const X0: isize,
-        const X1: isize,
-        const Y0: isize,
-        const Y1: isize,
-        const Z0: isize,
-        const Z1: isize,
+        const X0: i64,
+        const X1: i64,
+        const Y0: i64,
+        const Y1: i64,
+        const Z0: i64,
+        const Z1: i64,
     >(
         &self,
         centre: usize,
         heads: &mut [u32; 27],
     ) -> usize {
-        let row = self.n[0] as isize;
+        let row = self.n[0] as i64;
         let (layer, z0, z1) = if D == 3 {
-            (row * self.n[1] as isize, Z0, Z1)
+            (row * self.n[1] as i64, Z0, Z1)
         } else {
             (0, 0, 0)
         };
-        let centre = centre as isize;
+        let centre = centre as i64;
         // The whole block in one slice: one bounds check instead of one per cell.
         let low = centre + z0 * layer + Y0 * row + X0;
         let high = centre + z1 * layer + Y1 * row + X1;
